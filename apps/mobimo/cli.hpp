@@ -1,0 +1,37 @@
+#pragma once
+// Shared pieces of the CLI: command registration, JSON output, input errors.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+namespace mobimo::cli {
+
+/// Bad input from the user: exit code 2 and this one-line message (naming file and line).
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Each command group adds its subcommands to `app`; the callback it installs does the work
+/// and stores its exit code in `exit_code`.
+struct Context {
+  int exit_code = 0;
+};
+
+/// Print exactly one JSON object on stdout (the --json contract).
+inline void printJson(const nlohmann::json& object) {
+  std::cout << object.dump(2) << std::endl;
+}
+
+// Command groups, one file each (apps/mobimo/<group>_command.cpp).
+void addModelCommand(CLI::App& app, Context& context);
+void addBenchCommand(CLI::App& app, Context& context);
+#ifdef MOBIMO_HAS_ASSIST
+void addPddlCommand(CLI::App& app, Context& context);
+#endif
+
+}  // namespace mobimo::cli

@@ -1,0 +1,35 @@
+// mobimo: motion imitation and motion generation for mobile robots (command-line interface).
+#include "cli.hpp"
+
+#include <exception>
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mobimo: motion imitation and motion generation for mobile robots.\n"
+      "Every command has --help; commands that compute accept --json (one JSON object on\n"
+      "stdout, logs on stderr). Exit code 0 on success, 2 on bad input."};
+  app.require_subcommand(1);
+  mobimo::cli::Context context;
+  mobimo::cli::addModelCommand(app, context);
+  mobimo::cli::addBenchCommand(app, context);
+#ifdef MOBIMO_HAS_ASSIST
+  mobimo::cli::addPddlCommand(app, context);
+#endif
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  } catch (const mobimo::cli::InputError& e) {
+    std::cerr << "mobimo: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "mobimo: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    // Errors in input files (models, scenes, maps) carry their own message; all are bad input.
+    std::cerr << "mobimo: " << e.what() << std::endl;
+    return 2;
+  }
+  return context.exit_code;
+}

@@ -1,0 +1,16 @@
+# Every dependency is a Debian package (see ARCHITECTURE.md).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+find_package(fcl REQUIRED)
+find_package(octomap REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_package(orocos_kdl REQUIRED)
+# kdl_parser's CMake config pulls ROS Python modules; the library alone is enough.
+find_library(KDL_PARSER_LIBRARY NAMES kdl_parser REQUIRED)
+find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)

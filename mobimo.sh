@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# mobimo: the one entry point. setup | build | run ARGS | test | demo | bench | format
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+cd "$here"
+build_dir="${MOBIMO_BUILD_DIR:-$here/build}"
+
+# Debian packages the project needs (ARCHITECTURE.md); checked with dpkg -s first.
+packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeigen3-dev libfcl-dev
+  libccd-dev libompl-dev libboost-dev libboost-serialization-dev libboost-filesystem-dev
+  libboost-system-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev liburdfdom-headers-dev
+  liboctomap-dev libnanoflann-dev libhdf5-dev nlohmann-json3-dev libpugixml-dev libcli11-dev
+  libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libcpp-httplib-dev libsqlite3-dev libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
+  libmujoco-dev libqhull-dev libedf-dev libtorch-dev clang-format)
+
+usage() {
+  cat <<'TXT'
+usage: ./mobimo.sh COMMAND [ARGS]
+  setup        install the Debian packages mobimo needs (nothing when all are present)
+  build        configure (CMake + Ninja, Release with assertions, ccache) and build; CLI at build/bin/mobimo
+  run ARGS     run the CLI: ./mobimo.sh run model info models/nao.urdf
+  test         setup + build + run every test (CTest)
+  demo         setup + build + show both robot models and a kinematics benchmark
+  bench        run the benchmarks (JSON on stdout)
+  format       apply clang-format to every C++ file
+TXT
+}
+
+setup() {
+  local missing=()
+  for p in "${packages[@]}"; do
+    dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  if ! command -v apt-get >/dev/null 2>&1; then
+    echo "mobimo setup: this system has no apt-get; install these packages by hand: ${missing[*]}" >&2
+    exit 2
+  fi
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "mobimo setup: installing ${#missing[@]} packages: ${missing[*]}" >&2
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+}
+
+build() {
+  local werror="${MOBIMO_WERROR:-ON}"
+  if [ ! -f "$build_dir/build.ninja" ]; then
+    cmake -S "$here" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithAssert \
+      -DMOBIMO_WERROR="$werror" -DPython3_EXECUTABLE=/usr/bin/python3 >&2
+  fi
+  cmake --build "$build_dir" >&2
+}
+
+needs_build() {
+  [ -x "$build_dir/bin/mobimo" ] || return 0
+  return 1
+}
+
+cmd="${1:-help}"
+shift || true
+case "$cmd" in
+  setup) setup ;;
+  build) setup; build ;;
+  run) needs_build && { setup; build; }; exec "$build_dir/bin/mobimo" "$@" ;;
+  test)
+    setup; build
+    ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "$@"
+    ;;
+  demo)
+    setup; build
+    m="$build_dir/bin/mobimo"
+    echo "== mobimo model info models/nao.urdf"; "$m" model info models/nao.urdf
+    echo "== mobimo model info models/omnirob.urdf"; "$m" model info models/omnirob.urdf
+    echo "== mobimo bench kinematics --robot models/omnirob.urdf --json"
+    "$m" bench kinematics --robot models/omnirob.urdf --json
+    echo "== mobimo bench kinematics --robot models/nao.urdf --chain r_sole:r_gripper --json"
+    "$m" bench kinematics --robot models/nao.urdf --chain r_sole:r_gripper --json
+    ;;
+  bench)
+    setup; build
+    "$build_dir/bin/mobimo" bench kinematics --robot models/omnirob.urdf --json
+    "$build_dir/bin/mobimo" bench kinematics --robot models/nao.urdf --chain r_sole:r_gripper --json
+    ;;
+  format)
+    find include src apps tests bench docs -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i ;;
+  help|-h|--help) usage ;;
+  *) echo "mobimo.sh: unknown command '$cmd'" >&2; usage >&2; exit 2 ;;
+esac

@@ -1,13 +1,31 @@
 #include <mobimo/core/chain.hpp>
 
+#include "joint_motion.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace mobimo::core {
 
-Chain::Chain(const Model& model, std::string_view root, std::string_view tip)
+Chain::Chain(const Model& model, std::string_view root, std::string_view tip,
+             const std::vector<std::string>& locked)
     : root_name_(root), tip_name_(tip) {
+  std::vector<int> locked_variables;
+  for (const std::string& joint : locked) locked_variables.push_back(model.variableIndex(joint));
+  const auto is_locked = [&](const Body& body) {
+    return std::find(locked_variables.begin(), locked_variables.end(), body.variable) !=
+           locked_variables.end();
+  };
+  // A frozen joint at q = 0 still moves by its offset (mimic joints).
+  const auto frozen = [](const Body& body, double value) {
+    Transform motion;
+    if (body.type == JointType::Revolute)
+      motion.rotation = Eigen::AngleAxisd(value, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    else
+      motion.translation.z() = value;
+    return motion;
+  };
   const Frame& root_frame = model.frames[static_cast<size_t>(model.frameIndex(root))];
   const Frame& tip_frame = model.frames[static_cast<size_t>(model.frameIndex(tip))];
 
@@ -33,17 +51,31 @@ Chain::Chain(const Model& model, std::string_view root, std::string_view tip)
   Transform fixed = root_frame.placement.inverse();
   for (const int b : up) {
     const Body& body = model.bodies[static_cast<size_t>(b)];
+    if (is_locked(body)) {
+      fixed = fixed * frozen(body, -body.offset) * body.placement.inverse();
+      continue;
+    }
     elements_.push_back(
-        {fixed, body.type, column_of(body.variable), -body.multiplier, -body.offset});
+        {fixed, {}, body.type, column_of(body.variable), -body.multiplier, -body.offset});
     fixed = body.placement.inverse();
   }
   for (const int b : down) {
     const Body& body = model.bodies[static_cast<size_t>(b)];
-    elements_.push_back({fixed * body.placement, body.type, column_of(body.variable),
-                         body.multiplier, body.offset});
+    if (is_locked(body)) {
+      fixed = fixed * body.placement * frozen(body, body.offset);
+      continue;
+    }
+    elements_.push_back({fixed * body.placement,
+                         {},
+                         body.type,
+                         column_of(body.variable),
+                         body.multiplier,
+                         body.offset});
     fixed = Transform::identity();
   }
   tip_fixed_ = fixed * tip_frame.placement;
+  for (ChainElement& element : elements_)
+    element.fixed_shortcut = classifyRotation(element.fixed.rotation);
 
   const int n = dof();
   lower_.resize(n);
@@ -79,24 +111,15 @@ const Transform& chainForwardKinematics(const Chain& chain, ChainData& data,
                                 " values, chain " + chain.rootName() + " -> " + chain.tipName() +
                                 " has " + std::to_string(chain.dof()));
   const std::vector<ChainElement>& elements = chain.elements();
-  Transform pose;
+  const Transform identity;
+  const Transform* previous = &identity;
   for (size_t i = 0; i < elements.size(); ++i) {
     const ChainElement& e = elements[i];
-    const double value = e.scale * q[e.column] + e.offset;
-    Transform& out = data.element_poses[i];
-    out.rotation.noalias() = pose.rotation * e.fixed.rotation;
-    out.translation.noalias() = pose.rotation * e.fixed.translation;
-    out.translation += pose.translation;
-    if (e.type == JointType::Revolute) {
-      const double c = std::cos(value), s = std::sin(value);
-      const Eigen::Vector3d x = out.rotation.col(0), y = out.rotation.col(1);
-      out.rotation.col(0) = c * x + s * y;
-      out.rotation.col(1) = c * y - s * x;
-    } else {
-      out.translation += value * out.rotation.col(2);
-    }
-    pose = out;
+    detail::composeJointMotion(*previous, e.fixed, e.fixed_shortcut, e.type,
+                               e.scale * q[e.column] + e.offset, data.element_poses[i]);
+    previous = &data.element_poses[i];
   }
+  const Transform& pose = *previous;
   data.tip_pose = pose * chain.tipFixed();
   return data.tip_pose;
 }

@@ -1,26 +1,12 @@
 #include <mobimo/core/kinematics.hpp>
 
+#include "joint_motion.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
 namespace mobimo::core {
 namespace {
-
-// parent * placement * Rz(value) (revolute) or * Tz(value) (prismatic), without 4x4 products.
-inline void composeJoint(const Transform& parent, const Transform& placement, JointType type,
-                         double value, Transform& out) {
-  out.rotation.noalias() = parent.rotation * placement.rotation;
-  out.translation.noalias() = parent.rotation * placement.translation;
-  out.translation += parent.translation;
-  if (type == JointType::Revolute) {
-    const double c = std::cos(value), s = std::sin(value);
-    const Eigen::Vector3d x = out.rotation.col(0), y = out.rotation.col(1);
-    out.rotation.col(0) = c * x + s * y;
-    out.rotation.col(1) = c * y - s * x;
-  } else {
-    out.translation += value * out.rotation.col(2);
-  }
-}
 
 void checkFrame(const Model& model, int frame) {
   if (frame < 0 || frame >= static_cast<int>(model.frames.size()))
@@ -39,8 +25,8 @@ void forwardKinematics(const Model& model, Data& data, const Eigen::Ref<const Ei
   for (size_t b = 1; b < model.bodies.size(); ++b) {
     const Body& body = model.bodies[b];
     const double value = body.multiplier * q[body.variable] + body.offset;
-    composeJoint(data.body_poses[static_cast<size_t>(body.parent)], body.placement, body.type,
-                 value, data.body_poses[b]);
+    detail::composeJointMotion(data.body_poses[static_cast<size_t>(body.parent)], body.placement,
+                               body.placement_shortcut, body.type, value, data.body_poses[b]);
   }
 }
 

@@ -280,6 +280,7 @@ Model buildModelFromUrdfString(const std::string& xml, const std::string& source
           moving.type =
               joint->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
           moving.placement = {origin.rotation * align, origin.translation};
+          moving.placement_shortcut = classifyRotation(moving.placement.rotation);
           moving.variable = drive.variable;
           moving.multiplier = drive.multiplier;
           moving.offset = drive.offset;

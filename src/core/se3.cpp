@@ -61,4 +61,25 @@ Eigen::Matrix3d rotationAligningZTo(const Eigen::Vector3d& axis) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a).toRotationMatrix();
 }
 
+RotationShortcut classifyRotation(const Eigen::Matrix3d& r) {
+  RotationShortcut shortcut;
+  for (int col = 0; col < 3; ++col) {
+    int found = -1;
+    for (int row = 0; row < 3; ++row) {
+      const double v = r(row, col);
+      if (std::abs(std::abs(v) - 1.0) < 1e-12) {
+        if (found >= 0) return {};
+        found = row;
+        shortcut.sign[static_cast<size_t>(col)] = v > 0 ? 1.0 : -1.0;
+      } else if (std::abs(v) > 1e-12) {
+        return {};
+      }
+    }
+    if (found < 0) return {};
+    shortcut.perm[static_cast<size_t>(col)] = static_cast<int8_t>(found);
+  }
+  shortcut.is_permutation = true;
+  return shortcut;
+}
+
 }  // namespace mobimo::core

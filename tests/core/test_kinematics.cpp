@@ -274,3 +274,25 @@ TEST(Model, FrameJacobianInAnotherFrameRotatesRows) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Chain, LockedJointsAreFrozenAtZeroAndLeaveTheChain) {
+  const core::Model model = core::buildModelFromUrdfFile(kNao);
+  const core::Chain full(model, "r_sole", "r_gripper");
+  const core::Chain arm(model, "r_sole", "r_gripper", {"RHand", "RHipYawPitch"});
+  ASSERT_EQ(arm.dof(), full.dof() - 2);  // RHipYawPitch locks its master variable LHipYawPitch
+  core::ChainData full_data(full), arm_data(arm);
+  std::mt19937_64 rng(21);
+  for (int trial = 0; trial < 100; ++trial) {
+    Eigen::VectorXd q = randomConfiguration(model, rng);
+    q[model.variableIndex("RHand")] = 0.0;
+    q[model.variableIndex("LHipYawPitch")] = 0.0;
+    const core::Transform a = core::chainForwardKinematics(full, full_data, full.gather(q));
+    const core::Transform b = core::chainForwardKinematics(arm, arm_data, arm.gather(q));
+    ASSERT_LT(maxDifference(a, b), 1e-12);
+  }
+  EXPECT_THROW(core::Chain(model, "r_sole", "r_gripper", {"NoSuchJoint"}), std::invalid_argument);
+}
+
+}  // namespace

@@ -13,6 +13,7 @@ namespace mobimo::core {
 /// v = scale * q_chain[column] + offset.
 struct ChainElement {
   Transform fixed;
+  RotationShortcut fixed_shortcut;  ///< fast form of fixed.rotation
   JointType type = JointType::Revolute;
   int column = 0;      ///< chain variable index (column of the chain Jacobian)
   double scale = 1.0;  ///< +-1 times the mimic multiplier
@@ -21,9 +22,11 @@ struct ChainElement {
 
 class Chain {
  public:
-  /// Chain from frame `root` to frame `tip` of `model`. Throws std::invalid_argument on
-  /// unknown link names.
-  Chain(const Model& model, std::string_view root, std::string_view tip);
+  /// Chain from frame `root` to frame `tip` of `model`. Joints named in `locked` (URDF joint or
+  /// variable names, e.g. a gripper joint on the way to the gripper frame) are frozen at zero
+  /// and are not chain variables. Throws std::invalid_argument on unknown names.
+  Chain(const Model& model, std::string_view root, std::string_view tip,
+        const std::vector<std::string>& locked = {});
 
   int dof() const { return static_cast<int>(variables_.size()); }
   const std::string& rootName() const { return root_name_; }

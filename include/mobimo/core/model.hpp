@@ -21,7 +21,8 @@ struct Body {
   std::string joint_name;  ///< URDF joint that moves this body; "" for the root body
   int parent = -1;         ///< parent body index; -1 for the root body (index 0)
   JointType type = JointType::Revolute;
-  Transform placement;      ///< joint frame (axis = +z) in the parent body frame, joint value 0
+  Transform placement;  ///< joint frame (axis = +z) in the parent body frame, joint value 0
+  RotationShortcut placement_shortcut;  ///< fast form of placement.rotation
   int variable = -1;        ///< index into q of the variable driving this body; -1 for the root
   double multiplier = 1.0;  ///< joint value = multiplier * q[variable] + offset (mimic joints)
   double offset = 0.0;

@@ -6,6 +6,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
+#include <cstdint>
+
 namespace mobimo::core {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -59,6 +62,16 @@ Vector6d poseError(const Transform& target, const Transform& current);
 
 /// A rotation mapping +z onto `axis` (unit); identity for +z. Used to align joint axes with z.
 Eigen::Matrix3d rotationAligningZTo(const Eigen::Vector3d& axis);
+
+/// A constant rotation seen as "column j is sign[j] * unit axis perm[j]" when it is a signed
+/// permutation (entries 0 or +-1 to 1e-12): then A * R is a column shuffle, no products.
+/// Nearly every joint placement of a real robot is one once joint axes are aligned with z.
+struct RotationShortcut {
+  bool is_permutation = false;
+  std::array<int8_t, 3> perm{0, 1, 2};
+  std::array<double, 3> sign{1, 1, 1};
+};
+RotationShortcut classifyRotation(const Eigen::Matrix3d& rotation);
 
 /// Skew-symmetric cross-product matrix: skew(a) * b == a.cross(b).
 inline Eigen::Matrix3d skew(const Eigen::Vector3d& a) {

@@ -1,8 +1,15 @@
-# `cmake --install` puts headers, libraries and a package config so that another project can
-# find_package(mobimo) and link mobimo::core (and the other modules that were built).
+# `cmake --install` puts headers, libraries, the CLI, the models and a package config so that
+# another project can find_package(mobimo) and link mobimo::core (and every other module built).
 include(CMakePackageConfigHelpers)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/mobimo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(MOBIMO_EXPORTED_TARGETS mobimo_core)
+set(MOBIMO_EXPORTED_TARGETS "")
+set(MOBIMO_EXPORTED_MODULES "")
+foreach(module IN LISTS MOBIMO_MODULES)
+  if(TARGET mobimo_${module})
+    list(APPEND MOBIMO_EXPORTED_TARGETS mobimo_${module})
+    list(APPEND MOBIMO_EXPORTED_MODULES ${module})
+  endif()
+endforeach()
 install(TARGETS ${MOBIMO_EXPORTED_TARGETS} EXPORT mobimoTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT mobimoTargets NAMESPACE mobimo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobimo)

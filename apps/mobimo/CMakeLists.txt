@@ -3,7 +3,10 @@ file(GLOB MOBIMO_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_executable(mobimo ${MOBIMO_CLI_SOURCES})
 target_link_libraries(mobimo PRIVATE mobimo::core nlohmann_json::nlohmann_json CLI11::CLI11
   mobimo_kdl_peer)
-foreach(module collision assist)
+foreach(module IN LISTS MOBIMO_MODULES)
+  if(module STREQUAL "core")
+    continue()
+  endif()
   if(TARGET mobimo::${module})
     target_link_libraries(mobimo PRIVATE mobimo::${module})
     string(TOUPPER ${module} module_upper)

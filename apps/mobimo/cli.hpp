@@ -33,5 +33,11 @@ void addBenchCommand(CLI::App& app, Context& context);
 #ifdef MOBIMO_HAS_ASSIST
 void addPddlCommand(CLI::App& app, Context& context);
 #endif
+#ifdef MOBIMO_HAS_IMITATION
+void addMocapCommand(CLI::App& app, Context& context);
+#endif
+#ifdef MOBIMO_HAS_REACH
+void addReachCommand(CLI::App& app, Context& context);
+#endif
 
 }  // namespace mobimo::cli

@@ -15,6 +15,12 @@ int main(int argc, char** argv) {
 #ifdef MOBIMO_HAS_ASSIST
   mobimo::cli::addPddlCommand(app, context);
 #endif
+#ifdef MOBIMO_HAS_IMITATION
+  mobimo::cli::addMocapCommand(app, context);
+#endif
+#ifdef MOBIMO_HAS_REACH
+  mobimo::cli::addReachCommand(app, context);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

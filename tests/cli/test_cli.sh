@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The CLI contract: --json prints exactly one JSON object, bad input exits 2 with a message
+# naming the file (and line), --help teaches.
+set -uo pipefail
+mobimo="$1"; root="$2"
+cd "$root"
+pass=0; fail=0
+check() {  # check NAME CONDITION-COMMAND...
+  local name="$1"; shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi
+}
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+
+"$mobimo" model info models/nao.urdf --json >"$tmp/nao.json" 2>"$tmp/err"; rc=$?
+check "model info exit 0" test "$rc" -eq 0
+check "model info is one JSON object with the contract fields" python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1]))
+assert d["name"]=="nao" and d["dof"]==25, d["dof"]
+assert abs(d["total_mass_kg"]-5.19535)<1e-5
+assert "r_gripper" in d["links"] and len(d["frames"])==len(d["links"])
+assert any(j["name"]=="RHipYawPitch" and j["mimic"]["joint"]=="LHipYawPitch" for j in d["joints"])
+' "$tmp/nao.json"
+"$mobimo" model info models/omnirob.urdf --json >"$tmp/omni.json"
+check "omnirob has 10 dof" python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))["dof"]==10' "$tmp/omni.json"
+
+printf '<robot name="r">\n<link name="a">\n</robot>\n' >"$tmp/broken.urdf"
+"$mobimo" model info "$tmp/broken.urdf" >/dev/null 2>"$tmp/err"; rc=$?
+check "malformed URDF exits 2" test "$rc" -eq 2
+check "malformed URDF message names file and line" grep -q "broken.urdf:[0-9]" "$tmp/err"
+
+printf '<robot name="r"><link name="a"/><joint name="j" type="revolute"><parent link="a"/><child link="b"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>' >"$tmp/incomplete.urdf"
+"$mobimo" model info "$tmp/incomplete.urdf" >/dev/null 2>"$tmp/err"; rc=$?
+check "incomplete URDF exits 2" test "$rc" -eq 2
+check "incomplete URDF names the missing link" grep -q "b" "$tmp/err"
+
+"$mobimo" model info /nonexistent.urdf >/dev/null 2>"$tmp/err"; rc=$?
+check "missing file exits 2" test "$rc" -eq 2
+"$mobimo" model info >/dev/null 2>&1; rc=$?
+check "missing argument exits 2" test "$rc" -eq 2
+"$mobimo" --help >"$tmp/help"; rc=$?
+check "help exits 0" test "$rc" -eq 0
+check "help lists commands" grep -q "model" "$tmp/help"
+
+"$mobimo" bench kinematics --robot models/omnirob.urdf --samples 2000 --json >"$tmp/bench.json"; rc=$?
+check "bench kinematics exit 0" test "$rc" -eq 0
+check "bench kinematics JSON fields" python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1]))
+for k in ["fk_ns","fk_kdl_ns","jac_ns","jac_kdl_ns"]: assert d[k]>0, k
+' "$tmp/bench.json"
+"$mobimo" bench kinematics --robot models/nao.urdf --chain nonsense >/dev/null 2>"$tmp/err"; rc=$?
+check "bad --chain exits 2" test "$rc" -eq 2
+
+echo "$pass passed, $fail failed"
+test "$fail" -eq 0

@@ -1,0 +1,140 @@
+// The IK hot paths allocate nothing: global operator new/delete are replaced in this test
+// executable by counting versions, and every solver and step runs with the counter armed.
+#include <gtest/gtest.h>
+#include <mobimo/core/ik.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "test_ik_common.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+
+void* countedAllocation(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t size) {
+  return countedAllocation(size);
+}
+void* operator new[](std::size_t size) {
+  return countedAllocation(size);
+}
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return countedAllocation(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return countedAllocation(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace mobimo::core {
+namespace {
+
+/// Counts allocations made while alive.
+class AllocationCounter {
+ public:
+  AllocationCounter() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~AllocationCounter() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+void runEverySolver(const ik_test::TestArm& arm, std::uint64_t seed) {
+  const Chain& chain = *arm.chain;
+  const int n = chain.dof();
+  // setup may allocate
+  ChainData data(chain);
+  IkWorkspace ws(chain, seed);
+  std::mt19937_64 rng(seed);
+  std::vector<IkTask> tasks;
+  std::vector<Eigen::VectorXd> seeds;
+  for (int t = 0; t < 40; ++t) {
+    const Transform tip =
+        chainForwardKinematics(chain, data, ik_test::randomConfiguration(chain, rng));
+    tasks.push_back(IkTask::pose(tip));
+    tasks.push_back(IkTask::position(tip.translation));
+    tasks.push_back(IkTask::positionAxis(tip.translation, tip.rotation.col(2)));
+    tasks.push_back(IkTask::masked(tip, kTaskPosition | kTaskYaw));
+    tasks.push_back(IkTask::masked(tip, kTaskZ | kTaskRoll | kTaskPitch, TaskAxes::Target));
+  }
+  for (size_t t = 0; t < tasks.size(); ++t)
+    seeds.push_back(ik_test::randomConfiguration(chain, rng));
+  WeightedDlsParams weighted;
+  weighted.joint_weights = Eigen::VectorXd::LinSpaced(n, 0.5, 1.5);
+  weighted.max_iterations = 100;
+  WeightedDlsParams unweighted;
+  unweighted.max_iterations = 100;
+  DlsParams predictive = DlsParams::toTolerance(200);
+  predictive.predictive_weighting = true;
+  Eigen::VectorXd q(n), qdot(n);
+  Vector6d twist = Vector6d::Constant(0.01);
+
+  AllocationCounter counter;
+  int converged = 0;
+  for (size_t t = 0; t < tasks.size(); ++t) {
+    q = seeds[t];
+    converged += solveExact(chain, data, ws, tasks[t], q).converged();
+    q = seeds[t];
+    solveDls(chain, data, ws, tasks[t], q, DlsParams::arm());
+    q = seeds[t];
+    solveDls(chain, data, ws, tasks[t], q, predictive);
+    q = seeds[t];
+    solveWeightedDls(chain, data, ws, tasks[t], q, weighted);
+    q = seeds[t];
+    solveWeightedDls(chain, data, ws, tasks[t], q, unweighted);
+    weightedDlsVelocity(chain, data, ws, tasks[t], twist, seeds[t], weighted, qdot);
+    dlsStep(chain, data, ws, tasks[t], seeds[t], DlsParams{}, qdot);
+  }
+  EXPECT_EQ(counter.count(), 0) << "allocations during " << tasks.size() << " x 7 solves on "
+                                << chain.rootName() << " -> " << chain.tipName();
+  EXPECT_GT(converged, static_cast<int>(tasks.size()) * 9 / 10);
+}
+
+TEST(IkAllocations, CounterWorks) {
+  AllocationCounter counter;
+  void* p = ::operator new(64);  // a direct call cannot be elided
+  ::operator delete(p);
+  EXPECT_EQ(counter.count(), 1);
+}
+
+TEST(IkAllocations, NoneDuringSolvesOnTheLwr) {
+  runEverySolver(ik_test::loadLwr(), 1);
+}
+
+TEST(IkAllocations, NoneDuringSolvesOnTheNaoArm) {
+  const std::optional<ik_test::TestArm> arm = ik_test::loadNaoRightArm();
+  if (!arm) GTEST_SKIP() << "models/nao.urdf does not exist yet";
+  runEverySolver(*arm, 2);
+}
+
+}  // namespace
+}  // namespace mobimo::core

@@ -1,0 +1,527 @@
+#include <mobimo/collision/collision_world.hpp>
+#include <mobimo/core/kinematics.hpp>
+
+#include "geometry.hpp"
+#include "narrowphase.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace mobimo::collision {
+
+namespace {
+
+enum class Kind { Link, Attached, Object };
+
+struct EntityShape {
+  detail::Geometry geometry;
+  core::Transform pose;      ///< in the link frame (Link, Attached) or in the world (Object)
+  core::Transform relative;  ///< Object: pose in the frame of the first shape (setObjectPose)
+};
+
+/// A named owner of shapes: a robot link, an attached object or an environment object.
+struct Entity {
+  std::string name;
+  Kind kind = Kind::Link;
+  int frame = -1;  ///< link frame (Link, Attached)
+  int body = -1;   ///< body carrying it; -1 for environment objects
+  std::vector<EntityShape> shapes;
+};
+
+/// One shape in the flat arrays the queries run over.
+struct Item {
+  const fcl::CollisionGeometryd* geometry = nullptr;  ///< owned by the entity's shape
+  int entity = 0;
+  int body = -1;          ///< -1: static, `local` is the world pose
+  core::Transform local;  ///< shape pose in the body frame (or world when static)
+  fcl::Transform3d world = fcl::Transform3d::Identity();
+  Eigen::Vector3d center_local = Eigen::Vector3d::Zero();
+  Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  detail::Primitive primitive = detail::Primitive::Other;
+};
+
+struct IndexPair {
+  int a = 0, b = 0;
+};
+
+using NamePair = std::pair<std::string, std::string>;
+
+NamePair ordered(std::string_view a, std::string_view b) {
+  return a < b ? NamePair{std::string(a), std::string(b)}
+               : NamePair{std::string(b), std::string(a)};
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  // robot description (copied from the model)
+  std::vector<core::Frame> frames;
+  std::vector<core::Transform> body_poses;  ///< dim bodies, last update
+  // entities: links first, then attached and environment objects in insertion order
+  std::vector<Entity> entities;
+  std::map<NamePair, bool> acm;  ///< true: allowed (not checked); false: checked (overrides SRDF)
+
+  // derived in rebuild(): items of moving entities first
+  std::vector<Item> items;
+  std::size_t num_dynamic_items = 0;
+  std::vector<int> first_item;                                 ///< dim entities
+  std::vector<IndexPair> self_pairs, env_pairs;                ///< item pairs
+  std::vector<IndexPair> self_entity_pairs, env_entity_pairs;  ///< entity pairs
+
+  // scratch reused by the queries
+  detail::NarrowPhase narrow_phase;
+  // nearest points; no signed distance: FCL 0.7's penetration estimates are unreliable (errors of
+  // centimetres for sphere-box) and assert for meshes and octrees
+  fcl::DistanceRequestd distance_request{true, false};
+  fcl::DistanceResultd distance_result;
+
+  int findEntity(std::string_view name) const {
+    for (std::size_t i = 0; i < entities.size(); ++i) {
+      if (entities[i].name == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  int findFrame(std::string_view name) const {
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      if (frames[i].name == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  bool isKnownName(std::string_view name) const {
+    return findFrame(name) >= 0 || findEntity(name) >= 0;
+  }
+  /// body carrying a named link or attached object; -1 for environment objects
+  int bodyOf(std::string_view name) const {
+    if (int f = findFrame(name); f >= 0) return frames[f].body;
+    if (int e = findEntity(name); e >= 0) return entities[e].body;
+    return -1;
+  }
+
+  bool allowed(std::string_view a, int body_a, std::string_view b, int body_b) const {
+    if (body_a >= 0 && body_a == body_b) return true;
+    const auto it = acm.find(ordered(a, b));
+    return it != acm.end() && it->second;
+  }
+
+  void checkNewName(const std::string& name) const {
+    if (name.empty()) throw std::invalid_argument("collision object name must not be empty");
+    if (findFrame(name) >= 0) {
+      throw std::invalid_argument("collision object name '" + name + "' is a link of the robot");
+    }
+    if (findEntity(name) >= 0) {
+      throw std::invalid_argument("collision object name '" + name + "' is already in use");
+    }
+  }
+
+  std::vector<EntityShape> buildShapes(const std::vector<PlacedShape>& shapes,
+                                       const std::string& context) const {
+    if (shapes.empty()) throw std::invalid_argument(context + " has no shapes");
+    std::vector<EntityShape> out;
+    out.reserve(shapes.size());
+    for (const auto& placed : shapes) {
+      out.push_back({detail::buildGeometry(placed.shape, context), placed.pose, {}});
+    }
+    return out;
+  }
+
+  void setItemWorld(Item& item, const core::Transform& pose) {
+    item.world.linear().noalias() = pose.rotation * item.local.rotation;
+    item.world.translation().noalias() = pose.rotation * item.local.translation + pose.translation;
+    item.center_world.noalias() =
+        item.world.linear() * item.center_local + item.world.translation();
+  }
+
+  void updateDynamic() {
+    for (std::size_t i = 0; i < num_dynamic_items; ++i) {
+      Item& item = items[i];
+      setItemWorld(item, body_poses[static_cast<std::size_t>(item.body)]);
+    }
+  }
+
+  void rebuild() {
+    items.clear();
+    first_item.assign(entities.size(), 0);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::size_t e = 0; e < entities.size(); ++e) {
+        const Entity& entity = entities[e];
+        if ((entity.kind == Kind::Object) != (pass == 1)) continue;
+        first_item[e] = static_cast<int>(items.size());
+        for (const auto& shape : entity.shapes) {
+          Item item;
+          item.geometry = shape.geometry.fcl.get();
+          item.entity = static_cast<int>(e);
+          item.body = entity.body;
+          item.local = entity.body >= 0 ? frames[entity.frame].placement * shape.pose : shape.pose;
+          item.center_local = shape.geometry.center;
+          item.radius = shape.geometry.radius;
+          item.primitive = detail::primitiveOf(*item.geometry);
+          if (entity.body < 0) setItemWorld(item, core::Transform::identity());
+          items.push_back(item);
+        }
+      }
+      if (pass == 0) num_dynamic_items = items.size();
+    }
+    updateDynamic();
+
+    self_pairs.clear();
+    env_pairs.clear();
+    self_entity_pairs.clear();
+    env_entity_pairs.clear();
+    const auto addPairs = [&](int a, int b, std::vector<IndexPair>& item_pairs,
+                              std::vector<IndexPair>& entity_pairs) {
+      const Entity& ea = entities[a];
+      const Entity& eb = entities[b];
+      if (allowed(ea.name, ea.body, eb.name, eb.body)) return;
+      entity_pairs.push_back({a, b});
+      for (std::size_t i = 0; i < ea.shapes.size(); ++i) {
+        for (std::size_t j = 0; j < eb.shapes.size(); ++j) {
+          item_pairs.push_back(
+              {first_item[a] + static_cast<int>(i), first_item[b] + static_cast<int>(j)});
+        }
+      }
+    };
+    const int n = static_cast<int>(entities.size());
+    for (int a = 0; a < n; ++a) {
+      if (entities[a].kind == Kind::Object) continue;
+      for (int b = a + 1; b < n; ++b) {
+        if (entities[b].kind != Kind::Object) addPairs(a, b, self_pairs, self_entity_pairs);
+      }
+    }
+    for (int a = 0; a < n; ++a) {
+      if (entities[a].kind == Kind::Object) continue;
+      for (int b = 0; b < n; ++b) {
+        if (entities[b].kind == Kind::Object) addPairs(a, b, env_pairs, env_entity_pairs);
+      }
+    }
+  }
+
+  /// bounding-sphere pre-test, then FCL's narrow phase
+  bool collide(const Item& a, const Item& b) {
+    const double rs = a.radius + b.radius;
+    if (!(rs >= 0.0) || (a.center_world - b.center_world).squaredNorm() > rs * rs) return false;
+    return narrow_phase.collide(a.geometry, a.primitive, a.world, b.geometry, b.primitive, b.world);
+  }
+
+  bool anyCollision(const std::vector<IndexPair>& pairs) {
+    for (const IndexPair& p : pairs) {
+      if (collide(items[p.a], items[p.b])) return true;
+    }
+    return false;
+  }
+
+  void collectColliding(const std::vector<IndexPair>& pairs, bool environment,
+                        std::vector<CollisionPair>& out) {
+    int last_a = -1, last_b = -1;  // item pairs of one entity pair are consecutive
+    for (const IndexPair& p : pairs) {
+      const Item& a = items[p.a];
+      const Item& b = items[p.b];
+      if (a.entity == last_a && b.entity == last_b) continue;
+      if (collide(a, b)) {
+        out.push_back({entities[a.entity].name, entities[b.entity].name, environment});
+        last_a = a.entity;
+        last_b = b.entity;
+      }
+    }
+  }
+
+  void closest(const std::vector<IndexPair>& pairs, bool environment, DistanceResult& best,
+               int& best_a, int& best_b, bool& best_env) {
+    for (const IndexPair& p : pairs) {
+      const Item& a = items[p.a];
+      const Item& b = items[p.b];
+      // the bounding spheres give a lower bound of the distance
+      const double bound = (a.center_world - b.center_world).norm() - a.radius - b.radius;
+      if (!(bound < best.distance)) continue;
+      distance_result.clear();
+      // FCL reports an unspecified negative value for pairs in contact: 0 then
+      const double d = std::max(0.0, fcl::distance(a.geometry, a.world, b.geometry, b.world,
+                                                   distance_request, distance_result));
+      if (d < best.distance) {
+        best.distance = d;
+        best.point_first = distance_result.nearest_points[0];
+        best.point_second = distance_result.nearest_points[1];
+        best_a = a.entity;
+        best_b = b.entity;
+        best_env = environment;
+      }
+    }
+  }
+};
+
+CollisionWorld::CollisionWorld(const core::Model& model, const std::vector<LinkGeometry>& links,
+                               const core::SemanticDescription& semantic)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  w.frames = model.frames;
+
+  // the robot starts at the neutral configuration
+  core::Data data(model);
+  core::forwardKinematics(model, data, model.neutralConfiguration());
+  w.body_poses = data.body_poses;
+
+  // one entity per link with shapes, in model frame order
+  std::vector<std::vector<const LinkGeometry*>> per_frame(model.frames.size());
+  for (const LinkGeometry& link : links) {
+    const auto frame = model.findFrame(link.link);
+    if (!frame) {
+      throw std::invalid_argument("collision geometry for unknown link '" + link.link +
+                                  "' (not in model '" + model.name + "')");
+    }
+    per_frame[static_cast<std::size_t>(*frame)].push_back(&link);
+  }
+  for (std::size_t f = 0; f < per_frame.size(); ++f) {
+    std::vector<PlacedShape> shapes;
+    for (const LinkGeometry* link : per_frame[f]) {
+      shapes.insert(shapes.end(), link->shapes.begin(), link->shapes.end());
+    }
+    if (shapes.empty()) continue;
+    Entity entity;
+    entity.name = model.frames[f].name;
+    entity.kind = Kind::Link;
+    entity.frame = static_cast<int>(f);
+    entity.body = model.frames[f].body;
+    entity.shapes = w.buildShapes(shapes, "link '" + entity.name + "'");
+    w.entities.push_back(std::move(entity));
+  }
+
+  for (const core::DisabledCollision& pair : semantic.disabled_collisions) {
+    for (const std::string* link : {&pair.link1, &pair.link2}) {
+      if (!model.findFrame(*link)) {
+        throw std::invalid_argument("disable_collisions names unknown link '" + *link +
+                                    "' (not in model '" + model.name + "')");
+      }
+    }
+    w.acm[ordered(pair.link1, pair.link2)] = true;
+  }
+  w.rebuild();
+}
+
+CollisionWorld CollisionWorld::fromUrdfFile(const core::Model& model,
+                                            const std::string& urdf_path) {
+  return CollisionWorld(model, readUrdfCollisionGeometry(urdf_path),
+                        core::loadSemanticDescriptionFor(urdf_path));
+}
+
+CollisionWorld::CollisionWorld(const CollisionWorld& other)
+    : impl_(std::make_unique<Impl>(*other.impl_)) {}
+CollisionWorld& CollisionWorld::operator=(const CollisionWorld& other) {
+  if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+  return *this;
+}
+CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
+CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
+CollisionWorld::~CollisionWorld() = default;
+
+void CollisionWorld::update(const core::Data& data) {
+  update(std::span<const core::Transform>(data.body_poses));
+}
+
+void CollisionWorld::update(std::span<const core::Transform> body_poses) {
+  Impl& w = *impl_;
+  if (body_poses.size() != w.body_poses.size()) {
+    throw std::invalid_argument("CollisionWorld::update: got " + std::to_string(body_poses.size()) +
+                                " body poses, the model has " +
+                                std::to_string(w.body_poses.size()) + " bodies");
+  }
+  std::copy(body_poses.begin(), body_poses.end(), w.body_poses.begin());
+  w.updateDynamic();
+}
+
+void CollisionWorld::addObject(const std::string& name, const Shape& shape,
+                               const core::Transform& pose) {
+  addObject(name, std::vector<PlacedShape>{{shape, pose}});
+}
+
+void CollisionWorld::addObject(const std::string& name, const std::vector<PlacedShape>& shapes) {
+  Impl& w = *impl_;
+  w.checkNewName(name);
+  Entity entity;
+  entity.name = name;
+  entity.kind = Kind::Object;
+  entity.shapes = w.buildShapes(shapes, "object '" + name + "'");
+  const core::Transform first_inverse = entity.shapes.front().pose.inverse();
+  for (EntityShape& shape : entity.shapes) shape.relative = first_inverse * shape.pose;
+  entity.shapes.front().relative = core::Transform::identity();
+  w.entities.push_back(std::move(entity));
+  w.rebuild();
+}
+
+bool CollisionWorld::removeObject(std::string_view name) {
+  Impl& w = *impl_;
+  const int e = w.findEntity(name);
+  if (e < 0 || w.entities[e].kind != Kind::Object) return false;
+  w.entities.erase(w.entities.begin() + e);
+  w.rebuild();
+  return true;
+}
+
+void CollisionWorld::setObjectPose(std::string_view name, const core::Transform& pose) {
+  Impl& w = *impl_;
+  const int e = w.findEntity(name);
+  if (e < 0 || w.entities[e].kind != Kind::Object) {
+    throw std::invalid_argument("setObjectPose: no environment object '" + std::string(name) + "'");
+  }
+  Entity& entity = w.entities[e];
+  // from the relative poses fixed at addObject, so that repeated moves do not accumulate error
+  for (std::size_t i = 0; i < entity.shapes.size(); ++i) {
+    entity.shapes[i].pose = pose * entity.shapes[i].relative;
+    Item& item = w.items[static_cast<std::size_t>(w.first_item[e]) + i];
+    item.local = entity.shapes[i].pose;
+    w.setItemWorld(item, core::Transform::identity());
+  }
+}
+
+bool CollisionWorld::hasObject(std::string_view name) const {
+  const int e = impl_->findEntity(name);
+  return e >= 0 && impl_->entities[e].kind == Kind::Object;
+}
+
+std::vector<std::string> CollisionWorld::objectNames() const {
+  std::vector<std::string> names;
+  for (const Entity& e : impl_->entities) {
+    if (e.kind == Kind::Object) names.push_back(e.name);
+  }
+  return names;
+}
+
+void CollisionWorld::attachObject(const std::string& name, std::string_view link,
+                                  const Shape& shape, const core::Transform& pose_in_link) {
+  attachObject(name, link, std::vector<PlacedShape>{{shape, pose_in_link}});
+}
+
+void CollisionWorld::attachObject(const std::string& name, std::string_view link,
+                                  const std::vector<PlacedShape>& shapes) {
+  Impl& w = *impl_;
+  const int frame = w.findFrame(link);
+  if (frame < 0) {
+    throw std::invalid_argument("attachObject '" + name + "': unknown link '" + std::string(link) +
+                                "'");
+  }
+  w.checkNewName(name);
+  Entity entity;
+  entity.name = name;
+  entity.kind = Kind::Attached;
+  entity.frame = frame;
+  entity.body = w.frames[frame].body;
+  entity.shapes = w.buildShapes(shapes, "attached object '" + name + "'");
+  w.entities.push_back(std::move(entity));
+  w.rebuild();
+}
+
+bool CollisionWorld::detachObject(std::string_view name) {
+  Impl& w = *impl_;
+  const int e = w.findEntity(name);
+  if (e < 0 || w.entities[e].kind != Kind::Attached) return false;
+  w.entities.erase(w.entities.begin() + e);
+  w.rebuild();
+  return true;
+}
+
+bool CollisionWorld::hasAttachedObject(std::string_view name) const {
+  const int e = impl_->findEntity(name);
+  return e >= 0 && impl_->entities[e].kind == Kind::Attached;
+}
+
+std::vector<std::string> CollisionWorld::attachedObjectNames() const {
+  std::vector<std::string> names;
+  for (const Entity& e : impl_->entities) {
+    if (e.kind == Kind::Attached) names.push_back(e.name);
+  }
+  return names;
+}
+
+void CollisionWorld::allowCollision(std::string_view first, std::string_view second, bool allowed) {
+  Impl& w = *impl_;
+  for (std::string_view name : {first, second}) {
+    if (!w.isKnownName(name)) {
+      throw std::invalid_argument("allowCollision: unknown link or object '" + std::string(name) +
+                                  "'");
+    }
+  }
+  w.acm[ordered(first, second)] = allowed;
+  w.rebuild();
+}
+
+bool CollisionWorld::isCollisionAllowed(std::string_view first, std::string_view second) const {
+  const Impl& w = *impl_;
+  for (std::string_view name : {first, second}) {
+    if (!w.isKnownName(name)) {
+      throw std::invalid_argument("isCollisionAllowed: unknown link or object '" +
+                                  std::string(name) + "'");
+    }
+  }
+  return w.allowed(first, w.bodyOf(first), second, w.bodyOf(second));
+}
+
+bool CollisionWorld::inCollision(CheckScope scope) {
+  Impl& w = *impl_;
+  if (scope != CheckScope::Environment && w.anyCollision(w.self_pairs)) return true;
+  return scope != CheckScope::Self && w.anyCollision(w.env_pairs);
+}
+
+std::vector<CollisionPair> CollisionWorld::collidingPairs(CheckScope scope) {
+  Impl& w = *impl_;
+  std::vector<CollisionPair> out;
+  if (scope != CheckScope::Environment) w.collectColliding(w.self_pairs, false, out);
+  if (scope != CheckScope::Self) w.collectColliding(w.env_pairs, true, out);
+  return out;
+}
+
+DistanceResult CollisionWorld::minimumDistance(CheckScope scope) {
+  Impl& w = *impl_;
+  DistanceResult best;
+  int a = -1, b = -1;
+  bool env = false;
+  if (scope != CheckScope::Environment) w.closest(w.self_pairs, false, best, a, b, env);
+  if (scope != CheckScope::Self) w.closest(w.env_pairs, true, best, a, b, env);
+  if (a >= 0) {
+    best.first = w.entities[a].name;
+    best.second = w.entities[b].name;
+    best.environment = env;
+  }
+  return best;
+}
+
+std::vector<std::string> CollisionWorld::linkNames() const {
+  std::vector<std::string> names;
+  for (const Entity& e : impl_->entities) {
+    if (e.kind == Kind::Link) names.push_back(e.name);
+  }
+  return names;
+}
+
+std::vector<std::pair<std::string, std::string>> CollisionWorld::checkedPairs(
+    CheckScope scope) const {
+  const Impl& w = *impl_;
+  std::vector<std::pair<std::string, std::string>> out;
+  const auto add = [&](const std::vector<IndexPair>& pairs) {
+    for (const IndexPair& p : pairs) out.emplace_back(w.entities[p.a].name, w.entities[p.b].name);
+  };
+  if (scope != CheckScope::Environment) add(w.self_entity_pairs);
+  if (scope != CheckScope::Self) add(w.env_entity_pairs);
+  return out;
+}
+
+std::size_t CollisionWorld::numShapePairs(CheckScope scope) const {
+  const Impl& w = *impl_;
+  std::size_t n = 0;
+  if (scope != CheckScope::Environment) n += w.self_pairs.size();
+  if (scope != CheckScope::Self) n += w.env_pairs.size();
+  return n;
+}
+
+std::vector<core::Transform> CollisionWorld::shapePoses(std::string_view name) const {
+  const Impl& w = *impl_;
+  std::vector<core::Transform> out;
+  const int e = w.findEntity(name);
+  if (e < 0) return out;
+  for (std::size_t i = 0; i < w.entities[e].shapes.size(); ++i) {
+    const Item& item = w.items[static_cast<std::size_t>(w.first_item[e]) + i];
+    out.push_back({item.world.linear(), item.world.translation()});
+  }
+  return out;
+}
+
+}  // namespace mobimo::collision

@@ -6,7 +6,14 @@
 #include <mobimo/core/kinematics.hpp>
 #include <mobimo/core/semantic.hpp>
 
+#include <mobimo/core/ik.hpp>
+#ifdef MOBIMO_HAS_COLLISION
+#include <mobimo/collision/collision_world.hpp>
+#endif
+
 #include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
 #include "kdl_peer.hpp"
@@ -54,14 +61,14 @@ double nanosecondsPerCall(int calls, F&& f) {
   return std::chrono::duration<double, std::nano>(Clock::now() - start).count() / calls;
 }
 
-[[maybe_unused]] double median(std::vector<double> values) {
+double median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
   return values[values.size() / 2];
 }
 
 nlohmann::json benchKinematics(const std::string& urdf, const std::string& chain_option,
-                               int samples, unsigned seed) {
+                               int samples, int ik_trials, int kdl_ik_trials, unsigned seed) {
   const core::Model model = core::buildModelFromUrdfFile(urdf);
   const core::SemanticDescription srdf = core::loadSemanticDescriptionFor(urdf);
   const ChainSpec spec = chooseChain(chain_option, srdf, urdf);
@@ -100,6 +107,53 @@ nlohmann::json benchKinematics(const std::string& urdf, const std::string& chain
     sink += jacobian(0, 0);
   });
 
+  // 6-D IK on reachable targets: FK of a random configuration, solved from another random one.
+  struct IkTrial {
+    core::Transform target;
+    Eigen::VectorXd seed;
+  };
+  std::vector<IkTrial> trials;
+  for (int i = 0; i < ik_trials; ++i) {
+    const Eigen::VectorXd goal = randomInLimits(chain, rng);
+    trials.push_back({chainForwardKinematics(chain, data, goal), randomInLimits(chain, rng)});
+  }
+  const core::ExactIkParams exact;  // tolerance 1e-6 m / 1e-6 rad
+  core::IkWorkspace workspace(chain, seed);
+  std::vector<double> ik_us;
+  int ik_success = 0;
+  Eigen::VectorXd q(chain.dof());
+  for (const IkTrial& trial : trials) {
+    q = trial.seed;
+    const auto start = Clock::now();
+    const core::IkResult result =
+        core::solveExact(chain, data, workspace, core::IkTask::pose(trial.target), q, exact);
+    ik_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+    ik_success += result.converged() ? 1 : 0;
+  }
+  // KDL's Newton-Raphson with joint limits, same targets, seeds and tolerance.
+  KDL::JntArray kdl_lower, kdl_upper;
+  kdl.limits(kdl_lower, kdl_upper);
+  KDL::ChainIkSolverVel_pinv kdl_velocity(kdl.chain());
+  KDL::ChainIkSolverPos_NR_JL kdl_ik(kdl.chain(), kdl_lower, kdl_upper, kdl_fk, kdl_velocity, 100,
+                                     exact.position_tolerance);
+  std::vector<double> kdl_us;
+  int kdl_success = 0;
+  const int kdl_trials = std::min(ik_trials, kdl_ik_trials);
+  for (int i = 0; i < kdl_trials; ++i) {
+    const IkTrial& trial = trials[static_cast<size_t>(i)];
+    KDL::JntArray seed_kdl, solution(kdl.chain().getNrOfJoints());
+    kdl.toKdl(trial.seed, seed_kdl);
+    KDL::Frame target;
+    for (int r = 0; r < 3; ++r) {
+      target.p(r) = trial.target.translation[r];
+      for (int c = 0; c < 3; ++c) target.M(r, c) = trial.target.rotation(r, c);
+    }
+    const auto start = Clock::now();
+    const int status = kdl_ik.CartToJnt(seed_kdl, target, solution);
+    kdl_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+    kdl_success += status >= 0 ? 1 : 0;
+  }
+
   nlohmann::json out = {{"robot", model.name},
                         {"chain", spec.root + ":" + spec.tip},
                         {"chain_dof", chain.dof()},
@@ -110,7 +164,37 @@ nlohmann::json benchKinematics(const std::string& urdf, const std::string& chain
                         {"jac_ns", jac_ns},
                         {"jac_kdl_ns", jac_kdl_ns},
                         {"jac_speedup", jac_kdl_ns / jac_ns},
-                        {"jac_includes_fk", true}};
+                        {"jac_includes_fk", true},
+                        {"ik6d_trials", ik_trials},
+                        {"ik6d_success", static_cast<double>(ik_success) / ik_trials},
+                        {"ik6d_median_us", median(ik_us)},
+                        {"ik6d_kdl_trials", kdl_trials},
+                        {"ik6d_kdl_success", static_cast<double>(kdl_success) / kdl_trials},
+                        {"ik6d_kdl_median_us", median(kdl_us)},
+                        {"ik6d_speedup", median(kdl_us) / median(ik_us)},
+                        {"ik6d_tolerance", exact.position_tolerance}};
+#ifdef MOBIMO_HAS_COLLISION
+  // Self-collision: pose update of every link shape plus the check of all enabled pairs.
+  collision::CollisionWorld world = collision::CollisionWorld::fromUrdfFile(model, urdf);
+  core::Data model_data(model);
+  std::vector<Eigen::VectorXd> full_configs;
+  for (int i = 0; i < kConfigs; ++i) {
+    Eigen::VectorXd full = model.neutralConfiguration();
+    chain.scatter(configs[static_cast<size_t>(i)], full);
+    full_configs.push_back(full);
+  }
+  int colliding = 0;
+  const int collision_samples = std::max(1, samples / 10);
+  const double collision_ns = nanosecondsPerCall(collision_samples, [&](int i) {
+    core::forwardKinematics(model, model_data, full_configs[static_cast<size_t>(i % kConfigs)]);
+    world.update(model_data);
+    colliding += world.inSelfCollision() ? 1 : 0;
+  });
+  out["selfcollision_ns"] = collision_ns;
+  out["selfcollision_includes_fk"] = true;
+  out["selfcollision_pairs"] = world.numShapePairs(collision::CheckScope::Self);
+  out["selfcollision_colliding_fraction"] = static_cast<double>(colliding) / collision_samples;
+#endif
   if (sink == 12345.678) out["sink"] = sink;
   return out;
 }
@@ -129,6 +213,8 @@ void addBenchCommand(CLI::App& app, Context& context) {
     std::string robot = "models/omnirob.urdf";
     std::string chain;
     int samples = 200000;
+    int ik_trials = 2000;
+    int kdl_ik_trials = 500;
     unsigned seed = 1;
     bool json = false;
   };
@@ -139,11 +225,20 @@ void addBenchCommand(CLI::App& app, Context& context) {
   kinematics->add_option("--samples", options->samples, "timed calls per measurement")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  kinematics->add_option("--ik-trials", options->ik_trials, "random reachable 6-D IK targets")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  kinematics->add_option("--kdl-ik-trials", options->kdl_ik_trials,
+                         "how many of those KDL's NR_JL solver gets (it is slow)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   kinematics->add_option("--seed", options->seed, "random seed")->capture_default_str();
   kinematics->add_flag("--json", options->json, "print one JSON object");
   kinematics->callback([options, &context] {
     const nlohmann::json result =
-        benchKinematics(options->robot, options->chain, options->samples, options->seed);
+        benchKinematics(options->robot, options->chain, options->samples,
+                                            options->ik_trials, options->kdl_ik_trials,
+                                            options->seed);
     if (options->json) {
       printJson(result);
     } else {

@@ -1,7 +1,12 @@
-// The IK hot paths allocate nothing: global operator new/delete are replaced in this test
-// executable by counting versions, and every solver and step runs with the counter armed.
+// Hot paths allocate nothing: global operator new/delete are replaced in this test executable
+// by counting versions, and FK, Jacobians, stability, manipulability and every IK solver run
+// with the counter armed.
 #include <gtest/gtest.h>
 #include <mobimo/core/ik.hpp>
+#include <mobimo/core/kinematics.hpp>
+#include <mobimo/core/manipulability.hpp>
+#include <mobimo/core/semantic.hpp>
+#include <mobimo/core/stability.hpp>
 
 #include <atomic>
 #include <cstdlib>
@@ -134,6 +139,45 @@ TEST(IkAllocations, NoneDuringSolvesOnTheNaoArm) {
   const std::optional<ik_test::TestArm> arm = ik_test::loadNaoRightArm();
   if (!arm) GTEST_SKIP() << "models/nao.urdf does not exist yet";
   runEverySolver(*arm, 2);
+}
+
+}  // namespace
+}  // namespace mobimo::core
+
+namespace mobimo::core {
+namespace {
+
+TEST(Allocations, KinematicsStabilityAndManipulabilityAllocateNothing) {
+  const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/nao.urdf";
+  const Model model = buildModelFromUrdfFile(urdf);
+  const std::vector<Sole> soles =
+      resolveSoles(model, loadSemanticDescriptionFor(urdf).soles);
+  ASSERT_EQ(soles.size(), 2u);
+  Data data(model);
+  const Chain chain(model, "r_sole", "r_gripper");
+  ChainData chain_data(chain);
+  Matrix6Xd jacobian(6, model.nq);
+  Eigen::Matrix3Xd com_jacobian(3, model.nq);
+  std::mt19937_64 rng(5);
+  std::vector<Eigen::VectorXd> configs;
+  for (int i = 0; i < 50; ++i) configs.push_back(0.3 * Eigen::VectorXd::Random(model.nq));
+  std::vector<Eigen::VectorXd> chain_configs;
+  for (const auto& q : configs) chain_configs.push_back(chain.gather(q));
+  double sink = 0.0;
+  const AllocationCounter counter;
+  for (size_t i = 0; i < configs.size(); ++i) {
+    forwardKinematics(model, data, configs[i]);
+    updateFramePoses(model, data);
+    computeFrameJacobian(model, data, model.frameIndex("r_gripper"), jacobian);
+    computeFrameJacobian(model, data, 3, jacobian, JacobianAxes::Local);
+    computeCenterOfMassJacobian(model, data, com_jacobian);
+    sink += centerOfMass(model, data).x();
+    sink += checkStaticStability(model, data, soles, 0.01).margin_m;
+    chainForwardKinematics(chain, chain_data, chain_configs[i]);
+    sink += yoshikawaManipulability(chainJacobian(chain, chain_data));
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(std::isfinite(sink));
 }
 
 }  // namespace

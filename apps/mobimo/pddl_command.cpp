@@ -1,0 +1,300 @@
+// `mobimo pddl ...` (plan, validate, ground) and `mobimo assist ...` (generate, bench).
+#ifdef MOBIMO_HAS_ASSIST
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "mobimo/assist/domestic_generator.hpp"
+#include "mobimo/assist/grounding.hpp"
+#include "mobimo/assist/pddl.hpp"
+#include "mobimo/assist/plan_validator.hpp"
+#include "mobimo/assist/task_search.hpp"
+
+namespace mobimo::cli {
+
+namespace {
+
+namespace assist = mobimo::assist;
+
+void requireFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError("cannot open file '" + path + "'");
+}
+
+std::string readText(const std::string& path) {
+  requireFile(path);
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+assist::SearchAlgorithm parseSearch(const std::string& name) {
+  if (name == "astar") return assist::SearchAlgorithm::AStar;
+  if (name == "gbfs") return assist::SearchAlgorithm::Gbfs;
+  throw InputError("unknown search '" + name + "' (expected astar or gbfs)");
+}
+
+struct PlanArgs {
+  std::string domain;
+  std::string problem;
+  std::string search = "gbfs";
+  std::string heuristic = "lmcut";
+  double time_limit = 60.0;
+  bool full_grounding = false;
+  bool no_reduction = false;
+  bool json = false;
+};
+
+struct ValidateArgs {
+  std::string domain;
+  std::string problem;
+  std::string plan;
+  bool json = false;
+};
+
+struct GenerateArgs {
+  int objects = 50;
+  std::uint64_t seed = 1;
+  std::string goal = "s5";
+  std::string out;
+};
+
+struct BenchArgs {
+  std::string domain = "scenes/assist/domestic.pddl";
+  std::vector<int> objects = {50, 200, 1000};
+  std::uint64_t seed = 1;
+  std::string goal = "s5";
+  std::string search = "gbfs";
+  bool json = false;
+};
+
+int runPlan(const PlanArgs& a) {
+  requireFile(a.domain);
+  requireFile(a.problem);
+  const assist::Domain domain = assist::loadDomain(a.domain);
+  const assist::Problem problem = assist::loadProblem(a.problem, domain);
+  assist::PlannerOptions options;
+  options.algorithm = parseSearch(a.search);
+  if (a.heuristic != "lmcut" && a.heuristic != "hmax") {
+    throw InputError("unknown heuristic '" + a.heuristic + "' (expected lmcut or hmax)");
+  }
+  options.admissible = a.heuristic == "hmax" ? assist::AdmissibleHeuristic::HMax
+                                             : assist::AdmissibleHeuristic::LmCut;
+  options.time_limit_s = a.time_limit;
+  options.incremental_grounding = !a.full_grounding;
+  options.object_reduction = !a.no_reduction;
+  const assist::PlanResult r = assist::planProblem(domain, problem, options);
+  const bool solved = r.status == assist::SearchStatus::Solved;
+  if (a.json) {
+    printJson({{"solved", solved},
+               {"status", assist::toString(r.status)},
+               {"plan", r.plan},
+               {"cost", r.cost},
+               {"length", r.plan.size()},
+               {"expanded", r.expanded},
+               {"search_ms", r.search_ms},
+               {"ground_ms", r.ground_ms},
+               {"atoms", r.atoms},
+               {"actions", r.actions},
+               {"objects", r.objects},
+               {"reductions", r.reductions},
+               {"search", a.search}});
+  } else {
+    for (const auto& step : r.plan) std::cout << step << "\n";
+    std::cerr << (solved ? "solved" : assist::toString(r.status)) << ": " << r.plan.size()
+              << " steps, cost " << r.cost << ", " << r.expanded << " expanded, ground "
+              << r.ground_ms << " ms, search " << r.search_ms << " ms\n";
+  }
+  return solved ? 0 : 1;
+}
+
+int runValidate(const ValidateArgs& a) {
+  requireFile(a.domain);
+  requireFile(a.problem);
+  const assist::Domain domain = assist::loadDomain(a.domain);
+  const assist::Problem problem = assist::loadProblem(a.problem, domain);
+  const auto plan =
+      assist::parsePlan(readText(a.plan), std::filesystem::path(a.plan).filename().string());
+  const assist::ValidationResult v = assist::validatePlan(domain, problem, plan);
+  if (a.json) {
+    nlohmann::json j = {{"valid", v.valid},
+                        {"reason", v.reason},
+                        {"cost", v.cost},
+                        {"steps", plan.size()},
+                        {"steps_applied", v.steps_applied}};
+    j["failed_step"] = v.failed_step ? nlohmann::json(*v.failed_step + 1) : nlohmann::json(nullptr);
+    printJson(j);
+  } else if (v.valid) {
+    std::cout << "valid: " << plan.size() << " steps, cost " << v.cost << "\n";
+  } else {
+    std::cout << "invalid: " << v.reason << "\n";
+  }
+  return v.valid ? 0 : 1;
+}
+
+int runGround(const PlanArgs& a) {
+  requireFile(a.domain);
+  requireFile(a.problem);
+  const assist::Domain domain = assist::loadDomain(a.domain);
+  const assist::Problem problem = assist::loadProblem(a.problem, domain);
+  const assist::GroundTask task = assist::ground(domain, problem);
+  nlohmann::json by_schema = nlohmann::json::object();
+  for (const auto& action : task.actions) {
+    if (action.schema < 0) continue;
+    auto& slot = by_schema[domain.actions[static_cast<std::size_t>(action.schema)].name];
+    slot = slot.is_null() ? 1 : slot.get<int>() + 1;
+  }
+  const nlohmann::json j = {{"atoms", task.numAtoms()},
+                            {"actions_by_schema", by_schema},
+                            {"actions", task.numRealActions()},
+                            {"layers", task.stats.layers},
+                            {"goal_relaxed_reachable", task.stats.goal_relaxed_reachable},
+                            {"join_steps", task.stats.join_steps},
+                            {"ground_ms", task.stats.ms}};
+  if (a.json) {
+    printJson(j);
+  } else {
+    std::cout << j.dump() << "\n";
+  }
+  return 0;
+}
+
+int runGenerate(const GenerateArgs& a) {
+  assist::DomesticGeneratorOptions options;
+  options.objects = a.objects;
+  options.seed = a.seed;
+  options.goal = assist::parseDomesticGoal(a.goal);
+  const std::string text = assist::generateDomesticProblem(options);
+  if (a.out.empty()) {
+    std::cout << text;
+  } else {
+    std::ofstream out(a.out, std::ios::binary);
+    if (!out) throw InputError("cannot write file '" + a.out + "'");
+    out << text;
+  }
+  return 0;
+}
+
+int runBench(const BenchArgs& a) {
+  requireFile(a.domain);
+  const assist::Domain domain = assist::loadDomain(a.domain);
+  nlohmann::json sizes = nlohmann::json::array();
+  bool all_solved = true;
+  for (const int n : a.objects) {
+    assist::DomesticGeneratorOptions g;
+    g.objects = n;
+    g.seed = a.seed;
+    g.goal = assist::parseDomesticGoal(a.goal);
+    const std::string text = assist::generateDomesticProblem(g);
+    const auto t0 = std::chrono::steady_clock::now();
+    const assist::Problem problem = assist::parseProblem(text, domain, "generated");
+    assist::PlannerOptions options;
+    options.algorithm = parseSearch(a.search);
+    const assist::PlanResult r = assist::planProblem(domain, problem, options);
+    const double plan_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const bool solved = r.status == assist::SearchStatus::Solved;
+    all_solved = all_solved && solved;
+    sizes.push_back({{"objects", n},
+                     {"plan_ms", plan_ms},
+                     {"ground_ms", r.ground_ms},
+                     {"search_ms", r.search_ms},
+                     {"atoms", r.atoms},
+                     {"actions", r.actions},
+                     {"planned_objects", r.objects},
+                     {"expanded", r.expanded},
+                     {"solved", solved},
+                     {"plan_length", r.plan.size()},
+                     {"cost", r.cost}});
+    if (!a.json) {
+      std::cout << "objects " << n << ": plan_ms " << plan_ms << " (" << r.atoms << " atoms, "
+                << r.actions << " actions, " << r.plan.size() << " steps)\n";
+    }
+  }
+  if (a.json)
+    printJson({{"goal", a.goal}, {"seed", a.seed}, {"search", a.search}, {"sizes", sizes}});
+  return all_solved ? 0 : 1;
+}
+
+}  // namespace
+
+void addPddlCommand(CLI::App& app, Context& context) {
+  // ---------------------------------------------------------------- pddl
+  CLI::App* pddl = app.add_subcommand("pddl", "PDDL planning: plan, validate, ground");
+  pddl->require_subcommand(1);
+
+  auto plan_args = std::make_shared<PlanArgs>();
+  CLI::App* plan = pddl->add_subcommand(
+      "plan", "Plan a PDDL problem; prints one (action args) per line (exit 1: no plan)");
+  plan->add_option("domain", plan_args->domain, "domain file")->required();
+  plan->add_option("problem", plan_args->problem, "problem file")->required();
+  plan->add_option("--search", plan_args->search, "astar (optimal, h_max) or gbfs (h_FF)")
+      ->capture_default_str();
+  plan->add_option("--heuristic", plan_args->heuristic, "astar: lmcut or hmax (both admissible)")
+      ->capture_default_str();
+  plan->add_option("--time-limit", plan_args->time_limit, "search time limit [s]")
+      ->capture_default_str();
+  plan->add_flag("--full-grounding", plan_args->full_grounding,
+                 "gbfs: ground the whole reachable task at once");
+  plan->add_flag("--no-reduction", plan_args->no_reduction,
+                 "gbfs: plan on the full problem only (no object-importance reduction)");
+  plan->add_flag("--json", plan_args->json, "print {solved, plan, cost, expanded, search_ms, ...}");
+  plan->callback([plan_args, &context] { context.exit_code = runPlan(*plan_args); });
+
+  auto ground_args = std::make_shared<PlanArgs>();
+  CLI::App* ground = pddl->add_subcommand("ground", "Ground a problem and print its size");
+  ground->add_option("domain", ground_args->domain, "domain file")->required();
+  ground->add_option("problem", ground_args->problem, "problem file")->required();
+  ground->add_flag("--json", ground_args->json, "print {atoms, actions, layers, ground_ms, ...}");
+  ground->callback([ground_args, &context] { context.exit_code = runGround(*ground_args); });
+
+  auto validate_args = std::make_shared<ValidateArgs>();
+  CLI::App* validate = pddl->add_subcommand(
+      "validate", "Replay a plan and check every precondition and the goal (exit 1: invalid)");
+  validate->add_option("domain", validate_args->domain, "domain file")->required();
+  validate->add_option("problem", validate_args->problem, "problem file")->required();
+  validate->add_option("plan", validate_args->plan, "plan file: one (action args) per line")
+      ->required();
+  validate->add_flag("--json", validate_args->json,
+                     "print {valid, failed_step, reason, cost, steps}");
+  validate->callback(
+      [validate_args, &context] { context.exit_code = runValidate(*validate_args); });
+
+  // ---------------------------------------------------------------- assist
+  CLI::App* assist_app =
+      app.add_subcommand("assist", "Service assistant: problem generator, bench");
+  assist_app->require_subcommand(1);
+
+  auto gen_args = std::make_shared<GenerateArgs>();
+  CLI::App* generate =
+      assist_app->add_subcommand("generate", "Write a random problem of the domestic domain");
+  generate->add_option("--objects", gen_args->objects, "number of objects (>= 20)")
+      ->capture_default_str();
+  generate->add_option("--seed", gen_args->seed, "random seed")->capture_default_str();
+  generate->add_option("--goal", gen_args->goal, "study task s1..s5")->capture_default_str();
+  generate->add_option("--out", gen_args->out, "output file (default: stdout)");
+  generate->callback([gen_args, &context] { context.exit_code = runGenerate(*gen_args); });
+
+  auto bench_args = std::make_shared<BenchArgs>();
+  CLI::App* bench = assist_app->add_subcommand(
+      "bench", "Plan generated problems of growing size; prints plan_ms per size");
+  bench->add_option("--domain", bench_args->domain, "domain file")->capture_default_str();
+  bench->add_option("--objects", bench_args->objects, "sizes, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  bench->add_option("--seed", bench_args->seed, "random seed")->capture_default_str();
+  bench->add_option("--goal", bench_args->goal, "study task s1..s5")->capture_default_str();
+  bench->add_option("--search", bench_args->search, "astar or gbfs")->capture_default_str();
+  bench->add_flag("--json", bench_args->json, "print {sizes:[{objects, plan_ms, ...}]}");
+  bench->callback([bench_args, &context] { context.exit_code = runBench(*bench_args); });
+}
+
+}  // namespace mobimo::cli
+
+#endif  // MOBIMO_HAS_ASSIST

@@ -120,7 +120,7 @@ const Transform& chainForwardKinematics(const Chain& chain, ChainData& data,
     previous = &data.element_poses[i];
   }
   const Transform& pose = *previous;
-  data.tip_pose = pose * chain.tipFixed();
+  detail::composeTransforms(pose, chain.tipFixed(), data.tip_pose);
   return data.tip_pose;
 }
 

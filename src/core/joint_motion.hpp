@@ -11,7 +11,7 @@
 
 namespace mobimo::core::detail {
 
-/// sin and cos of x, |error| < 4e-16 for |x| < 1e5 (libm beyond that).
+/// sin and cos of x, |error| < 1e-15 for |x| < 1e5 (libm beyond that).
 inline void fastSinCos(double x, double& s, double& c) {
   if (!(std::abs(x) < 1e5)) {
     s = std::sin(x);
@@ -19,8 +19,9 @@ inline void fastSinCos(double x, double& s, double& c) {
     return;
   }
   constexpr double kTwoOverPi = 0.63661977236758134308;
-  constexpr double kPiOver2Hi = 1.5707963267948966;  // Cody-Waite split of pi/2
-  constexpr double kPiOver2Lo = 6.123233995736766e-17;
+  // Cody-Waite split of pi/2 (fdlibm): the head has 33 significant bits, so k * head is exact
+  constexpr double kPiOver2Hi = 1.57079632673412561417e+00;
+  constexpr double kPiOver2Lo = 6.07710050650619224932e-11;
   constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
   const double k = (x * kTwoOverPi + kRound) - kRound;
   const double r = (x - k * kPiOver2Hi) - k * kPiOver2Lo;  // |r| <= pi/4

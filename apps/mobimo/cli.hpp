@@ -35,6 +35,13 @@ void addPddlCommand(CLI::App& app, Context& context);
 #endif
 #ifdef MOBIMO_HAS_IMITATION
 void addMocapCommand(CLI::App& app, Context& context);
+void addImitateCommand(CLI::App& app, Context& context);
+#endif
+#ifdef MOBIMO_HAS_PLAN
+void addPlanCommand(CLI::App& app, Context& context);
+#endif
+#ifdef MOBIMO_HAS_MOTOR
+void addMotorCommand(CLI::App& app, Context& context);
 #endif
 #ifdef MOBIMO_HAS_REACH
 void addReachCommand(CLI::App& app, Context& context);

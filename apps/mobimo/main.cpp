@@ -17,6 +17,13 @@ int main(int argc, char** argv) {
 #endif
 #ifdef MOBIMO_HAS_IMITATION
   mobimo::cli::addMocapCommand(app, context);
+  mobimo::cli::addImitateCommand(app, context);
+#endif
+#ifdef MOBIMO_HAS_PLAN
+  mobimo::cli::addPlanCommand(app, context);
+#endif
+#ifdef MOBIMO_HAS_MOTOR
+  mobimo::cli::addMotorCommand(app, context);
 #endif
 #ifdef MOBIMO_HAS_REACH
   mobimo::cli::addReachCommand(app, context);

@@ -1,0 +1,148 @@
+// mobimo plan: task-constrained motion planning with BI²RRT* and its variants on a scene file.
+#ifdef MOBIMO_HAS_PLAN
+#include "cli.hpp"
+
+#include <mobimo/core/kinematics.hpp>
+#include <mobimo/plan/bi2rrtstar.hpp>
+#include <mobimo/plan/path_validator.hpp>
+#include <mobimo/plan/robot_problem.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <numbers>
+
+namespace mobimo::cli {
+namespace {
+
+struct PlanOptions {
+  std::string scene, planner = "bi2rrtstar", out;
+  double time_s = 5.0;
+  std::uint64_t seed = 1;
+  bool faithful = false, json = false;
+};
+
+nlohmann::json poseJson(const core::Transform& t) {
+  const Eigen::Vector3d rpy = core::rpyFromRotation(t.rotation);
+  return {{"xyz", {t.translation.x(), t.translation.y(), t.translation.z()}},
+          {"rpy", {rpy.x(), rpy.y(), rpy.z()}}};
+}
+
+int runPlan(const PlanOptions& o) {
+  const auto variant = plan::rrtVariantFromString(o.planner);
+  if (!variant)
+    throw InputError("unknown planner '" + o.planner +
+                     "' (bi2rrtstar, birrtstar, informed_rrtstar, rrtstar, rrt_connect, rrt)");
+  const scene::Scene scene = scene::loadScene(o.scene);
+  plan::RobotProblemOptions popt;
+  popt.improved = !o.faithful;
+  popt.seed = o.seed;
+  plan::RobotPlanningContext context(scene, popt);
+  plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(*variant, !o.faithful);
+  params.seed = o.seed;
+  plan::Bi2RrtStar planner(params);
+  planner.setup(context.problem());
+  const plan::PlannerStatus status = planner.solve(plan::timeLimit(o.time_s));
+  const plan::PlannerStatistics& stats = planner.statistics();
+  std::vector<Eigen::VectorXd> path = planner.path();
+  // unwrap circular joints so that straight-line interpolation of the file is the path
+  for (std::size_t i = 1; i < path.size(); ++i)
+    for (int k = 0; k < context.model().nq; ++k)
+      if (context.space().wraps[static_cast<std::size_t>(k)])
+        path[i][k] =
+            path[i - 1][k] + std::remainder(path[i][k] - path[i - 1][k], 2 * std::numbers::pi);
+  plan::PathValidation validation;
+  if (!path.empty())
+    validation = plan::validatePath(context.model(), context.world(), scene.ee_link,
+                                    context.constraint(), path);
+  nlohmann::json result = {
+      {"scene", scene.name},
+      {"planner", o.planner},
+      {"mode", o.faithful ? "faithful" : "improved"},
+      {"status", plan::toString(status)},
+      {"solved", status == plan::PlannerStatus::Solved},
+      {"cost", path.empty() ? nlohmann::json(nullptr) : nlohmann::json(stats.best_cost)},
+      {"first_solution_s", stats.first_solution_s < 0 ? nlohmann::json(nullptr)
+                                                      : nlohmann::json(stats.first_solution_s)},
+      {"iterations", stats.iterations},
+      {"nodes", stats.nodes},
+      {"waypoints", path.size()},
+      {"max_constraint_violation", validation.max_constraint_violation},
+      {"valid", validation.valid},
+  };
+  if (!validation.valid && !path.empty()) result["invalid_reason"] = validation.reason;
+  if (!o.out.empty()) {
+    const core::Model& model = context.model();
+    nlohmann::json waypoints = nlohmann::json::array();
+    for (const Eigen::VectorXd& q : path)
+      waypoints.push_back(std::vector<double>(q.data(), q.data() + q.size()));
+    core::Transform ee_in_flange;
+    if (const auto flange = model.findFrame("lwr_flange")) {
+      core::Data data(model);
+      core::forwardKinematics(model, data, context.start());
+      ee_in_flange = core::framePose(model, data, *flange).inverse() *
+                     core::framePose(model, data, context.eeFrame());
+    }
+    nlohmann::json file = {{"joint_names", model.variable_names},
+                           {"waypoints", waypoints},
+                           {"ee_link", scene.ee_link},
+                           {"ee_in_flange", poseJson(ee_in_flange)}};
+    if (const auto& c = context.constraint()) {
+      file["task_frame"] = poseJson(c->frame);
+      nlohmann::json bounds = nlohmann::json::array();
+      std::vector<int> tcc;
+      for (int i = 0; i < 6; ++i) {
+        bounds.push_back({c->lower[i], c->upper[i]});
+        tcc.push_back(c->t_cc[static_cast<std::size_t>(i)] ? 1 : 0);
+      }
+      file["t_cc"] = tcc;
+      file["bounds"] = bounds;
+    } else {
+      file["task_frame"] = nullptr;
+      file["t_cc"] = {0, 0, 0, 0, 0, 0};
+      file["bounds"] = nlohmann::json::array();
+    }
+    std::ofstream out(o.out);
+    if (!out) throw InputError(o.out + ": cannot write the path file");
+    out << file.dump(1) << "\n";
+  }
+  if (o.json) {
+    printJson(result);
+  } else {
+    std::cout << o.planner << " on " << scene.name << ": " << plan::toString(status);
+    if (!path.empty())
+      std::cout << ", cost " << stats.best_cost << ", first solution after "
+                << stats.first_solution_s << " s, " << path.size() << " waypoints, "
+                << (validation.valid ? "valid" : "INVALID (" + validation.reason + ")");
+    std::cout << ", " << stats.iterations << " iterations\n";
+  }
+  return status == plan::PlannerStatus::Solved && validation.valid ? 0 : 1;
+}
+
+}  // namespace
+
+void addPlanCommand(CLI::App& app, Context& context) {
+  auto options = std::make_shared<PlanOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "plan", "Plan a (task-constrained) path on a scene with BI²RRT* or one of its variants");
+  cmd->add_option("--scene", options->scene, "scene file (YAML, SCENES.md)")->required();
+  cmd->add_option("--planner", options->planner,
+                  "bi2rrtstar | birrtstar | informed_rrtstar | rrtstar | rrt_connect | rrt");
+  cmd->add_option("--time", options->time_s, "planning time [s]");
+  cmd->add_option("--seed", options->seed, "random seed");
+  cmd->add_option("--out", options->out, "write the path (JSON) here");
+  cmd->add_flag("--faithful", options->faithful, "the reference code's choices (no improvements)");
+  cmd->add_flag("--json", options->json, "print one JSON object");
+  cmd->callback([options, &context] {
+    try {
+      context.exit_code = runPlan(*options);
+    } catch (const scene::SceneError& e) {
+      throw InputError(e.what());
+    } catch (const plan::ProblemError& e) {
+      throw InputError(e.what());
+    }
+  });
+}
+
+}  // namespace mobimo::cli
+#endif

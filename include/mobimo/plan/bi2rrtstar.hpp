@@ -1,0 +1,103 @@
+#pragma once
+// BI²RRT* (seed Chapter 5, Algorithms 7-9) and the RRT family derived from it by feature flags:
+// RRT, RRT*, Informed RRT*, Bi-RRT*, RRT-Connect, BI²RRT* -- all anytime.
+//
+//   plan::Bi2RrtStar planner(plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar));
+//   planner.setup(problem);
+//   auto status = planner.solve(plan::timeLimit(5.0));   // resumable
+//   if (status == plan::PlannerStatus::Solved) path = planner.path();
+//   planner.clear();
+//
+// Cost: prismatic plus revolute path length. Nearest neighbours: linear scan (faithful) or a k-d
+// tree (nanoflann) with the k_RRT* rule (improved).
+#include <mobimo/plan/planning_problem.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mobimo::plan {
+
+/// Returns true when the planner must stop; checked once per iteration.
+using TerminationCondition = std::function<bool()>;
+/// Stop after `seconds` of wall time counted from this call.
+TerminationCondition timeLimit(double seconds);
+
+enum class PlannerStatus {
+  Solved,        ///< a path exists (exact: it joins start and goal)
+  Timeout,       ///< no path when the termination condition fired
+  InvalidStart,  ///< the start root is not valid
+  InvalidGoal,   ///< the goal root is not valid
+};
+const char* toString(PlannerStatus status);
+
+enum class RrtVariant { Rrt, RrtStar, InformedRrtStar, BiRrtStar, RrtConnect, Bi2RrtStar };
+/// "rrt", "rrtstar", "informed_rrtstar", "birrtstar", "rrt_connect", "bi2rrtstar".
+const char* toString(RrtVariant variant);
+std::optional<RrtVariant> rrtVariantFromString(const std::string& name);
+
+/// Feature flags and numbers; defaults are the seed author's planner (ALGORITHMS.md 4, facts).
+struct Bi2RrtStarParams {
+  bool bidirectional = true;  ///< two trees, greedy connect, tree swap (Alg. 7 lines 20-32)
+  bool informed = true;       ///< two informed ellipsoids after the first solution (Alg. 8)
+  bool optimize = true;       ///< best-parent search + rewiring with recursive cost update
+  /// Optimize from the first iteration (classical RRT*); false: only once a solution exists,
+  /// plus best-parent search when the nearest-neighbour extension fails (Alg. 7 line 10).
+  bool optimize_before_solution = false;
+  /// Improved mode (uniform ball sampling, theta wrap, k-d tree with k_RRT*, best parent
+  /// ordered by cost + distance). Faithful: the reference code's choices.
+  bool improved = true;
+  double step = 0.4;              ///< extension step [rad or m] (reference: 0.4)
+  double near_radius = 1.5;       ///< faithful: near-node radius (reference: 1.5)
+  int max_near = 20;              ///< faithful: at most this many near nodes (reference: 20)
+  double goal_bias = 0.05;        ///< unidirectional: probability of sampling the goal
+  int max_extension_steps = 200;  ///< cap on steps of one extendTree call
+  std::uint64_t seed = 1;
+
+  static Bi2RrtStarParams variant(RrtVariant v, bool improved = true);
+};
+
+/// Anytime statistics of one planner run (since setup or clear).
+struct PlannerStatistics {
+  long iterations = 0;
+  std::size_t nodes = 0;         ///< in both trees
+  double first_solution_s = -1;  ///< -1 before the first solution
+  long first_solution_iteration = -1;
+  double best_cost = 0;     ///< +inf before the first solution
+  double solve_time_s = 0;  ///< accumulated over solve() calls
+  /// (time [s], cost) each time the best cost improved.
+  std::vector<std::pair<double, double>> cost_history;
+};
+
+class Bi2RrtStar {
+ public:
+  explicit Bi2RrtStar(Bi2RrtStarParams params = {});
+  ~Bi2RrtStar();
+  Bi2RrtStar(Bi2RrtStar&&) noexcept;
+  Bi2RrtStar& operator=(Bi2RrtStar&&) noexcept;
+
+  /// Take the problem (copied) and plant the trees. Throws std::invalid_argument on dimension
+  /// mismatches or a missing validity check.
+  void setup(const PlanningProblem& problem);
+  /// Grow the trees until `stop` fires; resumes where the last call ended.
+  PlannerStatus solve(const TerminationCondition& stop);
+  /// Forget the trees and statistics (setup must be called again).
+  void clear();
+
+  bool hasSolution() const;
+  /// Best path from start to goal (waypoints dim n); empty without a solution.
+  std::vector<Eigen::VectorXd> path() const;
+  const PlannerStatistics& statistics() const;
+  const Bi2RrtStarParams& params() const { return params_; }
+
+ private:
+  struct Impl;
+  Bi2RrtStarParams params_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mobimo::plan

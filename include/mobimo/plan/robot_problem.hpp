@@ -1,0 +1,73 @@
+#pragma once
+// A scene as a planning problem for the tree planners: joint space with the scene's base bounds,
+// validity = joint limits + collision world + task bounds, projection = first-order retraction,
+// tree roots from configurations or from end-effector poses by IK (seed Section 5.2.2).
+#include <mobimo/core/chain.hpp>
+#include <mobimo/plan/planning_problem.hpp>
+#include <mobimo/plan/retraction.hpp>
+#include <mobimo/scene/scene.hpp>
+
+#include <optional>
+#include <string>
+
+namespace mobimo::plan {
+
+struct RobotProblemOptions {
+  bool improved = true;         ///< improved or faithful retraction and angle wrap
+  RetractionParams retraction;  ///< `improved` is overwritten by the field above
+  /// [m or rad] allowed excess over a bound in the planner checks; 0 keeps slack for edges
+  /// under the validator tolerance (1e-3).
+  double constraint_tolerance = 0.0;
+  double edge_resolution = 0.025;  ///< planner edge checks [rad or m of joint distance]
+  int ik_attempts = 50;            ///< IK seeds tried per end-effector root
+  double goal_seed_sigma = 0.3;    ///< [rad or m] Gaussian seeds around the start (goal IK)
+  std::uint64_t seed = 1;          ///< IK seeds
+};
+
+/// Bad or infeasible planning input (no IK solution, a root in collision): message names it.
+class ProblemError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Owns the model, the collision world and the constraint of one scene. One per thread; the
+/// PlanningProblem it makes refers to it (keep it alive while planning).
+class RobotPlanningContext {
+ public:
+  explicit RobotPlanningContext(const scene::Scene& scene, RobotProblemOptions options = {});
+
+  const scene::Scene& scene() const { return scene_; }
+  const core::Model& model() const { return model_; }
+  collision::CollisionWorld& world() { return world_; }
+  const std::optional<TaskConstraint>& constraint() const { return constraint_; }
+  int eeFrame() const { return ee_frame_; }
+  const Eigen::VectorXd& start() const { return start_; }  ///< dim nq
+  const Eigen::VectorXd& goal() const { return goal_; }    ///< dim nq
+  /// Joint limits intersected with the scene's world bounds for world-aligned prismatic joints.
+  const ConfigurationSpace& space() const { return space_; }
+
+  /// World pose of the end-effector link at q (dim nq).
+  core::Transform eePose(const Eigen::VectorXd& q);
+  /// Limits, collision, task bounds (+ tolerance).
+  bool isValid(const Eigen::VectorXd& q);
+  /// Constraint violation at q [m or rad]; 0 without a constraint.
+  double violation(const Eigen::VectorXd& q);
+  /// The problem for the tree planners (its functions call this context).
+  PlanningProblem problem();
+
+ private:
+  Eigen::VectorXd solveRoot(const scene::Endpoint& e, const char* what, bool around_start);
+
+  scene::Scene scene_;
+  RobotProblemOptions options_;
+  core::Model model_;
+  core::Data data_;
+  collision::CollisionWorld world_;
+  int ee_frame_ = 0;
+  std::optional<TaskConstraint> constraint_;
+  std::optional<FirstOrderRetraction> retraction_;
+  ConfigurationSpace space_;
+  Eigen::VectorXd start_, goal_;
+};
+
+}  // namespace mobimo::plan

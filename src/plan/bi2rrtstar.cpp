@@ -1,0 +1,542 @@
+// BI²RRT* (seed Algorithms 7-9) and its feature-flag variants.
+#include <mobimo/plan/bi2rrtstar.hpp>
+#include <mobimo/plan/informed_sampling.hpp>
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+namespace mobimo::plan {
+
+TerminationCondition timeLimit(double seconds) {
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(seconds));
+  return [end] { return std::chrono::steady_clock::now() >= end; };
+}
+
+const char* toString(PlannerStatus status) {
+  switch (status) {
+    case PlannerStatus::Solved:
+      return "solved";
+    case PlannerStatus::Timeout:
+      return "timeout";
+    case PlannerStatus::InvalidStart:
+      return "invalid_start";
+    case PlannerStatus::InvalidGoal:
+      return "invalid_goal";
+  }
+  return "?";
+}
+
+const char* toString(RrtVariant variant) {
+  switch (variant) {
+    case RrtVariant::Rrt:
+      return "rrt";
+    case RrtVariant::RrtStar:
+      return "rrtstar";
+    case RrtVariant::InformedRrtStar:
+      return "informed_rrtstar";
+    case RrtVariant::BiRrtStar:
+      return "birrtstar";
+    case RrtVariant::RrtConnect:
+      return "rrt_connect";
+    case RrtVariant::Bi2RrtStar:
+      return "bi2rrtstar";
+  }
+  return "?";
+}
+
+std::optional<RrtVariant> rrtVariantFromString(const std::string& name) {
+  for (RrtVariant v : {RrtVariant::Rrt, RrtVariant::RrtStar, RrtVariant::InformedRrtStar,
+                       RrtVariant::BiRrtStar, RrtVariant::RrtConnect, RrtVariant::Bi2RrtStar})
+    if (name == toString(v)) return v;
+  return std::nullopt;
+}
+
+Bi2RrtStarParams Bi2RrtStarParams::variant(RrtVariant v, bool improved) {
+  Bi2RrtStarParams p;
+  p.improved = improved;
+  switch (v) {
+    case RrtVariant::Rrt:
+      p.bidirectional = false, p.informed = false, p.optimize = false;
+      break;
+    case RrtVariant::RrtStar:
+      p.bidirectional = false, p.informed = false, p.optimize = true;
+      p.optimize_before_solution = true;
+      break;
+    case RrtVariant::InformedRrtStar:
+      p.bidirectional = false, p.informed = true, p.optimize = true;
+      p.optimize_before_solution = true;
+      break;
+    case RrtVariant::BiRrtStar:
+      p.bidirectional = true, p.informed = false, p.optimize = true;
+      break;
+    case RrtVariant::RrtConnect:
+      p.bidirectional = true, p.informed = false, p.optimize = false;
+      break;
+    case RrtVariant::Bi2RrtStar:
+      p.bidirectional = true, p.informed = true, p.optimize = true;
+      break;
+  }
+  return p;
+}
+
+namespace {
+
+enum class ExtState { Failed, Progress, Reached };
+
+struct Node {
+  Eigen::VectorXd q;
+  int parent = -1;
+  double cost_p = 0, cost_r = 0;  ///< cost-to-reach, prismatic and revolute parts
+  double edge_p = 0, edge_r = 0;  ///< cost of the edge from the parent
+  std::vector<int> children;
+  double cost() const { return cost_p + cost_r; }
+};
+
+struct Cloud {
+  const std::vector<Node>* nodes = nullptr;
+  std::size_t kdtree_get_point_count() const { return nodes->size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return (*nodes)[i].q[static_cast<Eigen::Index>(d)];
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+using KdIndex =
+    nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud,
+                                               -1, std::size_t>;
+
+struct Tree {
+  std::vector<Node> nodes;
+  Cloud cloud;
+  std::unique_ptr<KdIndex> index;
+};
+
+struct Extension {
+  ExtState state = ExtState::Failed;
+  int parent = -1;
+  std::vector<Eigen::VectorXd> segments;
+};
+
+struct Connection {
+  int n0 = -1, n1 = -1;  ///< node in the start tree, node in the goal tree
+};
+
+}  // namespace
+
+struct Bi2RrtStar::Impl {
+  Bi2RrtStarParams params;
+  PlanningProblem problem;
+  std::mt19937_64 rng;
+  std::array<Tree, 2> trees;  // 0: start, 1: goal (never moved: the clouds point into them)
+  int a = 0, b = 1;
+  std::vector<Connection> connections;
+  int best = -1;
+  double best_cost = std::numeric_limits<double>::infinity();
+  double best_p = 0, best_r = 0;
+  PlannerStatistics stats;
+  std::optional<PlannerStatus> invalid;
+  std::optional<InformedEllipsoid> ellipse_p, ellipse_r;
+  std::vector<int> p_dims, r_dims;
+  std::vector<int> wrap_dims;
+  Eigen::VectorXd goal_unwrapped;
+
+  void init(const PlanningProblem& p) {
+    problem = p;
+    const int n = problem.space.dim();
+    if (n <= 0 || problem.space.upper.size() != n || problem.start.size() != n ||
+        problem.goal.size() != n || static_cast<int>(problem.space.prismatic.size()) != n ||
+        static_cast<int>(problem.space.wraps.size()) != n)
+      throw std::invalid_argument("Bi2RrtStar::setup: inconsistent problem dimensions");
+    if (!problem.is_valid) throw std::invalid_argument("Bi2RrtStar::setup: no validity check");
+    rng.seed(params.seed);
+    for (int i = 0; i < n; ++i) {
+      (problem.space.prismatic[static_cast<std::size_t>(i)] ? p_dims : r_dims).push_back(i);
+      if (problem.space.wraps[static_cast<std::size_t>(i)]) wrap_dims.push_back(i);
+    }
+    if (!params.improved) {
+      // faithful: no angle wrap
+      std::fill(problem.space.wraps.begin(), problem.space.wraps.end(), false);
+      wrap_dims.clear();
+    }
+    for (int t = 0; t < 2; ++t) {
+      trees[static_cast<std::size_t>(t)].nodes.clear();
+      trees[static_cast<std::size_t>(t)].cloud.nodes = &trees[static_cast<std::size_t>(t)].nodes;
+      trees[static_cast<std::size_t>(t)].index.reset();
+    }
+    Eigen::VectorXd s = problem.start, g = problem.goal;
+    problem.space.normalize(s);
+    problem.space.normalize(g);
+    if (!problem.space.inBounds(s) || !problem.is_valid(s))
+      invalid = PlannerStatus::InvalidStart;
+    else if (!problem.space.inBounds(g) || !problem.is_valid(g))
+      invalid = PlannerStatus::InvalidGoal;
+    addNode(0, s, -1);
+    addNode(1, g, -1);
+    goal_unwrapped = s + problem.space.difference(s, g);
+    const auto part = [&](const std::vector<int>& dims, const Eigen::VectorXd& q) {
+      Eigen::VectorXd v(static_cast<Eigen::Index>(dims.size()));
+      for (std::size_t i = 0; i < dims.size(); ++i) v[static_cast<Eigen::Index>(i)] = q[dims[i]];
+      return v;
+    };
+    if (!p_dims.empty()) ellipse_p.emplace(part(p_dims, s), part(p_dims, goal_unwrapped));
+    if (!r_dims.empty()) ellipse_r.emplace(part(r_dims, s), part(r_dims, goal_unwrapped));
+    best_cost = std::numeric_limits<double>::infinity();
+    stats.best_cost = best_cost;
+  }
+
+  int addNode(int t, const Eigen::VectorXd& q, int parent) {
+    Tree& tree = trees[static_cast<std::size_t>(t)];
+    Node node;
+    node.q = q;
+    node.parent = parent;
+    if (parent >= 0) {
+      Node& par = tree.nodes[static_cast<std::size_t>(parent)];
+      std::tie(node.edge_p, node.edge_r) = problem.space.edgeCost(par.q, q);
+      node.cost_p = par.cost_p + node.edge_p;
+      node.cost_r = par.cost_r + node.edge_r;
+    }
+    tree.nodes.push_back(std::move(node));
+    const int id = static_cast<int>(tree.nodes.size()) - 1;
+    if (parent >= 0) tree.nodes[static_cast<std::size_t>(parent)].children.push_back(id);
+    if (params.improved) {
+      if (!tree.index)
+        tree.index = std::make_unique<KdIndex>(problem.space.dim(), tree.cloud,
+                                               nanoflann::KDTreeSingleIndexAdaptorParams(16));
+      else
+        tree.index->addPoints(static_cast<std::size_t>(id), static_cast<std::size_t>(id));
+    }
+    ++stats.nodes;
+    return id;
+  }
+
+  // ---- neighbours -------------------------------------------------------------------------
+
+  /// k nearest (true distance, index), ascending; the k-d tree queries every wrap shift.
+  std::vector<std::pair<double, int>> kNearest(int t, const Eigen::VectorXd& q, std::size_t k) {
+    const Tree& tree = trees[static_cast<std::size_t>(t)];
+    std::vector<std::pair<double, int>> out;
+    k = std::min(k, tree.nodes.size());
+    if (!params.improved || !tree.index) {
+      out.reserve(tree.nodes.size());
+      for (std::size_t i = 0; i < tree.nodes.size(); ++i)
+        out.emplace_back(problem.space.distance(q, tree.nodes[i].q), static_cast<int>(i));
+      std::partial_sort(out.begin(), out.begin() + static_cast<long>(k), out.end());
+      out.resize(k);
+      return out;
+    }
+    const std::size_t shifts = std::size_t{1} << std::min<std::size_t>(wrap_dims.size(), 3);
+    std::vector<std::size_t> idx(k);
+    std::vector<double> d2(k);
+    Eigen::VectorXd query(q.size());
+    for (std::size_t s = 0; s < shifts; ++s) {
+      query = q;
+      for (std::size_t w = 0; w < wrap_dims.size() && w < 3; ++w) {
+        if (!(s & (std::size_t{1} << w))) continue;
+        const int d = wrap_dims[w];
+        const double range = problem.space.upper[d] - problem.space.lower[d];
+        query[d] += q[d] > 0.5 * (problem.space.upper[d] + problem.space.lower[d]) ? -range : range;
+      }
+      nanoflann::KNNResultSet<double, std::size_t> result(k);
+      result.init(idx.data(), d2.data());
+      tree.index->findNeighbors(result, query.data(), nanoflann::SearchParams());
+      for (std::size_t i = 0; i < result.size(); ++i) {
+        const int id = static_cast<int>(idx[i]);
+        if (std::none_of(out.begin(), out.end(), [&](const auto& p) { return p.second == id; }))
+          out.emplace_back(problem.space.distance(q, tree.nodes[idx[i]].q), id);
+      }
+    }
+    std::sort(out.begin(), out.end());
+    if (out.size() > k) out.resize(k);
+    return out;
+  }
+
+  int nearest(int t, const Eigen::VectorXd& q) { return kNearest(t, q, 1).front().second; }
+
+  /// Near nodes of q in the order the best-parent search tries them.
+  std::vector<int> nearNodes(int t, const Eigen::VectorXd& q) {
+    const Tree& tree = trees[static_cast<std::size_t>(t)];
+    std::vector<std::pair<double, int>> near;
+    if (params.improved) {
+      const double d = problem.space.dim();
+      const double n = static_cast<double>(tree.nodes.size());
+      const auto k = static_cast<std::size_t>(
+          std::ceil(std::numbers::e * (1.0 + 1.0 / d) * std::log(n + 1.0)));
+      near = kNearest(t, q, std::max<std::size_t>(k, 1));
+      for (auto& [dist, id] : near) dist += tree.nodes[static_cast<std::size_t>(id)].cost();
+    } else {
+      near = kNearest(t, q, static_cast<std::size_t>(params.max_near));
+      std::erase_if(near, [&](const auto& p) { return p.first > params.near_radius; });
+      for (auto& [dist, id] : near) dist = tree.nodes[static_cast<std::size_t>(id)].cost();
+    }
+    std::sort(near.begin(), near.end());
+    std::vector<int> ids;
+    ids.reserve(near.size());
+    for (const auto& p : near) ids.push_back(p.second);
+    return ids;
+  }
+
+  // ---- local planning ---------------------------------------------------------------------
+
+  bool edgeValid(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+    const double d = problem.space.distance(from, to);
+    const int steps = static_cast<int>(std::ceil(d / problem.edge_resolution));
+    for (int s = 1; s < steps; ++s)
+      if (!problem.is_valid(problem.space.interpolate(from, to, static_cast<double>(s) / steps)))
+        return false;
+    return true;
+  }
+
+  /// Algorithm 9.
+  Extension extend(int t, int from, const Eigen::VectorXd& target) {
+    Extension ext;
+    ext.parent = from;
+    Eigen::VectorXd q_nn =
+        trees[static_cast<std::size_t>(t)].nodes[static_cast<std::size_t>(from)].q;
+    for (int step = 0; step < params.max_extension_steps; ++step) {
+      const double d = problem.space.distance(q_nn, target);
+      if (d < 1e-12) {
+        ext.state = ExtState::Reached;
+        break;
+      }
+      const bool at_target = d <= params.step;
+      Eigen::VectorXd q_new =
+          at_target ? target : problem.space.interpolate(q_nn, target, params.step / d);
+      if (problem.constrained() && (params.improved || !at_target)) {
+        if (!problem.project(q_new)) break;
+        problem.space.normalize(q_new);
+      }
+      // isConfigValid: limits, backprojection, divergence, collision and task bounds, edge
+      if (!problem.space.inBounds(q_new)) break;
+      if (problem.space.distance(q_new, q_nn) < 1e-9) break;
+      const double d_new = problem.space.distance(q_new, target);
+      if (d_new >= d) break;
+      if (!problem.is_valid(q_new) || !edgeValid(q_nn, q_new)) break;
+      ext.segments.push_back(q_new);
+      ext.state = ExtState::Progress;
+      q_nn = q_new;
+      if (d_new < 1e-9) {
+        ext.state = ExtState::Reached;
+        break;
+      }
+    }
+    return ext;
+  }
+
+  int insert(int t, const Extension& ext) {
+    int parent = ext.parent;
+    for (const Eigen::VectorXd& q : ext.segments) parent = addNode(t, q, parent);
+    return parent;
+  }
+
+  // ---- optimization -----------------------------------------------------------------------
+
+  void propagate(Tree& tree, int id) {
+    for (int c : tree.nodes[static_cast<std::size_t>(id)].children) {
+      Node& child = tree.nodes[static_cast<std::size_t>(c)];
+      const Node& par = tree.nodes[static_cast<std::size_t>(id)];
+      child.cost_p = par.cost_p + child.edge_p;
+      child.cost_r = par.cost_r + child.edge_r;
+      propagate(tree, c);
+    }
+  }
+
+  void rewire(int t, int last) {
+    Tree& tree = trees[static_cast<std::size_t>(t)];
+    const Eigen::VectorXd q_last = tree.nodes[static_cast<std::size_t>(last)].q;
+    for (int n : nearNodes(t, q_last)) {
+      if (n == last || n == tree.nodes[static_cast<std::size_t>(last)].parent || n == 0 ||
+          tree.nodes[static_cast<std::size_t>(n)].parent < 0)
+        continue;
+      const auto [ep, er] =
+          problem.space.edgeCost(q_last, tree.nodes[static_cast<std::size_t>(n)].q);
+      const double via = tree.nodes[static_cast<std::size_t>(last)].cost() + ep + er;
+      if (via >= tree.nodes[static_cast<std::size_t>(n)].cost() - 1e-12) continue;
+      if (!edgeValid(q_last, tree.nodes[static_cast<std::size_t>(n)].q)) continue;
+      Node& node = tree.nodes[static_cast<std::size_t>(n)];
+      auto& siblings = tree.nodes[static_cast<std::size_t>(node.parent)].children;
+      std::erase(siblings, n);
+      node.parent = last;
+      node.edge_p = ep;
+      node.edge_r = er;
+      node.cost_p = tree.nodes[static_cast<std::size_t>(last)].cost_p + ep;
+      node.cost_r = tree.nodes[static_cast<std::size_t>(last)].cost_r + er;
+      tree.nodes[static_cast<std::size_t>(last)].children.push_back(n);
+      propagate(tree, n);  // recursive cost update
+    }
+  }
+
+  void updateSolution(double now) {
+    for (std::size_t i = 0; i < connections.size(); ++i) {
+      const Node& n0 = trees[0].nodes[static_cast<std::size_t>(connections[i].n0)];
+      const Node& n1 = trees[1].nodes[static_cast<std::size_t>(connections[i].n1)];
+      const auto [ep, er] = problem.space.edgeCost(n0.q, n1.q);
+      const double p = n0.cost_p + n1.cost_p + ep, r = n0.cost_r + n1.cost_r + er;
+      if (p + r < best_cost - 1e-12) {
+        if (best < 0) {
+          stats.first_solution_s = now;
+          stats.first_solution_iteration = stats.iterations;
+        }
+        best = static_cast<int>(i);
+        best_cost = p + r;
+        best_p = p;
+        best_r = r;
+        stats.cost_history.emplace_back(now, best_cost);
+      } else if (static_cast<int>(i) == best) {
+        best_cost = p + r, best_p = p, best_r = r;
+      }
+    }
+    stats.best_cost = best_cost;
+  }
+
+  void addConnection(int t, int node_t, int node_other) {
+    connections.push_back(t == 0 ? Connection{node_t, node_other} : Connection{node_other, node_t});
+  }
+
+  // ---- sampling (Algorithm 8) -------------------------------------------------------------
+
+  Eigen::VectorXd uniformSample() {
+    const int n = problem.space.dim();
+    Eigen::VectorXd q(n);
+    for (int i = 0; i < n; ++i) {
+      std::uniform_real_distribution<double> u(problem.space.lower[i], problem.space.upper[i]);
+      q[i] = u(rng);
+    }
+    return q;
+  }
+
+  Eigen::VectorXd sample() {
+    if (!params.bidirectional) {
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      if (u(rng) < params.goal_bias) return trees[1].nodes[0].q;
+    }
+    if (best >= 0 && params.informed) {
+      const bool uniform = params.improved;
+      for (int attempt = 0; attempt < 200; ++attempt) {
+        Eigen::VectorXd q(problem.space.dim());
+        if (ellipse_p) {
+          const Eigen::VectorXd s = ellipse_p->sample(best_p, rng, uniform);
+          for (std::size_t i = 0; i < p_dims.size(); ++i)
+            q[p_dims[i]] = s[static_cast<Eigen::Index>(i)];
+        }
+        if (ellipse_r) {
+          const Eigen::VectorXd s = ellipse_r->sample(best_r, rng, uniform);
+          for (std::size_t i = 0; i < r_dims.size(); ++i)
+            q[r_dims[i]] = s[static_cast<Eigen::Index>(i)];
+        }
+        problem.space.normalize(q);
+        if (problem.space.inBounds(q)) return q;
+      }
+    }
+    return uniformSample();
+  }
+
+  // ---- Algorithm 7 ------------------------------------------------------------------------
+
+  void iterate(const std::function<double()>& clock) {
+    ++stats.iterations;
+    const Eigen::VectorXd q_rand = sample();
+    const bool solved = best >= 0;
+    const bool optimize = params.optimize && (params.optimize_before_solution || solved);
+    Extension chosen;
+    std::vector<int> near;
+    const bool skip_nn = params.improved && optimize;  // the near set contains the nearest node
+    if (!skip_nn) chosen = extend(a, nearest(a, q_rand), q_rand);
+    if (params.optimize && (optimize || chosen.state == ExtState::Failed)) {
+      near = nearNodes(a, q_rand);
+      for (int n : near) {  // bestParentSearch: cheapest near node that makes progress
+        Extension e = extend(a, n, q_rand);
+        if (e.state != ExtState::Failed) {
+          chosen = std::move(e);
+          break;
+        }
+      }
+    }
+    if (chosen.state == ExtState::Failed) {
+      if (params.bidirectional) std::swap(a, b);
+      return;
+    }
+    const int last = insert(a, chosen);
+    if (optimize) rewire(a, last);
+    const Eigen::VectorXd q_last =
+        trees[static_cast<std::size_t>(a)].nodes[static_cast<std::size_t>(last)].q;
+    if (params.bidirectional) {
+      // connect (greedy): extend T_b towards T_a.last
+      const Extension c = extend(b, nearest(b, q_last), q_last);
+      if (c.state != ExtState::Failed || c.parent >= 0) {
+        const int last_b = c.state == ExtState::Failed ? -1 : insert(b, c);
+        if (c.state == ExtState::Reached) addConnection(a, last, last_b < 0 ? c.parent : last_b);
+      }
+    } else {
+      const Eigen::VectorXd& goal = trees[1].nodes[0].q;
+      if (problem.space.distance(q_last, goal) <= params.step && edgeValid(q_last, goal))
+        addConnection(0, last, 0);
+    }
+    updateSolution(clock());
+    if (params.bidirectional) std::swap(a, b);
+  }
+};
+
+Bi2RrtStar::Bi2RrtStar(Bi2RrtStarParams params) : params_(params) {}
+Bi2RrtStar::~Bi2RrtStar() = default;
+Bi2RrtStar::Bi2RrtStar(Bi2RrtStar&&) noexcept = default;
+Bi2RrtStar& Bi2RrtStar::operator=(Bi2RrtStar&&) noexcept = default;
+
+void Bi2RrtStar::setup(const PlanningProblem& problem) {
+  impl_ = std::make_unique<Impl>();
+  impl_->params = params_;
+  impl_->init(problem);
+}
+
+PlannerStatus Bi2RrtStar::solve(const TerminationCondition& stop) {
+  if (!impl_) throw std::logic_error("Bi2RrtStar::solve: call setup() first");
+  if (impl_->invalid) return *impl_->invalid;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double base = impl_->stats.solve_time_s;
+  const std::function<double()> clock = [&] {
+    return base + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  while (!stop()) impl_->iterate(clock);
+  impl_->stats.solve_time_s =
+      base + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return impl_->best >= 0 ? PlannerStatus::Solved : PlannerStatus::Timeout;
+}
+
+void Bi2RrtStar::clear() {
+  impl_.reset();
+}
+
+bool Bi2RrtStar::hasSolution() const {
+  return impl_ && impl_->best >= 0;
+}
+
+std::vector<Eigen::VectorXd> Bi2RrtStar::path() const {
+  std::vector<Eigen::VectorXd> out;
+  if (!hasSolution()) return out;
+  const Connection& c = impl_->connections[static_cast<std::size_t>(impl_->best)];
+  for (int n = c.n0; n >= 0; n = impl_->trees[0].nodes[static_cast<std::size_t>(n)].parent)
+    out.push_back(impl_->trees[0].nodes[static_cast<std::size_t>(n)].q);
+  std::reverse(out.begin(), out.end());
+  for (int n = c.n1; n >= 0; n = impl_->trees[1].nodes[static_cast<std::size_t>(n)].parent) {
+    const Eigen::VectorXd& q = impl_->trees[1].nodes[static_cast<std::size_t>(n)].q;
+    if (impl_->problem.space.distance(out.back(), q) > 1e-12) out.push_back(q);
+  }
+  return out;
+}
+
+const PlannerStatistics& Bi2RrtStar::statistics() const {
+  static const PlannerStatistics empty{};
+  return impl_ ? impl_->stats : empty;
+}
+
+}  // namespace mobimo::plan

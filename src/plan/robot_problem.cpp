@@ -1,0 +1,177 @@
+// Scene -> planning problem for the tree planners.
+#include <mobimo/core/ik.hpp>
+#include <mobimo/core/kinematics.hpp>
+#include <mobimo/plan/robot_problem.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace mobimo::plan {
+
+RobotPlanningContext::RobotPlanningContext(const scene::Scene& scene, RobotProblemOptions options)
+    : scene_(scene),
+      options_(options),
+      model_(core::buildModelFromUrdfFile(scene.robot_path)),
+      data_(model_),
+      world_(scene::buildCollisionWorld(scene_, model_)) {
+  options_.retraction.improved = options_.improved;
+  ee_frame_ = model_.frameIndex(scene_.ee_link);
+  const int nq = model_.nq;
+  // configuration space: joint limits, world bounds on world-aligned prismatic root joints
+  space_.lower = model_.lower_limits;
+  space_.upper = model_.upper_limits;
+  space_.prismatic.assign(static_cast<std::size_t>(nq), false);
+  space_.wraps.assign(static_cast<std::size_t>(nq), false);
+  core::forwardKinematics(model_, data_, model_.neutralConfiguration());
+  for (std::size_t bi = 1; bi < model_.bodies.size(); ++bi) {
+    const core::Body& body = model_.bodies[bi];
+    const int v = body.variable;
+    if (v < 0) continue;
+    bool root_fixed = true;  // every ancestor joint prismatic: the axis is fixed in the world
+    for (int p = body.parent; p > 0; p = model_.bodies[static_cast<std::size_t>(p)].parent)
+      if (model_.bodies[static_cast<std::size_t>(p)].type != core::JointType::Prismatic)
+        root_fixed = false;
+    if (body.type == core::JointType::Prismatic) {
+      space_.prismatic[static_cast<std::size_t>(v)] = true;
+      if (!root_fixed) continue;
+      const Eigen::Vector3d axis = data_.body_poses[bi].rotation.col(2);
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(std::abs(axis[k]) - 1.0) > 1e-9) continue;
+        space_.lower[v] = std::max(space_.lower[v], scene_.bounds_min[k]);
+        space_.upper[v] = std::min(space_.upper[v], scene_.bounds_max[k]);
+      }
+    } else if (options_.improved &&
+               space_.upper[v] - space_.lower[v] >= 2 * std::numbers::pi - 1e-6) {
+      space_.wraps[static_cast<std::size_t>(v)] = true;
+    }
+  }
+  for (int k = 0; k < nq; ++k)
+    if (!std::isfinite(space_.lower[k]) || !std::isfinite(space_.upper[k])) {
+      space_.lower[k] = -std::numbers::pi, space_.upper[k] = std::numbers::pi;
+      space_.wraps[static_cast<std::size_t>(k)] = options_.improved;
+    }
+  // roots and constraint
+  start_ = solveRoot(scene_.start, "start", false);
+  if (scene_.constraint) {
+    TaskConstraint c;
+    c.frame = scene_.constraint->frame_is_start ? eePose(start_) : scene_.constraint->frame;
+    c.t_cc = scene_.constraint->t_cc;
+    for (int i = 0; i < 6; ++i) {
+      c.lower[i] = scene_.constraint->bounds[static_cast<std::size_t>(i)][0];
+      c.upper[i] = scene_.constraint->bounds[static_cast<std::size_t>(i)][1];
+    }
+    if (c.any()) {
+      constraint_ = c;
+      retraction_.emplace(model_, ee_frame_, c, options_.retraction);
+    }
+  }
+  if (!isValid(start_))
+    throw ProblemError(scene_.source +
+                       ": the start configuration is in collision, outside the "
+                       "limits or violates the task constraint");
+  goal_ = solveRoot(scene_.goal, "goal", true);
+  if (!isValid(goal_))
+    throw ProblemError(scene_.source +
+                       ": the goal configuration is in collision, outside the "
+                       "limits or violates the task constraint");
+}
+
+core::Transform RobotPlanningContext::eePose(const Eigen::VectorXd& q) {
+  core::forwardKinematics(model_, data_, q);
+  return core::framePose(model_, data_, ee_frame_);
+}
+
+double RobotPlanningContext::violation(const Eigen::VectorXd& q) {
+  if (!constraint_) return 0.0;
+  return constraintViolation(*constraint_, taskDisplacement(constraint_->frame, eePose(q)));
+}
+
+bool RobotPlanningContext::isValid(const Eigen::VectorXd& q) {
+  if (!space_.inBounds(q)) return false;
+  core::forwardKinematics(model_, data_, q);
+  if (constraint_ &&
+      constraintViolation(
+          *constraint_,
+          taskDisplacement(constraint_->frame, core::framePose(model_, data_, ee_frame_))) >
+          options_.constraint_tolerance)
+    return false;
+  world_.update(data_);
+  return !world_.inCollision();
+}
+
+Eigen::VectorXd RobotPlanningContext::solveRoot(const scene::Endpoint& e, const char* what,
+                                                bool around_start) {
+  if (e.config) {
+    Eigen::VectorXd q = *e.config;
+    return q;
+  }
+  const core::Chain chain(model_, model_.frames.front().name, scene_.ee_link);
+  core::ChainData cdata(chain);
+  core::IkWorkspace ws(chain, options_.seed + (around_start ? 7 : 3));
+  std::mt19937_64 rng(options_.seed * 7919 + (around_start ? 1 : 0));
+  std::normal_distribution<double> gauss(0.0, options_.goal_seed_sigma);
+  core::ExactIkParams params;
+  params.max_restarts = 0;
+  const core::IkTask task = core::IkTask::pose(*e.ee_pose);
+  core::Vector6d start_ee_shift = core::Vector6d::Zero();
+  if (around_start) {
+    const core::Transform s = eePose(start_);
+    start_ee_shift.head<3>() = e.ee_pose->translation - s.translation;
+  }
+  for (int attempt = 0; attempt < options_.ik_attempts; ++attempt) {
+    Eigen::VectorXd q_model;
+    if (around_start) {
+      // seed Section 5.2.2: Gaussian seeds around the start (base shifted with the end effector)
+      q_model = start_;
+      for (int k = 0; k < model_.nq; ++k) q_model[k] += gauss(rng);
+      // world-aligned prismatic joints follow the end-effector displacement
+      for (std::size_t bi = 1; bi < model_.bodies.size(); ++bi) {
+        const core::Body& body = model_.bodies[bi];
+        if (body.type != core::JointType::Prismatic || body.parent != 0 || body.variable < 0)
+          continue;
+        core::forwardKinematics(model_, data_, start_);
+        const Eigen::Vector3d axis = data_.body_poses[bi].rotation.col(2);
+        q_model[body.variable] += axis.dot(start_ee_shift.head<3>());
+      }
+    } else {
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      q_model = Eigen::VectorXd(model_.nq);
+      for (int k = 0; k < model_.nq; ++k)
+        q_model[k] = space_.lower[k] + u(rng) * (space_.upper[k] - space_.lower[k]);
+    }
+    q_model = model_.clampToLimits(q_model);
+    Eigen::VectorXd qc = chain.gather(q_model);
+    const core::IkResult r = core::solveExact(chain, cdata, ws, task, qc, params);
+    if (!r.converged()) continue;
+    chain.scatter(qc, q_model);
+    if (around_start || !constraint_) {
+      if (isValid(q_model)) return q_model;
+    } else {
+      if (space_.inBounds(q_model)) {
+        core::forwardKinematics(model_, data_, q_model);
+        world_.update(data_);
+        if (!world_.inCollision()) return q_model;
+      }
+    }
+  }
+  throw ProblemError(scene_.source + ": no valid IK solution for the " + what +
+                     " end-effector pose");
+}
+
+PlanningProblem RobotPlanningContext::problem() {
+  PlanningProblem p;
+  p.space = space_;
+  p.start = start_;
+  p.goal = goal_;
+  p.edge_resolution = options_.edge_resolution;
+  p.is_valid = [this](const Eigen::VectorXd& q) { return isValid(q); };
+  p.violation = [this](const Eigen::VectorXd& q) { return violation(q); };
+  if (retraction_)
+    p.project = [this](Eigen::VectorXd& q) {
+      return retraction_->project(q) == RetractionStatus::Converged;
+    };
+  return p;
+}
+
+}  // namespace mobimo::plan

@@ -1,0 +1,162 @@
+// The shared planner harness: every variant (improved and faithful) solves toy problems and the
+// collision_free scene, every returned path is valid, and solve() is resumable and anytime.
+#include <mobimo/plan/bi2rrtstar.hpp>
+#include <mobimo/plan/path_validator.hpp>
+#include <mobimo/plan/robot_problem.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace mobimo;
+
+namespace {
+
+const std::vector<plan::RrtVariant> kVariants = {
+    plan::RrtVariant::Rrt,       plan::RrtVariant::RrtStar,    plan::RrtVariant::InformedRrtStar,
+    plan::RrtVariant::BiRrtStar, plan::RrtVariant::RrtConnect, plan::RrtVariant::Bi2RrtStar};
+
+/// 2-D: a wall with a gap between start and goal; prismatic coordinates.
+plan::PlanningProblem wallProblem() {
+  plan::PlanningProblem p;
+  p.space.lower = Eigen::Vector2d(0, 0);
+  p.space.upper = Eigen::Vector2d(10, 10);
+  p.space.prismatic = {true, true};
+  p.space.wraps = {false, false};
+  p.start = Eigen::Vector2d(1, 5);
+  p.goal = Eigen::Vector2d(9, 5);
+  p.edge_resolution = 0.005;  // the harness checks paths at this resolution
+  p.is_valid = [](const Eigen::VectorXd& q) {
+    return !(q[0] > 4.5 && q[0] < 5.5 && q[1] > 2.0);  // wall at x = 5, gap below y = 2
+  };
+  return p;
+}
+
+/// 3-D: x, y prismatic and a wrapping angle; the short way round the angle is blocked only for
+/// the faithful (non-wrapping) planner's straight line, which still has a long way.
+plan::PlanningProblem angleProblem() {
+  plan::PlanningProblem p;
+  p.space.lower = Eigen::Vector3d(-2, -2, -std::numbers::pi);
+  p.space.upper = Eigen::Vector3d(2, 2, std::numbers::pi);
+  p.space.prismatic = {true, true, false};
+  p.space.wraps = {false, false, true};
+  p.start = Eigen::Vector3d(-1.5, 0, 2.8);
+  p.goal = Eigen::Vector3d(1.5, 0, -2.8);
+  p.edge_resolution = 0.005;
+  p.is_valid = [](const Eigen::VectorXd& q) {
+    return !(std::abs(q[0]) < 0.3 && std::abs(q[1]) < 1.5);  // block in the middle
+  };
+  return p;
+}
+
+/// 2-D with a "constraint": stay within |y - 5| <= 0.5 (projection clamps y into the band).
+plan::PlanningProblem bandProblem() {
+  plan::PlanningProblem p = wallProblem();
+  p.is_valid = [](const Eigen::VectorXd& q) {
+    return std::abs(q[1] - 5.0) <= 0.5 && !(q[0] > 4.8 && q[0] < 5.2 && q[1] > 5.2);
+  };
+  p.project = [](Eigen::VectorXd& q) {
+    q[1] = std::clamp(q[1], 4.6, 5.4);
+    return true;
+  };
+  return p;
+}
+
+void expectSolvesToy(const plan::PlanningProblem& problem, plan::RrtVariant v, bool improved,
+                     double seconds) {
+  plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(v, improved);
+  params.seed = 11;
+  plan::Bi2RrtStar planner(params);
+  planner.setup(problem);
+  const plan::PlannerStatus status = planner.solve(plan::timeLimit(seconds));
+  ASSERT_EQ(status, plan::PlannerStatus::Solved) << toString(v) << (improved ? "" : " faithful");
+  const auto path = planner.path();
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_LT(problem.space.distance(path.front(), problem.start), 1e-9);
+  EXPECT_LT(problem.space.distance(path.back(), problem.goal), 1e-9);
+  // the faithful planner does not wrap angles: check its straight lines as such
+  plan::PlanningProblem check = problem;
+  if (!improved) std::fill(check.space.wraps.begin(), check.space.wraps.end(), false);
+  const plan::ConfigurationSpace& space = check.space;
+  EXPECT_EQ(plan::firstInvalidSegment(check, path, 0.005), -1)
+      << toString(v) << (improved ? "" : " faithful");
+  EXPECT_NEAR(plan::pathCost(space, path), planner.statistics().best_cost, 1e-6) << toString(v);
+  EXPECT_GE(planner.statistics().best_cost, space.distance(problem.start, problem.goal) - 1e-9);
+}
+
+}  // namespace
+
+TEST(PlannerHarness, EveryVariantSolvesTheToyProblems) {
+  for (bool improved : {true, false})
+    for (plan::RrtVariant v : kVariants) {
+      expectSolvesToy(wallProblem(), v, improved, 0.3);
+      expectSolvesToy(angleProblem(), v, improved, 0.3);
+      expectSolvesToy(bandProblem(), v, improved, 0.3);
+    }
+}
+
+TEST(PlannerHarness, NamesRoundTrip) {
+  for (plan::RrtVariant v : kVariants) EXPECT_EQ(plan::rrtVariantFromString(toString(v)), v);
+  EXPECT_FALSE(plan::rrtVariantFromString("prm").has_value());
+}
+
+TEST(PlannerHarness, InvalidRootsAreReported) {
+  plan::PlanningProblem p = wallProblem();
+  p.start = Eigen::Vector2d(5, 5);
+  plan::Bi2RrtStar planner;
+  planner.setup(p);
+  EXPECT_EQ(planner.solve(plan::timeLimit(0.05)), plan::PlannerStatus::InvalidStart);
+}
+
+TEST(PlannerHarness, SolveIsResumableAndAnytime) {
+  for (plan::RrtVariant v : {plan::RrtVariant::RrtStar, plan::RrtVariant::Bi2RrtStar}) {
+    plan::Bi2RrtStar planner(plan::Bi2RrtStarParams::variant(v));
+    planner.setup(wallProblem());
+    ASSERT_EQ(planner.solve(plan::timeLimit(0.1)), plan::PlannerStatus::Solved);
+    const double c1 = planner.statistics().best_cost;
+    const long it1 = planner.statistics().iterations;
+    ASSERT_EQ(planner.solve(plan::timeLimit(0.3)), plan::PlannerStatus::Solved);
+    EXPECT_GT(planner.statistics().iterations, it1);
+    EXPECT_LE(planner.statistics().best_cost, c1 + 1e-12);
+    // the optimum through the gap: (1,5) -> (5,2) -> (9,5) is 10
+    EXPECT_LT(planner.statistics().best_cost, 11.0) << toString(v);
+    planner.clear();
+    EXPECT_FALSE(planner.hasSolution());
+  }
+}
+
+TEST(PlannerHarness, EveryVariantSolvesCollisionFreeScene) {
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  const scene::Scene s = scene::loadScene(repo + "/scenes/plan/collision_free.yaml", repo);
+  plan::RobotPlanningContext context(s);
+  for (plan::RrtVariant v : kVariants) {
+    plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(v);
+    params.seed = 3;
+    plan::Bi2RrtStar planner(params);
+    planner.setup(context.problem());
+    ASSERT_EQ(planner.solve(plan::timeLimit(v == plan::RrtVariant::Rrt ||
+                                                    v == plan::RrtVariant::RrtStar ||
+                                                    v == plan::RrtVariant::InformedRrtStar
+                                                ? 3.0
+                                                : 1.0)),
+              plan::PlannerStatus::Solved)
+        << toString(v);
+    const plan::PathValidation val = plan::validatePath(context.model(), context.world(), s.ee_link,
+                                                        std::nullopt, planner.path());
+    EXPECT_TRUE(val.valid) << toString(v) << ": " << val.reason;
+  }
+}
+
+TEST(PlannerHarness, ConstrainedSceneGivesValidPaths) {
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  const scene::Scene s = scene::loadScene(repo + "/scenes/plan/liquid_transport.yaml", repo);
+  plan::RobotPlanningContext context(s);
+  plan::Bi2RrtStar planner(plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar));
+  planner.setup(context.problem());
+  ASSERT_EQ(planner.solve(plan::timeLimit(2.0)), plan::PlannerStatus::Solved);
+  const plan::PathValidation val = plan::validatePath(context.model(), context.world(), s.ee_link,
+                                                      context.constraint(), planner.path());
+  EXPECT_TRUE(val.valid) << val.reason;
+  EXPECT_LE(val.max_constraint_violation, 1e-3);
+}

@@ -1,0 +1,98 @@
+#pragma once
+// Grounding: from a lifted domain and problem to a propositional task, instantiating only what is
+// reachable under delete relaxation.
+//
+// Every action schema becomes a Datalog-like rule whose body is the positive part of its (relaxed)
+// precondition, every conditional/universal effect a rule over the reached action instance and its
+// condition; a semi-naive fixpoint over the reached atoms, layer by layer, instantiates exactly
+// the actions whose relaxed preconditions become reachable (Helmert 2009, "Concise finite-domain
+// representations for PDDL planning tasks", section 6, without the rule decomposition). Negative
+// conditions, disjunctions and universal conditions are ignored for reachability
+// (over-approximation) and evaluated exactly when the reachable actions are instantiated; their
+// preconditions are then compiled into conjunctions of literals (one ground action per disjunct).
+// Atoms that can never become true are simplified away, static predicates are evaluated against the
+// initial state.
+//
+// With `stop_at_goal_layer` the fixpoint stops as soon as the goal is relaxed-reachable (plus
+// `extra_layers`); the result is a restriction of the full task (every plan of it is a plan of the
+// full task), which keeps grounding small when the goal is near the initial state.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mobimo/assist/pddl.hpp"
+
+namespace mobimo::assist {
+
+/// A conditional effect of a ground action: when all `condition_pos` are true and all
+/// `condition_neg` false (in the state before the action), delete `del` and add `add`.
+struct GroundEffect {
+  std::vector<int> condition_pos;
+  std::vector<int> condition_neg;
+  std::vector<int> add;
+  std::vector<int> del;
+};
+
+/// A ground action: applicable when all `pre_pos` are true and all `pre_neg` are false.
+struct GroundAction {
+  int schema = -1;        ///< index into Domain::actions; -1 for the artificial goal actions
+  std::vector<int> args;  ///< objects, dim schema parameters
+  std::string name;       ///< "(schema arg ...)"
+  double cost = 1.0;
+  std::vector<int> pre_pos;
+  std::vector<int> pre_neg;
+  std::vector<GroundEffect> effects;  ///< the unconditional one (if any) first
+};
+
+/// Options of ground().
+struct GroundingOptions {
+  bool stop_at_goal_layer = false;  ///< stop the fixpoint once the goal is relaxed-reachable
+  int extra_layers = 0;     ///< layers to add after the goal layer (with stop_at_goal_layer)
+  bool instantiate = true;  ///< false: only explore (stats filled, no atoms or actions)
+};
+
+/// Sizes and timing of a grounding.
+struct GroundingStats {
+  int layers = 0;  ///< relaxed layers explored
+  bool goal_relaxed_reachable = false;
+  bool complete = true;         ///< false when stopped at the goal layer before the fixpoint
+  std::int64_t join_steps = 0;  ///< candidate atoms tried during instantiation
+  int action_instances = 0;     ///< reachable (schema, arguments) pairs
+  double ms = 0.0;
+};
+
+/// A propositional planning task. Atom ids index `atoms`; states are sets of atom ids.
+/// When the goal is a disjunction (e.g. an existential goal) it is compiled into an artificial
+/// atom reached by zero-cost goal actions (schema -1), which plans must not print.
+/// Atoms whose predicate index is domain->predicates.size() + f are auxiliary "object fluent f has
+/// a value" atoms: `(exists (?v) (= (f args) ?v))` compiles to one literal instead of one disjunct
+/// per value.
+struct GroundTask {
+  const Domain* domain = nullptr;    ///< not owned: must outlive the task
+  const Problem* problem = nullptr;  ///< not owned: must outlive the task
+  std::vector<GroundAtom> atoms;     ///< predicate -1 marks the artificial goal atom
+  std::vector<GroundAction> actions;
+  std::vector<int> init;         ///< atoms true initially (sorted)
+  std::vector<int> goal_pos;     ///< atoms that must be true in a goal state
+  std::vector<int> goal_neg;     ///< atoms that must be false in a goal state
+  bool goal_impossible = false;  ///< the goal simplified to false (unreachable atoms)
+  bool unit_cost = true;         ///< all real actions cost 1
+  GroundingStats stats;
+
+  int numAtoms() const { return static_cast<int>(atoms.size()); }
+  int numActions() const { return static_cast<int>(actions.size()); }
+  /// Number of actions excluding the artificial goal actions.
+  int numRealActions() const;
+  std::string atomName(int atom) const;
+};
+
+/// True when the goal of `problem` is reachable under delete relaxation (lifted exploration that
+/// stops at the goal layer; no instantiation, cheap on large problems).
+bool goalRelaxedReachable(const Domain& domain, const Problem& problem);
+
+/// Ground `problem` of `domain`. Throws std::invalid_argument when a formula is too large to
+/// compile (more than 100000 disjuncts).
+GroundTask ground(const Domain& domain, const Problem& problem,
+                  const GroundingOptions& options = {});
+
+}  // namespace mobimo::assist

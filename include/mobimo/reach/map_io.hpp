@@ -1,0 +1,29 @@
+#pragma once
+// Map storage in HDF5 (readable with h5py): attributes robot, chain, root, tip, mode, steps,
+// voxel_size, format_version, kind ("rm" or "irm"), checksum (FNV-1a 64 over every dataset and
+// the attributes that define the map); datasets for the entries, grids, part-A table, the robot
+// description (urdf, srdf as bytes) and, for an IRM, both indexes.
+#include <mobimo/reach/inverse_reachability_map.hpp>
+#include <mobimo/reach/reachability_map.hpp>
+
+#include <stdexcept>
+#include <string>
+
+namespace mobimo::reach {
+
+/// Unreadable, corrupt (checksum), wrong-version or wrong-kind map file; names the file.
+class MapFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void saveReachabilityMap(const ReachabilityMap& map, const std::string& path);
+void saveInverseReachabilityMap(const InverseReachabilityMap& irm, const std::string& path);
+/// Throws MapFileError (also when the file holds an IRM).
+ReachabilityMap loadReachabilityMap(const std::string& path);
+/// Throws MapFileError (also when the file holds a forward map).
+InverseReachabilityMap loadInverseReachabilityMap(const std::string& path);
+/// "rm" or "irm"; throws MapFileError.
+std::string mapFileKind(const std::string& path);
+
+}  // namespace mobimo::reach

@@ -24,7 +24,10 @@ SemanticDescription loadSemanticDescription(const std::string& path) {
   if (!in) throw ModelError(path + ": cannot open the semantic description (SRDF)");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  return parseSemanticDescription(buffer.str(), path);
+}
+
+SemanticDescription parseSemanticDescription(const std::string& text, const std::string& path) {
   pugi::xml_document doc;
   const pugi::xml_parse_result parsed = doc.load_string(text.c_str());
   if (!parsed)

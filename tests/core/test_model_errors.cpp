@@ -99,3 +99,23 @@ TEST(Model, MimicMultiplierAndOffsetAreApplied) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Semantic, ParsesGroupsSolesAndDisabledPairsFromText) {
+  const core::SemanticDescription srdf = core::parseSemanticDescription(
+      "<robot name=\"r\"><group name=\"arm\"><chain base_link=\"a\" tip_link=\"b\"/></group>"
+      "<disable_collisions link1=\"a\" link2=\"b\" reason=\"Adjacent\"/>"
+      "<sole link=\"s\" min_x=\"-0.1\" max_x=\"0.1\" min_y=\"-0.05\" max_y=\"0.05\"/></robot>",
+      "inline.srdf");
+  EXPECT_EQ(srdf.robot_name, "r");
+  ASSERT_EQ(srdf.groups.size(), 1u);
+  EXPECT_EQ(srdf.groups[0].tip_link, "b");
+  ASSERT_EQ(srdf.disabled_collisions.size(), 1u);
+  ASSERT_EQ(srdf.soles.size(), 1u);
+  EXPECT_DOUBLE_EQ(srdf.soles[0].max_y, 0.05);
+  EXPECT_THROW(core::parseSemanticDescription("<robot><sole link=\"s\"/></robot>", "x.srdf"),
+               core::ModelError);
+}
+
+}  // namespace

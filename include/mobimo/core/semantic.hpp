@@ -35,6 +35,9 @@ struct SemanticDescription {
 
 /// Read an SRDF file. Throws ModelError naming the file (and line) on bad input.
 SemanticDescription loadSemanticDescription(const std::string& path);
+/// Parse SRDF text; `source` names it in messages.
+SemanticDescription parseSemanticDescription(const std::string& text,
+                                             const std::string& source = "<string>");
 /// The SRDF beside a URDF: same path with the extension .srdf; empty description when absent.
 SemanticDescription loadSemanticDescriptionFor(const std::string& urdf_path);
 

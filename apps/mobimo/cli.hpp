@@ -35,12 +35,14 @@ void addPddlCommand(CLI::App& app, Context& context);
 #endif
 #ifdef MOBIMO_HAS_IMITATION
 void addMocapCommand(CLI::App& app, Context& context);
+#endif
+#if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_IMITATE_COMMAND)
 void addImitateCommand(CLI::App& app, Context& context);
 #endif
 #ifdef MOBIMO_HAS_PLAN
 void addPlanCommand(CLI::App& app, Context& context);
 #endif
-#ifdef MOBIMO_HAS_MOTOR
+#if defined(MOBIMO_HAS_MOTOR) && defined(MOBIMO_HAS_MOTOR_COMMAND)
 void addMotorCommand(CLI::App& app, Context& context);
 #endif
 #ifdef MOBIMO_HAS_REACH

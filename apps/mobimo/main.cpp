@@ -17,12 +17,14 @@ int main(int argc, char** argv) {
 #endif
 #ifdef MOBIMO_HAS_IMITATION
   mobimo::cli::addMocapCommand(app, context);
+#endif
+#if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_IMITATE_COMMAND)
   mobimo::cli::addImitateCommand(app, context);
 #endif
 #ifdef MOBIMO_HAS_PLAN
   mobimo::cli::addPlanCommand(app, context);
 #endif
-#ifdef MOBIMO_HAS_MOTOR
+#if defined(MOBIMO_HAS_MOTOR) && defined(MOBIMO_HAS_MOTOR_COMMAND)
   mobimo::cli::addMotorCommand(app, context);
 #endif
 #ifdef MOBIMO_HAS_REACH

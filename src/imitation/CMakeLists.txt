@@ -1,0 +1,41 @@
+# mobimo::imitation: motion-capture inputs (MVNX, BVH, MXTP over UDP); the imitation pipeline
+# (posture mapping, IK, stabilization) lives in the same module.
+file(GLOB MOBIMO_IMITATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+
+# The BVH mappings shipped in config/mocap/ are compiled in, so a CMU file needs no flags and
+# no installed data files.
+file(GLOB MOBIMO_MOCAP_MAPPINGS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/config/mocap/*.yaml)
+list(SORT MOBIMO_MOCAP_MAPPINGS)
+set(MOBIMO_MOCAP_MAPPING_ENTRIES "")
+foreach(mapping_file IN LISTS MOBIMO_MOCAP_MAPPINGS)
+  file(READ ${mapping_file} mapping_text)
+  get_filename_component(mapping_name ${mapping_file} NAME)
+  string(APPEND MOBIMO_MOCAP_MAPPING_ENTRIES
+    "    {\"config/mocap/${mapping_name}\", R\"mobimo_mapping(${mapping_text})mobimo_mapping\"},\n")
+endforeach()
+list(LENGTH MOBIMO_MOCAP_MAPPINGS MOBIMO_MOCAP_MAPPING_COUNT)
+set(MOBIMO_MOCAP_MAPPINGS_CPP ${CMAKE_CURRENT_BINARY_DIR}/bvh_builtin_mappings.cpp)
+file(CONFIGURE OUTPUT ${MOBIMO_MOCAP_MAPPINGS_CPP} CONTENT
+"// Generated from config/mocap/*.yaml by src/imitation/CMakeLists.txt; do not edit.
+#include <cstddef>
+
+namespace mobimo::imitation::detail {
+struct EmbeddedMapping {
+  const char* file;
+  const char* text;
+};
+extern const EmbeddedMapping kEmbeddedMappings[];
+extern const std::size_t kEmbeddedMappingCount;
+const EmbeddedMapping kEmbeddedMappings[] = {
+@MOBIMO_MOCAP_MAPPING_ENTRIES@    {nullptr, nullptr}};
+const std::size_t kEmbeddedMappingCount = @MOBIMO_MOCAP_MAPPING_COUNT@;
+}  // namespace mobimo::imitation::detail
+" @ONLY)
+
+add_library(mobimo_imitation ${MOBIMO_IMITATION_SOURCES} ${MOBIMO_MOCAP_MAPPINGS_CPP})
+add_library(mobimo::imitation ALIAS mobimo_imitation)
+set_target_properties(mobimo_imitation PROPERTIES EXPORT_NAME imitation OUTPUT_NAME mobimo_imitation)
+target_include_directories(mobimo_imitation PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mobimo_imitation PUBLIC mobimo::core Threads::Threads)
+mobimo_set_warnings(mobimo_imitation)

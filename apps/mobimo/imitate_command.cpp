@@ -1,0 +1,280 @@
+// mobimo imitate: real-time whole-body imitation of a recording or a live MXTP stream (seed
+// Chapter 2), one statically stable robot configuration per motion-capture frame.
+#include "cli.hpp"
+
+#ifdef MOBIMO_HAS_IMITATION
+
+#include <mobimo/core/model.hpp>
+#include <mobimo/core/semantic.hpp>
+#include <mobimo/imitation/bvh_reader.hpp>
+#include <mobimo/imitation/imitation_config.hpp>
+#include <mobimo/imitation/imitation_pipeline.hpp>
+#include <mobimo/imitation/imitation_report.hpp>
+#include <mobimo/imitation/mvnx_reader.hpp>
+#include <mobimo/imitation/mxtp_udp.hpp>
+#include <mobimo/imitation/trajectory_writer.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+namespace mobimo::cli {
+namespace {
+
+namespace im = mobimo::imitation;
+
+struct ImitateOptions {
+  std::string file;
+  std::string robot = "models/nao.urdf";
+  std::string config;
+  std::string out;
+  std::string report;
+  std::string stream;
+  std::string mapping;
+  double unit = 0.0;
+  std::string listen;
+  int64_t frames = -1;
+  double stall_ms = 200.0;
+  double blend_s = 2.0;
+  double timeout_s = 10.0;
+  bool no_postprocess = false;
+  bool json = false;
+};
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) {
+  g_stop = 1;
+}
+
+std::string defaultConfigFor(const std::string& urdf) {
+  const std::filesystem::path path(urdf);
+  return (path.parent_path() / ".." / "config" / "robots" /
+          (path.stem().string() + "_imitation.yaml"))
+      .lexically_normal()
+      .string();
+}
+
+nlohmann::json summaryJson(const im::ImitationSummary& s) {
+  return {{"frames", s.frames},
+          {"rate_hz", s.rate_hz},
+          {"mean_ms", s.mean_ms},
+          {"p50_ms", s.p50_ms},
+          {"p99_ms", s.p99_ms},
+          {"max_ms", s.max_ms},
+          {"mapping_mean_ms", s.mapping_mean_ms},
+          {"stabilization_mean_ms", s.stabilization_mean_ms},
+          {"cpu_mean_ms", s.cpu_mean_ms},
+          {"cpu_p99_ms", s.cpu_p99_ms},
+          {"cpu_max_ms", s.cpu_max_ms},
+          {"ik_iters_mean", s.ik_iters_mean},
+          {"ik_iters_max", s.ik_iters_max},
+          {"hand_err_cm", s.hand_err_cm},
+          {"foot_err_cm", s.foot_err_cm},
+          {"unstable_frames", s.unstable_frames},
+          {"held_frames", s.held_frames},
+          {"min_stability_margin_cm", s.min_stability_margin_cm},
+          {"support_changes", s.support_changes},
+          {"single_support_frames", s.single_support_frames}};
+}
+
+std::unique_ptr<im::MocapReader> openRecording(const ImitateOptions& o) {
+  const std::string ext = std::filesystem::path(o.file).extension().string();
+  const bool bvh = ext == ".bvh" || ext == ".BVH";
+  if (bvh && (!o.mapping.empty() || o.unit > 0.0)) {
+    im::BvhOptions options;
+    if (!o.mapping.empty()) options.mapping = im::loadBvhMapping(o.mapping);
+    if (o.unit > 0.0) options.meters_per_unit = o.unit;
+    return std::make_unique<im::BvhReader>(o.file, options);
+  }
+  return im::openMocapFile(o.file);
+}
+
+struct Outputs {
+  std::unique_ptr<im::TrajectoryWriter> writer;
+  std::unique_ptr<im::TrajectoryStreamer> streamer;
+  void emit(double time, int64_t frame, const Eigen::VectorXd& q) {
+    if (writer) writer->write(time, q);
+    if (streamer) streamer->send(time, frame, q);
+  }
+};
+
+void finish(const ImitateOptions& o, const std::string& title,
+            const std::vector<im::FrameResult>& results, double rate, nlohmann::json extra,
+            Outputs& outputs) {
+  if (outputs.writer) outputs.writer->close();
+  const im::ImitationSummary summary = im::summarize(results, rate);
+  if (!o.report.empty()) im::writeImitationReport(o.report, title, results, summary);
+  nlohmann::json out = summaryJson(summary);
+  for (const auto& [key, value] : extra.items()) out[key] = value;
+  if (o.json) {
+    printJson(out);
+  } else {
+    std::cout << title << ": " << summary.frames << " frames at " << summary.rate_hz << " Hz, mean "
+              << summary.mean_ms << " ms (p99 " << summary.p99_ms << ", max " << summary.max_ms
+              << "), hand error " << summary.hand_err_cm << " cm, foot error "
+              << summary.foot_err_cm << " cm, " << summary.unstable_frames << " unstable frames, "
+              << summary.single_support_frames << " single-support frames\n";
+  }
+}
+
+void runFile(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& outputs) {
+  std::unique_ptr<im::MocapReader> reader = openRecording(o);
+  const im::MocapMetadata& metadata = reader->metadata();
+  im::MocapFrame frame;
+  std::optional<im::MocapFrame> first;
+  if (!metadata.reference()) {
+    // no T-pose: calibrate on the first frame
+    if (!reader->next(frame)) throw InputError(o.file + ": no frames");
+    first = frame;
+  }
+  pipeline.start(metadata, first ? &*first : nullptr);
+  std::vector<im::FrameResult> results;
+  if (metadata.frame_count) results.reserve(static_cast<size_t>(*metadata.frame_count));
+  const auto step = [&](const im::MocapFrame& f) {
+    results.push_back(pipeline.process(f));
+    outputs.emit(f.time, f.index, pipeline.configuration());
+  };
+  if (first) step(*first);
+  while ((o.frames < 0 || static_cast<int64_t>(results.size()) < o.frames) && reader->next(frame))
+    step(frame);
+  if (results.empty()) throw InputError(o.file + ": no frames");
+  finish(o, o.file, results, metadata.frame_rate, nlohmann::json::object(), outputs);
+}
+
+// Live: frames from the MXTP receiver; on a stall the last stable pose is held, after the
+// blend time the robot blends to the stance.
+void runLive(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& outputs) {
+  namespace mx = im::mxtp;
+  mx::ReceiverOptions receiver_options;
+  const auto [host, port] = mx::parseEndpoint(o.listen);
+  receiver_options.host = host;
+  receiver_options.port = port;
+  mx::Receiver receiver(receiver_options);
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  using Clock = std::chrono::steady_clock;
+  const auto started = Clock::now();
+  auto last_frame = Clock::now();
+  im::MocapFrame frame;
+  std::vector<im::FrameResult> results;
+  int64_t stalls = 0, blended = 0;
+  const core::Model& model = pipeline.model();
+  Eigen::VectorXd held = pipeline.configuration();
+  double blend_from_time = 0.0;
+  bool stalled = false;
+  while (!g_stop && (o.frames < 0 || static_cast<int64_t>(results.size()) < o.frames)) {
+    const mx::ReceiveStatus status =
+        receiver.receive(frame, std::chrono::milliseconds(static_cast<int>(o.stall_ms)));
+    const double since_frame = std::chrono::duration<double>(Clock::now() - last_frame).count();
+    if (status == mx::ReceiveStatus::Timeout) {
+      if (results.empty() &&
+          std::chrono::duration<double>(Clock::now() - started).count() > o.timeout_s)
+        throw InputError(o.listen + ": no MXTP frames within " + std::to_string(o.timeout_s) +
+                         " s");
+      if (!results.empty()) {
+        if (!stalled) {
+          ++stalls;
+          stalled = true;
+          held = pipeline.configuration();
+          blend_from_time = since_frame;
+        }
+        // hold, then blend towards the stance over blend_s
+        const double alpha =
+            std::clamp((since_frame - blend_from_time - o.blend_s) / o.blend_s, 0.0, 1.0);
+        if (alpha > 0.0) ++blended;
+        const Eigen::VectorXd q = (1.0 - alpha) * held + alpha * pipeline.stanceConfiguration();
+        outputs.emit(results.back().time + since_frame, -1, model.clampToLimits(q));
+        if (results.size() && since_frame > o.timeout_s) break;
+      }
+      continue;
+    }
+    last_frame = Clock::now();
+    if (!pipeline.started()) {
+      const im::MocapMetadata& metadata = receiver.metadata();
+      im::MocapMetadata copy = metadata;
+      if (copy.body_parts[0] < 0) im::assignMvnBodyParts(copy);
+      pipeline.start(copy, &frame);
+    }
+    if (stalled) {
+      // resume: the pipeline continues from its last stable state
+      stalled = false;
+    }
+    try {
+      results.push_back(pipeline.process(frame));
+    } catch (const im::ImitationError& e) {
+      std::cerr << "mobimo imitate: dropped frame: " << e.what() << "\n";
+      continue;
+    }
+    outputs.emit(frame.time, frame.index, pipeline.configuration());
+  }
+  if (results.empty()) throw InputError(o.listen + ": no frames imitated");
+  const mx::MxtpStats& stats = receiver.stats();
+  nlohmann::json extra = {{"packets", stats.packets},     {"lost", stats.lost},
+                          {"reordered", stats.reordered}, {"duplicated", stats.duplicated},
+                          {"malformed", stats.malformed}, {"stalls", stalls},
+                          {"blended_outputs", blended}};
+  const double rate = receiver.metadata().frame_rate;
+  finish(o, o.listen, results, rate, extra, outputs);
+}
+
+}  // namespace
+
+void addImitateCommand(CLI::App& app, Context& context) {
+  CLI::App* imitate = app.add_subcommand(
+      "imitate",
+      "Whole-body imitation of a motion-capture recording (MVNX, BVH) or a live MXTP stream:\n"
+      "posture mapping, DLS IK, CoM offset control, support-mode FSM and foot retargeting\n"
+      "(seed Chapter 2); every emitted frame is checked for static stability.\n"
+      "Example: mobimo imitate walk.bvh --out traj.csv --report report.html --json");
+  auto o = std::make_shared<ImitateOptions>();
+  imitate->add_option("FILE", o->file, "recording (.mvnx, .bvh)");
+  imitate->add_option("--robot", o->robot, "URDF of the robot (SRDF beside it)")
+      ->capture_default_str();
+  imitate->add_option("--config", o->config,
+                      "robot imitation config (default: config/robots/<robot>_imitation.yaml)");
+  imitate->add_option("--out", o->out, "joint trajectory (.csv or .json)");
+  imitate->add_option("--report", o->report, "HTML report with plots");
+  imitate->add_option("--stream", o->stream, "send joint commands as JSON to udp://HOST:PORT");
+  imitate->add_option("--mapping", o->mapping, "BVH mapping file (joint names to body parts)");
+  imitate->add_option("--unit", o->unit, "BVH metres per file unit (default: detected)");
+  imitate->add_option("--listen", o->listen, "receive MXTP on HOST:PORT (e.g. 127.0.0.1:9763)");
+  imitate->add_option("--frames", o->frames, "stop after N frames");
+  imitate->add_option("--stall-ms", o->stall_ms, "live: a stall starts after this gap [ms]")
+      ->capture_default_str();
+  imitate
+      ->add_option("--blend", o->blend_s,
+                   "live: hold the last stable pose this long, then blend to the stance over "
+                   "the same time [s]")
+      ->capture_default_str();
+  imitate->add_option("--timeout", o->timeout_s, "live: give up after this long without data [s]")
+      ->capture_default_str();
+  imitate->add_flag("--no-postprocess", o->no_postprocess,
+                    "skip the post-processing of section 2.5 (for comparison)");
+  imitate->add_flag("--json", o->json, "print one JSON object");
+  imitate->callback([o, &context] {
+    if (o->file.empty() == o->listen.empty())
+      throw InputError("imitate: give either a FILE or --listen HOST:PORT");
+    const core::Model model = core::buildModelFromUrdfFile(o->robot);
+    const core::SemanticDescription semantic = core::loadSemanticDescriptionFor(o->robot);
+    const std::string config_path = o->config.empty() ? defaultConfigFor(o->robot) : o->config;
+    const im::RobotImitationConfig config = im::loadRobotImitationConfig(config_path);
+    im::ImitationParams params;
+    params.postprocess = !o->no_postprocess;
+    im::ImitationPipeline pipeline(model, semantic, config, params);
+    Outputs outputs;
+    if (!o->out.empty()) outputs.writer = std::make_unique<im::TrajectoryWriter>(o->out, model);
+    if (!o->stream.empty())
+      outputs.streamer = std::make_unique<im::TrajectoryStreamer>(o->stream, model);
+    if (!o->file.empty())
+      runFile(*o, pipeline, outputs);
+    else
+      runLive(*o, pipeline, outputs);
+    context.exit_code = 0;
+  });
+}
+
+}  // namespace mobimo::cli
+
+#endif  // MOBIMO_HAS_IMITATION

@@ -1,0 +1,201 @@
+#pragma once
+// Real-time whole-body imitation (seed Chapter 2): for every motion-capture frame a statically
+// stable robot configuration.
+//
+// Per frame: posture extraction (posture.hpp) -> posture mapping (mapping.hpp, Eqs. 2.3-2.6) ->
+// post-processing of the targets (section 2.5: end-effector separation, speed limit of
+// non-support end-effectors, swing foot kept above the ground) -> DLS IK with joint-limit
+// weighting (30 iterations per arm, 5 per leg; core/ik.hpp) -> stabilization (stabilization.hpp:
+// offset control, support FSM, foot retargeting, 5-D foot IK to 1 mm / 0.033 rad) -> an
+// independent static-stability check (checkSupportStability). A frame that fails the check is
+// replaced by the last stable configuration (counted in FrameResult::held).
+//
+// Robot frames: all four chains start at the same trunk frame; the ground is the plane of the
+// support sole(s), so the trunk's tilt in the world follows from the feet.
+//
+// Lifecycle: construct (robot, config, params) -> start(metadata) (T-pose calibration) ->
+// process(frame) per frame. One pipeline per thread; process() allocates nothing.
+#include <mobimo/core/data.hpp>
+#include <mobimo/core/ik.hpp>
+#include <mobimo/core/semantic.hpp>
+#include <mobimo/core/stability.hpp>
+#include <mobimo/imitation/imitation_config.hpp>
+#include <mobimo/imitation/mapping.hpp>
+#include <mobimo/imitation/posture.hpp>
+#include <mobimo/imitation/stabilization.hpp>
+
+#include <array>
+#include <optional>
+#include <vector>
+
+namespace mobimo::imitation {
+
+/// Parameters with the seed's values (ALGORITHMS.md section 1) as defaults.
+struct ImitationParams {
+  core::DlsParams arm_ik = core::DlsParams::arm();              ///< 30 fixed iterations
+  core::DlsParams leg_ik = core::DlsParams::leg();              ///< 5 fixed iterations (mapping)
+  core::DlsParams foot_ik = core::DlsParams::toTolerance(200);  ///< 1 mm / 0.033 rad
+  /// Improvement (false = faithful): solve the 5-D foot tasks of the stabilization with the
+  /// Levenberg-Marquardt solver (core::solveExact, no restarts) instead of DLS; it converges in a
+  /// few iterations near the joint limits where lambda = 0.3 DLS crawls.
+  bool exact_foot_ik = true;
+  core::ExactIkParams exact_foot = [] {
+    core::ExactIkParams p;
+    p.position_tolerance = 1e-4;
+    p.orientation_tolerance = 1e-3;
+    p.max_iterations = 30;
+    p.max_restarts = 0;
+    return p;
+  }();
+  int stabilization_passes = 3;
+  /// [rad] a human reference limb further than this from the configured robot T-pose limb turns
+  /// the robot reference limb onto it (calibration on non-T-pose references, e.g. BVH rest poses)
+  double reference_tolerance = 0.35;  ///< retarget + foot IK rounds (the CoM moves with the legs)
+  OffsetControlParams offset;
+  SupportDetectorParams support;
+  // post-processing (section 2.5); speeds and distances at robot scale
+  bool postprocess = true;
+  double hand_speed_limit = 1.0;    ///< [m/s] non-support hands while the CoM is shifting
+  double foot_speed_limit = 0.5;    ///< [m/s] swing foot
+  double hand_separation = 0.05;    ///< [m] hand targets pushed apart below this distance
+  double foot_separation = 0.08;    ///< [m] sole centres pushed apart below this distance
+  double swing_clearance = 0.0;     ///< [m] lowest swing sole centre height above the ground
+  double touchdown_height = 0.002;  ///< [m] swing foot counts as down below this height
+  // verification
+  double stability_margin = 0.01;           ///< [m] CoM projection inside the polygon by this
+  double contact_height_tolerance = 0.003;  ///< [m] support soles within this of one plane
+  double contact_tilt_tolerance = 0.07;     ///< [rad] support soles parallel within this
+  bool hold_unstable = true;  ///< emit the last stable configuration for a failing frame
+};
+
+/// Result of the independent static-stability check of one configuration.
+struct SupportStability {
+  bool stable = false;       ///< contacts consistent and CoM at least `margin` inside
+  bool contacts_ok = false;  ///< support soles coplanar and parallel, swing sole above ground
+  double margin_m = 0.0;     ///< signed distance of the CoM projection to the polygon [m]
+};
+
+/// Static stability of the configuration in `data` (after forwardKinematics) standing on the
+/// soles of `support` (left and right sole of `soles`): ground normal = mean sole normal, the CoM
+/// projected along it must lie `params.stability_margin` inside the convex hull of the support
+/// sole rectangles; support soles must be coplanar and parallel within the contact tolerances
+/// and in single support the swing sole must not be below the ground. Independent of the
+/// stabilization's own bookkeeping (only FK, CoM and the sole rectangles).
+SupportStability checkSupportStability(const core::Model& model, const core::Data& data,
+                                       const std::array<core::Sole, 2>& soles, SupportMode support,
+                                       const ImitationParams& params = {});
+
+/// What happened in one frame.
+struct FrameResult {
+  double time = 0.0;  ///< [s]
+  int64_t index = 0;  ///< source sample index
+  SupportMode human_support = SupportMode::Double;
+  SupportMode robot_support = SupportMode::Double;
+  double human_offset = 0.5;     ///< o_CoM of the human (Eq. 2.11)
+  double robot_offset = 0.5;     ///< o^_R, the robot target offset after the velocity limit
+  double achieved_offset = 0.5;  ///< offset of the generated configuration
+  /// |generated - mapped| end-effector position [m] by Limb (the seed's similarity measure).
+  std::array<double, kLimbCount> error{};
+  int ik_iterations = 0;
+  double mapping_ms = 0.0;        ///< posture extraction, mapping, post-processing and IK
+  double stabilization_ms = 0.0;  ///< stabilization and verification
+  double total_ms = 0.0;
+  double cpu_ms = 0.0;         ///< thread CPU time of the frame (total_ms minus preemption)
+  SupportStability stability;  ///< of the emitted configuration
+  bool held = false;           ///< the frame failed the check; the last stable pose was emitted
+};
+
+class ImitationPipeline {
+ public:
+  /// Chains and soles from `config` (soles' rectangles from `semantic`); throws ImitationError
+  /// naming the config on unknown frames/joints, chains with different roots or chains that
+  /// share a variable.
+  ImitationPipeline(const core::Model& model, const core::SemanticDescription& semantic,
+                    const RobotImitationConfig& config, ImitationParams params = {});
+
+  /// Calibrates for a source: the reference is metadata.reference() (MVNX tpose, BVH rest),
+  /// else `fallback_reference` (e.g. the first frame of a live stream). Upper-body recordings
+  /// keep the legs in the stance. Resets the state (support modes, offset, configuration).
+  /// Throws ImitationError when there is no reference or it is unusable.
+  void start(const MocapMetadata& metadata, const MocapFrame* fallback_reference = nullptr);
+  bool started() const { return extractor_.has_value(); }
+
+  /// One frame; `dt` [s] is the time since the previous frame (<= 0: from the frame rate or the
+  /// frame times). Throws ImitationError on a bad frame (NaN, missing segments); the state is
+  /// then unchanged.
+  const FrameResult& process(const MocapFrame& frame, double dt = 0.0);
+
+  /// Configuration after the last process() (or the start pose), dim model.nq [rad or m].
+  const Eigen::VectorXd& configuration() const { return q_; }
+  const Eigen::VectorXd& referenceConfiguration() const { return q_reference_; }  ///< T-pose
+  const Eigen::VectorXd& stanceConfiguration() const { return q_stance_; }
+  const MappingCalibration& calibration() const { return calibration_; }
+  /// Robot end-effector targets of the last frame after mapping (chain root frame) [m].
+  const std::array<Eigen::Vector3d, kLimbCount>& mappedTargets() const { return mapped_; }
+  const std::array<core::Sole, 2>& soles() const { return soles_; }
+  const core::Model& model() const { return model_; }
+  const ImitationParams& params() const { return params_; }
+  bool upperBodyOnly() const { return upper_body_; }
+
+ private:
+  void forward();
+  Eigen::Vector3d soleCentre(int side) const;
+  core::Transform tipPose(size_t limb) const;
+  int solveFoot(int side, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal);
+  void postprocessTargets(double dt);
+  int stabilize(double dt, FrameResult& result);
+
+  const core::Model& model_;
+  RobotImitationConfig config_;
+  ImitationParams params_;
+  core::Data data_;
+  std::vector<core::Chain> chains_;  ///< by Limb
+  std::vector<core::ChainData> chain_data_;
+  std::vector<core::IkWorkspace> workspaces_;
+  std::array<int, 2> sole_frames_{};
+  std::array<core::Sole, 2> soles_{};
+  std::array<Eigen::Vector3d, 2> sole_centre_local_;  ///< rectangle centre in the sole frame
+  int root_frame_ = 0;
+  std::array<int, kLimbCount> tip_frames_{};
+
+  Eigen::VectorXd q_, q_config_reference_, q_reference_, q_stance_, q_last_stable_;
+  Eigen::VectorXd q_chain_;  ///< scratch, dim max chain dof
+  std::optional<PostureExtractor> extractor_;
+  SupportDetector detector_;
+  MappingCalibration calibration_;
+  HumanPosture posture_;
+  std::array<Eigen::Vector3d, kLimbCount> mapped_, targets_, previous_tips_;
+  core::Transform root_pose_inverse_;
+  bool upper_body_ = false;
+  double stance_offset_ = 0.5;
+  double frame_dt_ = 1.0 / 30.0;
+  double last_time_ = 0.0;
+  bool first_frame_ = true;
+  SupportMode robot_support_ = SupportMode::Double, last_stable_support_ = SupportMode::Double;
+  double robot_offset_ = 0.5, last_stable_offset_ = 0.5;
+  bool swing_down_ = true;
+  double swing_height_ = 0.0;      ///< swing sole centre above the ground [m], last frame
+  double touchdown_height_ = 0.0;  ///< height the swing foot is lowered to in this frame [m]
+  Eigen::Vector3d ground_normal_ = Eigen::Vector3d::UnitZ();  ///< support normal, root frame
+  FrameResult result_;
+};
+
+/// Aggregate numbers over a run (the `mobimo imitate --json` fields).
+struct ImitationSummary {
+  std::size_t frames = 0;
+  double rate_hz = 0.0;                                            ///< input frame rate
+  double mean_ms = 0.0, p50_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;  ///< per-frame total time
+  double mapping_mean_ms = 0.0, stabilization_mean_ms = 0.0;
+  double cpu_mean_ms = 0.0, cpu_p99_ms = 0.0, cpu_max_ms = 0.0;  ///< thread CPU time per frame
+  double ik_iters_mean = 0.0;
+  int ik_iters_max = 0;
+  double hand_err_cm = 0.0, foot_err_cm = 0.0;  ///< mean over frames and both hands / feet
+  std::size_t unstable_frames = 0;              ///< emitted frames failing the check
+  std::size_t held_frames = 0;                  ///< frames replaced by the last stable pose
+  double min_stability_margin_cm = 0.0;
+  std::size_t support_changes = 0;        ///< robot support-mode changes
+  std::size_t single_support_frames = 0;  ///< robot frames in single support
+};
+ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_hz);
+
+}  // namespace mobimo::imitation

@@ -1,0 +1,57 @@
+#pragma once
+// Humanoid posture stabilization (seed section 2.4): CoM offset control with the quadratic
+// velocity limit (Eq. 2.11, Fig. 2.4), the support-mode state machine (Fig. 2.5) and foot
+// retargeting for double and single support (section 2.4.3, Eq. 2.12). Pure geometry here; the
+// pipeline runs the 5-D foot IK on the results.
+#include <mobimo/imitation/posture.hpp>
+
+namespace mobimo::imitation {
+
+/// Eq. 2.11: normalized offset of the CoM projected on the line from the left to the right foot
+/// centre (0 = over the left foot, 1 = over the right foot). com, left, right: [m], one frame.
+/// Returns 0.5 when the feet coincide.
+double comOffset(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
+                 const Eigen::Vector3d& right);
+
+/// The negative quadratic of Fig. 2.4 (green curve): admissible offset speed [1/s] at offset o,
+/// min_velocity + (max_velocity - min_velocity) * (1 - (2o - 1)^2): max_velocity at o = 0.5,
+/// min_velocity (near zero) at o = 0 and 1. The floor keeps the borders reachable in finite time.
+struct OffsetControlParams {
+  double max_velocity = 1.5;   ///< [1/s] at o = 0.5
+  double min_velocity = 0.06;  ///< [1/s] at o = 0 and 1
+};
+double offsetVelocityLimit(double offset, const OffsetControlParams& params = {});
+
+/// One control step: the new robot target offset o^_R moving from `current` towards `target`
+/// (clamped to [0, 1]) by at most offsetVelocityLimit(current) * dt; reaches the target exactly
+/// when it is within the step. dt [s] > 0.
+double stepOffset(double current, double target, double dt, const OffsetControlParams& params = {});
+
+/// Fig. 2.5: next robot support mode from the current one, the human mode and the robot offset.
+/// Double -> Left only when the human is in left support and the offset is exactly 0 (Right: 1).
+/// Single -> Double as soon as the human leaves that single support, provided the swing foot is
+/// on the ground (`swing_foot_down`; the touch-down guard of section 2.5; true = the bare FSM).
+SupportMode nextRobotSupport(SupportMode robot, SupportMode human, double robot_offset,
+                             bool swing_foot_down = true);
+
+/// Offset the robot should move to for a human mode: the human offset in double support, 0 in
+/// left and 1 in right support (section 2.4.1).
+double targetOffset(SupportMode human, double human_offset);
+
+/// Double-support retargeting (Fig. 2.6): the foot on the side the CoM must move to (left when
+/// target < current offset) is moved along the line towards the CoM until the CoM's orthogonal
+/// projection on the line between the feet yields `target`. Inputs [m] in one frame.
+struct FootRetarget {
+  Eigen::Vector3d left = Eigen::Vector3d::Zero();     ///< new left foot centre [m]
+  Eigen::Vector3d right = Eigen::Vector3d::Zero();    ///< new right foot centre [m]
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit sole normal of Eq. 2.12
+  double offset = 0.5;                                ///< offset achieved by the new feet
+};
+FootRetarget retargetDoubleSupport(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
+                                   const Eigen::Vector3d& right, double target);
+
+/// Eq. 2.12: unit normal from the point at `offset` on the line between the feet to the CoM.
+Eigen::Vector3d supportNormal(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
+                              const Eigen::Vector3d& right, double offset);
+
+}  // namespace mobimo::imitation

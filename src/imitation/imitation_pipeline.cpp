@@ -1,0 +1,574 @@
+#include <mobimo/imitation/imitation_pipeline.hpp>
+
+#include <mobimo/core/kinematics.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <numeric>
+#include <string>
+
+namespace mobimo::imitation {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+double millisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+Eigen::Vector3d limitStep(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double max_step) {
+  const Eigen::Vector3d step = to - from;
+  const double length = step.norm();
+  return length > max_step && length > 0.0 ? Eigen::Vector3d(from + step * (max_step / length))
+                                           : to;
+}
+
+// Pushes two targets apart symmetrically until they are `distance` apart.
+void separate(Eigen::Vector3d& a, Eigen::Vector3d& b, double distance,
+              const Eigen::Vector3d& fallback_axis) {
+  Eigen::Vector3d d = a - b;
+  const double length = d.norm();
+  if (length >= distance) return;
+  const Eigen::Vector3d axis = length > 1e-9 ? Eigen::Vector3d(d / length) : fallback_axis;
+  const double push = 0.5 * (distance - length);
+  a += push * axis;
+  b -= push * axis;
+}
+
+core::Transform soleWorldPose(const core::Model& model, const core::Data& data,
+                              const core::Sole& sole) {
+  return core::framePose(model, data, sole.frame);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// independent static-stability check
+
+SupportStability checkSupportStability(const core::Model& model, const core::Data& data,
+                                       const std::array<core::Sole, 2>& soles, SupportMode support,
+                                       const ImitationParams& params) {
+  SupportStability out;
+  std::array<core::Transform, 2> pose = {soleWorldPose(model, data, soles[0]),
+                                         soleWorldPose(model, data, soles[1])};
+  std::array<bool, 2> in_support = {support != SupportMode::Right, support != SupportMode::Left};
+  std::array<Eigen::Vector3d, 2> centre;
+  for (int s = 0; s < 2; ++s) {
+    const core::Sole& sole = soles[static_cast<size_t>(s)];
+    centre[static_cast<size_t>(s)] =
+        pose[static_cast<size_t>(s)] *
+        Eigen::Vector3d(0.5 * (sole.min_x + sole.max_x), 0.5 * (sole.min_y + sole.max_y), 0.0);
+  }
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (int s = 0; s < 2; ++s)
+    if (in_support[static_cast<size_t>(s)]) normal += pose[static_cast<size_t>(s)].rotation.col(2);
+  normal.normalize();
+  // ground plane through the lowest support sole centre
+  double ground = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < 2; ++s)
+    if (in_support[static_cast<size_t>(s)])
+      ground = std::min(ground, centre[static_cast<size_t>(s)].dot(normal));
+  out.contacts_ok = true;
+  for (int s = 0; s < 2; ++s) {
+    const auto i = static_cast<size_t>(s);
+    const double height = centre[i].dot(normal) - ground;
+    if (in_support[i]) {
+      const double tilt = std::acos(std::clamp(pose[i].rotation.col(2).dot(normal), -1.0, 1.0));
+      if (tilt > params.contact_tilt_tolerance || height > params.contact_height_tolerance)
+        out.contacts_ok = false;
+    } else {
+      // the swing sole must not penetrate the ground (lowest corner)
+      const core::Sole& sole = soles[i];
+      for (const double x : {sole.min_x, sole.max_x})
+        for (const double y : {sole.min_y, sole.max_y})
+          if ((pose[i] * Eigen::Vector3d(x, y, 0.0)).dot(normal) - ground <
+              -params.contact_height_tolerance)
+            out.contacts_ok = false;
+    }
+  }
+  // CoM and support rectangles projected along the normal onto the ground plane
+  const Eigen::Vector3d e1 = normal.unitOrthogonal();
+  const Eigen::Vector3d e2 = normal.cross(e1);
+  std::array<Eigen::Vector2d, 8> corners;
+  size_t n = 0;
+  for (int s = 0; s < 2; ++s) {
+    const auto i = static_cast<size_t>(s);
+    if (!in_support[i]) continue;
+    const core::Sole& sole = soles[i];
+    for (const double x : {sole.min_x, sole.max_x})
+      for (const double y : {sole.min_y, sole.max_y}) {
+        const Eigen::Vector3d p = pose[i] * Eigen::Vector3d(x, y, 0.0);
+        corners[n++] = Eigen::Vector2d(p.dot(e1), p.dot(e2));
+      }
+  }
+  const core::SupportPolygon polygon =
+      core::convexHull(std::span<const Eigen::Vector2d>(corners.data(), n));
+  const Eigen::Vector3d com = core::centerOfMass(model, data);
+  out.margin_m = core::signedDistance(polygon, Eigen::Vector2d(com.dot(e1), com.dot(e2)));
+  out.stable = out.contacts_ok && out.margin_m >= params.stability_margin;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// construction and calibration
+
+ImitationPipeline::ImitationPipeline(const core::Model& model,
+                                     const core::SemanticDescription& semantic,
+                                     const RobotImitationConfig& config, ImitationParams params)
+    : model_(model), config_(config), params_(params), data_(model), detector_(params.support) {
+  const std::string where = config.source.empty() ? std::string("robot config") : config.source;
+  const auto frame_index = [&](const std::string& name, const std::string& what) {
+    const std::optional<int> f = model.findFrame(name);
+    if (!f)
+      throw ImitationError(where + ": " + what + " '" + name + "' is not a link of robot '" +
+                           model.name + "'");
+    return *f;
+  };
+  chains_.reserve(kLimbCount);
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    const LimbConfig& limb = config.limbs[l];
+    const std::string name = limbName(static_cast<Limb>(l));
+    frame_index(limb.root, name + " root");
+    tip_frames_[l] = frame_index(limb.tip, name + " tip");
+    frame_index(limb.base, name + " base");
+    if (!limb.end.empty()) frame_index(limb.end, name + " end");
+    if (limb.root != config.limbs[0].root)
+      throw ImitationError(where + ": every chain must start at the same trunk frame ('" +
+                           config.limbs[0].root + "' vs '" + limb.root + "' of " + name + ")");
+    for (const std::string& joint : limb.locked)
+      if (!model.findVariable(joint))
+        throw ImitationError(where + ": " + name + " locks unknown joint '" + joint + "'");
+    try {
+      chains_.emplace_back(model, limb.root, limb.tip, limb.locked);
+    } catch (const std::invalid_argument& e) {
+      throw ImitationError(where + ": " + name + ": " + e.what());
+    }
+    if (chains_.back().dof() == 0 || chains_.back().dof() > core::kIkMaxDof)
+      throw ImitationError(where + ": " + name + " has " + std::to_string(chains_.back().dof()) +
+                           " joints");
+  }
+  for (size_t a = 0; a < kLimbCount; ++a)
+    for (size_t b = a + 1; b < kLimbCount; ++b)
+      for (const int v : chains_[a].variables())
+        if (std::find(chains_[b].variables().begin(), chains_[b].variables().end(), v) !=
+            chains_[b].variables().end())
+          throw ImitationError(where + ": joint '" + model.variable_names[static_cast<size_t>(v)] +
+                               "' is on both " + limbName(static_cast<Limb>(a)) + " and " +
+                               limbName(static_cast<Limb>(b)) + " (lock it on one of them)");
+  root_frame_ = model.frameIndex(config.limbs[0].root);
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    chain_data_.emplace_back(chains_[l]);
+    workspaces_.emplace_back(chains_[l]);
+  }
+  q_chain_.resize(core::kIkMaxDof);
+  // soles
+  for (int s = 0; s < 2; ++s) {
+    const std::string& link = config.soles[static_cast<size_t>(s)];
+    sole_frames_[static_cast<size_t>(s)] = frame_index(link, "sole");
+    const auto it = std::find_if(semantic.soles.begin(), semantic.soles.end(),
+                                 [&](const core::SoleRectangle& r) { return r.link == link; });
+    if (it == semantic.soles.end())
+      throw ImitationError(where + ": sole '" + link + "' has no rectangle in the SRDF of '" +
+                           model.name + "'");
+    soles_[static_cast<size_t>(s)] = core::resolveSoles(model, {*it}).front();
+    sole_centre_local_[static_cast<size_t>(s)] =
+        Eigen::Vector3d(0.5 * (it->min_x + it->max_x), 0.5 * (it->min_y + it->max_y), 0.0);
+  }
+  const auto joint_values = [&](const JointValues& values, const std::string& what) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq);
+    for (const auto& [joint, value] : values) {
+      const std::optional<int> v = model.findVariable(joint);
+      if (!v) throw ImitationError(where + ": " + what + " names unknown joint '" + joint + "'");
+      q[*v] = value;
+    }
+    return model.clampToLimits(q);
+  };
+  q_config_reference_ = joint_values(config.reference, "reference");
+  q_reference_ = q_config_reference_;
+  q_stance_ = config.stance.empty() ? q_reference_ : joint_values(config.stance, "stance");
+  q_ = q_reference_;
+  q_last_stable_ = q_;
+}
+
+void ImitationPipeline::forward() {
+  core::forwardKinematics(model_, data_, q_);
+  root_pose_inverse_ = core::framePose(model_, data_, root_frame_).inverse();
+}
+
+core::Transform ImitationPipeline::tipPose(size_t limb) const {
+  return root_pose_inverse_ * core::framePose(model_, data_, tip_frames_[limb]);
+}
+
+Eigen::Vector3d ImitationPipeline::soleCentre(int side) const {
+  const auto s = static_cast<size_t>(side);
+  return root_pose_inverse_ *
+         (core::framePose(model_, data_, sole_frames_[s]) * sole_centre_local_[s]);
+}
+
+void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* fallback_reference) {
+  const MocapFrame* reference = metadata.reference();
+  if (!reference) reference = fallback_reference;
+  if (!reference)
+    throw ImitationError(metadata.source +
+                         ": no reference posture (no MVNX tpose or BVH rest frame)");
+  upper_body_ = metadata.upperBodyOnly();
+  extractor_.reset();
+  PostureExtractor extractor(metadata, !upper_body_);
+  extractor.setReference(*reference);
+  extractor_ = std::move(extractor);
+  const HumanPosture& human_reference = extractor_->reference();
+  detector_ = SupportDetector(params_.support);
+  detector_.setReferenceDifference(human_reference.left_foot.z() - human_reference.right_foot.z());
+
+  const auto frozen_reference = [&](size_t l) {
+    return upper_body_ && isLeg(static_cast<Limb>(l));
+  };
+  q_reference_ = q_config_reference_;
+  // robot reference tips (T-pose) and limb lengths (zero configuration: limbs stretched)
+  std::array<Eigen::Vector3d, kLimbCount> robot_reference;
+  std::array<double, kLimbCount> robot_lengths{};
+  q_ = Eigen::VectorXd::Zero(model_.nq);
+  forward();
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    const LimbConfig& limb = config_.limbs[l];
+    const Eigen::Vector3d base =
+        root_pose_inverse_ *
+        core::framePose(model_, data_, model_.frameIndex(limb.base)).translation;
+    const Eigen::Vector3d end =
+        root_pose_inverse_ *
+        core::framePose(model_, data_, model_.frameIndex(limb.end.empty() ? limb.tip : limb.end))
+            .translation;
+    robot_lengths[l] = (end - base).norm();
+  }
+  // The robot reference must be the same posture as the human one (section 2.3.1). Where a
+  // human reference limb points elsewhere than the robot's configured T-pose limb (e.g. a BVH rest
+  // pose with hanging arms), the robot limb is turned onto the human limb direction about its
+  // base (length kept) and solved by IK.
+  q_ = q_reference_;
+  forward();
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    if (frozen_reference(l)) continue;
+    const Eigen::Vector3d base =
+        root_pose_inverse_ *
+        core::framePose(model_, data_, model_.frameIndex(config_.limbs[l].base)).translation;
+    const Eigen::Vector3d robot_limb = tipPose(l).translation - base;
+    const Eigen::Vector3d human_dir = human_reference.end_effectors[l].normalized();
+    if (robot_limb.normalized().dot(human_dir) > std::cos(params_.reference_tolerance)) continue;
+    const Eigen::Vector3d target =
+        base + Eigen::Quaterniond::FromTwoVectors(robot_limb, human_dir) * robot_limb;
+    const core::Chain& chain = chains_[l];
+    const auto n = static_cast<Eigen::Index>(chain.variables().size());
+    auto qc = q_chain_.head(n);
+    for (Eigen::Index i = 0; i < n; ++i) qc[i] = q_[chain.variables()[static_cast<size_t>(i)]];
+    core::solveDls(chain, chain_data_[l], workspaces_[l], core::IkTask::position(target), qc,
+                   core::DlsParams::toTolerance(500));
+    for (Eigen::Index i = 0; i < n; ++i) q_[chain.variables()[static_cast<size_t>(i)]] = qc[i];
+    forward();
+  }
+  q_reference_ = q_;
+  for (size_t l = 0; l < kLimbCount; ++l) robot_reference[l] = tipPose(l).translation;
+  std::array<bool, kLimbCount> frozen{};
+  frozen[2] = frozen[3] = upper_body_;
+  calibration_ = calibrateMapping(human_reference, extractor_->limbLengths(), robot_reference,
+                                  robot_lengths, frozen);
+  stance_offset_ = comOffset(root_pose_inverse_ * core::centerOfMass(model_, data_), soleCentre(0),
+                             soleCentre(1));
+  for (size_t l = 0; l < kLimbCount; ++l) previous_tips_[l] = robot_reference[l];
+  for (auto& ws : workspaces_) ws.resetHistory();
+  frame_dt_ = metadata.frame_rate > 0.0 ? 1.0 / metadata.frame_rate : 0.0;
+  first_frame_ = true;
+  robot_support_ = last_stable_support_ = SupportMode::Double;
+  robot_offset_ = last_stable_offset_ = stance_offset_;
+  swing_down_ = true;
+  ground_normal_ = Eigen::Vector3d::UnitZ();
+  q_last_stable_ = q_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// per frame
+
+int ImitationPipeline::solveFoot(int side, const Eigen::Vector3d& centre,
+                                 const Eigen::Vector3d& normal) {
+  const size_t limb =
+      side == 0 ? static_cast<size_t>(Limb::LeftLeg) : static_cast<size_t>(Limb::RightLeg);
+  const core::Transform pose = tipPose(limb);
+  const Eigen::Matrix3d rotation =
+      Eigen::Quaterniond::FromTwoVectors(pose.rotation.col(2), normal).toRotationMatrix() *
+      pose.rotation;
+  const Eigen::Vector3d origin = centre - rotation * sole_centre_local_[static_cast<size_t>(side)];
+  const core::Chain& chain = chains_[limb];
+  const auto& variables = chain.variables();
+  const auto n = static_cast<Eigen::Index>(variables.size());
+  auto qc = q_chain_.head(n);
+  for (Eigen::Index i = 0; i < n; ++i) qc[i] = q_[variables[static_cast<size_t>(i)]];
+  const core::IkTask task = core::IkTask::positionAxis(origin, normal);
+  const core::IkResult r =
+      params_.exact_foot_ik
+          ? core::solveExact(chain, chain_data_[limb], workspaces_[limb], task, qc,
+                             params_.exact_foot)
+          : core::solveDls(chain, chain_data_[limb], workspaces_[limb], task, qc, params_.foot_ik);
+  for (Eigen::Index i = 0; i < n; ++i) q_[variables[static_cast<size_t>(i)]] = qc[i];
+  forward();
+  return r.iterations;
+}
+
+void ImitationPipeline::postprocessTargets(double dt) {
+  constexpr size_t kL = static_cast<size_t>(Limb::LeftArm),
+                   kR = static_cast<size_t>(Limb::RightArm);
+  constexpr size_t kLL = static_cast<size_t>(Limb::LeftLeg);
+  constexpr size_t kRL = static_cast<size_t>(Limb::RightLeg);
+  // end-effector separation (hands, feet)
+  separate(targets_[kL], targets_[kR], params_.hand_separation, Eigen::Vector3d::UnitY());
+  separate(targets_[kLL], targets_[kRL], params_.foot_separation, Eigen::Vector3d::UnitY());
+  // speed of non-support end-effectors while the CoM follows a controlled path (single support
+  // or a shift in progress): hands, and the swing foot
+  const bool shifting = robot_support_ != SupportMode::Double ||
+                        robot_offset_ != targetOffset(result_.human_support, result_.human_offset);
+  if (shifting) {
+    targets_[kL] = limitStep(previous_tips_[kL], targets_[kL], params_.hand_speed_limit * dt);
+    targets_[kR] = limitStep(previous_tips_[kR], targets_[kR], params_.hand_speed_limit * dt);
+  }
+  if (robot_support_ == SupportMode::Left)
+    targets_[kRL] = limitStep(previous_tips_[kRL], targets_[kRL], params_.foot_speed_limit * dt);
+  if (robot_support_ == SupportMode::Right)
+    targets_[kLL] = limitStep(previous_tips_[kLL], targets_[kLL], params_.foot_speed_limit * dt);
+  if (robot_support_ == SupportMode::Double) {
+    // both feet stay on the ground: their height difference along the ground normal changes at
+    // most at the foot speed limit (no sudden tilt of the whole robot)
+    const Eigen::Vector3d& n = ground_normal_;
+    const double before = (previous_tips_[kRL] - previous_tips_[kLL]).dot(n);
+    const double wanted = (targets_[kRL] - targets_[kLL]).dot(n);
+    // while the robot waits in double support for a human single support, the lifted human foot
+    // stays on the ground
+    const double max_change =
+        result_.human_support == SupportMode::Double ? params_.foot_speed_limit * dt : 0.0;
+    const double allowed = before + std::clamp(wanted - before, -max_change, max_change);
+    const double correction = 0.5 * (wanted - allowed);
+    targets_[kRL] -= correction * n;
+    targets_[kLL] += correction * n;
+  }
+}
+
+int ImitationPipeline::stabilize(double dt, FrameResult& result) {
+  int iterations = 0;
+  robot_support_ = nextRobotSupport(robot_support_, result.human_support, robot_offset_,
+                                    params_.postprocess ? swing_down_ : true);
+  const double goal = targetOffset(result.human_support, result.human_offset);
+  double target = 0.0;
+  if (robot_support_ == SupportMode::Double)
+    target = stepOffset(robot_offset_, goal, dt, params_.offset);
+  else
+    target = robot_support_ == SupportMode::Left ? 0.0 : 1.0;
+  const int passes = std::max(1, params_.stabilization_passes);
+  for (int pass = 0; pass < passes; ++pass) {
+    forward();
+    const Eigen::Vector3d com = root_pose_inverse_ * core::centerOfMass(model_, data_);
+    const Eigen::Vector3d left = soleCentre(0), right = soleCentre(1);
+    if (robot_support_ == SupportMode::Double) {
+      const FootRetarget retarget = retargetDoubleSupport(com, left, right, target);
+      ground_normal_ = retarget.normal;
+      iterations += solveFoot(0, retarget.left, retarget.normal);
+      iterations += solveFoot(1, retarget.right, retarget.normal);
+      // a foot that cannot reach its target along the normal (leg stretched): the other foot
+      // follows along the normal, which keeps the soles coplanar and the CoM projection
+      const double miss = (soleCentre(1) - retarget.right).dot(retarget.normal) -
+                          (soleCentre(0) - retarget.left).dot(retarget.normal);
+      if (miss > 0.5 * params_.touchdown_height)
+        iterations += solveFoot(0, soleCentre(0) + miss * retarget.normal, retarget.normal);
+      else if (miss < -0.5 * params_.touchdown_height)
+        iterations += solveFoot(1, soleCentre(1) - miss * retarget.normal, retarget.normal);
+    } else {
+      const int s = robot_support_ == SupportMode::Left ? 0 : 1;
+      const int w = 1 - s;
+      const Eigen::Vector3d& support = s == 0 ? left : right;
+      const Eigen::Vector3d& swing = s == 0 ? right : left;
+      const Eigen::Vector3d normal = supportNormal(com, left, right, target);  // Eq. 2.12
+      ground_normal_ = normal;
+      if (params_.postprocess) {
+        // swing foot: above the ground; lowered flat onto it when the human has touched down
+        const double height = (swing - support).dot(normal);
+        const bool touchdown = result.human_support != robot_support_;
+        if (touchdown) {
+          // lower the swing foot flat onto the ground at the foot speed limit, from where it was
+          // in the previous frame (the mapping keeps pulling it towards the human's foot)
+          if (pass == 0)
+            touchdown_height_ = std::max(0.0, swing_height_ - params_.foot_speed_limit * dt);
+          const double lowered = std::min(height, touchdown_height_);
+          iterations += solveFoot(w, swing - (height - lowered) * normal, normal);
+          // where the swing leg cannot reach the ground, the support leg bends by the rest
+          // (moving the support sole along the normal keeps the CoM over its centre)
+          const Eigen::Vector3d reached = soleCentre(w);
+          const double rest = (reached - support).dot(normal) - lowered;
+          if (rest > 0.5 * params_.touchdown_height) {
+            iterations += solveFoot(s, support + rest * normal, normal);
+            continue;
+          }
+        } else if (height < params_.swing_clearance) {
+          iterations += solveFoot(w, swing + (params_.swing_clearance - height) * normal, normal);
+        }
+      }
+      iterations += solveFoot(s, support, normal);
+    }
+  }
+  forward();
+  const Eigen::Vector3d com = root_pose_inverse_ * core::centerOfMass(model_, data_);
+  const Eigen::Vector3d left = soleCentre(0), right = soleCentre(1);
+  result.achieved_offset = comOffset(com, left, right);
+  if (robot_support_ == SupportMode::Double) {
+    swing_down_ = true;
+  } else {
+    const int s = robot_support_ == SupportMode::Left ? 0 : 1;
+    const size_t swing_limb =
+        s == 0 ? static_cast<size_t>(Limb::RightLeg) : static_cast<size_t>(Limb::LeftLeg);
+    const Eigen::Vector3d& support = s == 0 ? left : right;
+    const Eigen::Vector3d& swing = s == 0 ? right : left;
+    const double height = (swing - support).dot(ground_normal_);
+    swing_height_ = height;
+    const double tilt =
+        std::acos(std::clamp(tipPose(swing_limb).rotation.col(2).dot(ground_normal_), -1.0, 1.0));
+    swing_down_ = std::abs(height) <= params_.touchdown_height &&
+                  tilt <= 0.5 * params_.contact_tilt_tolerance;
+  }
+  robot_offset_ = target;
+  result.robot_offset = target;
+  result.robot_support = robot_support_;
+  return iterations;
+}
+
+const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt) {
+  if (!extractor_) throw ImitationError("imitation pipeline: process() before start()");
+  const Clock::time_point start = Clock::now();
+  const double cpu_start = threadCpuMs();
+  FrameResult& result = result_;
+  // posture extraction (throws before any state changes)
+  extractor_->extract(frame, posture_);
+  if (dt <= 0.0) {
+    if (frame_dt_ > 0.0)
+      dt = frame_dt_;
+    else
+      dt = !first_frame_ && frame.time > last_time_ ? frame.time - last_time_ : 1.0 / 30.0;
+  }
+  result = FrameResult{};
+  result.time = frame.time;
+  result.index = frame.index;
+  result.human_support = upper_body_ ? SupportMode::Double : detector_.update(posture_);
+  result.human_offset = upper_body_
+                            ? stance_offset_
+                            : comOffset(posture_.com, posture_.left_foot, posture_.right_foot);
+  if (first_frame_) {
+    robot_offset_ = targetOffset(SupportMode::Double, result.human_offset);
+    first_frame_ = false;
+  }
+  last_time_ = frame.time;
+
+  // mapping (Eqs. 2.3-2.6), post-processing of the targets (2.5), IK (Eqs. 2.7-2.10)
+  mapPosture(calibration_, posture_, mapped_);
+  targets_ = mapped_;
+  if (params_.postprocess) {
+    forward();
+    postprocessTargets(dt);
+  }
+  int iterations = 0;
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    const core::Chain& chain = chains_[l];
+    const auto& variables = chain.variables();
+    const auto n = static_cast<Eigen::Index>(variables.size());
+    auto qc = q_chain_.head(n);
+    for (Eigen::Index i = 0; i < n; ++i) qc[i] = q_[variables[static_cast<size_t>(i)]];
+    const core::IkResult r =
+        core::solveDls(chain, chain_data_[l], workspaces_[l], core::IkTask::position(targets_[l]),
+                       qc, isLeg(static_cast<Limb>(l)) ? params_.leg_ik : params_.arm_ik);
+    iterations += r.iterations;
+    for (Eigen::Index i = 0; i < n; ++i) q_[variables[static_cast<size_t>(i)]] = qc[i];
+  }
+  result.mapping_ms = millisecondsSince(start);
+
+  // stabilization (2.4) and the independent check
+  const Clock::time_point stabilization_start = Clock::now();
+  iterations += stabilize(dt, result);
+  result.stability = checkSupportStability(model_, data_, soles_, robot_support_, params_);
+  if (result.stability.stable) {
+    q_last_stable_ = q_;
+    last_stable_support_ = robot_support_;
+    last_stable_offset_ = robot_offset_;
+  } else if (params_.hold_unstable) {
+    q_ = q_last_stable_;
+    robot_support_ = last_stable_support_;
+    robot_offset_ = last_stable_offset_;
+    result.robot_support = robot_support_;
+    result.robot_offset = robot_offset_;
+    result.held = true;
+    swing_down_ = robot_support_ == SupportMode::Double;
+    forward();
+    result.stability = checkSupportStability(model_, data_, soles_, robot_support_, params_);
+  }
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    previous_tips_[l] = tipPose(l).translation;
+    result.error[l] = (previous_tips_[l] - mapped_[l]).norm();
+  }
+  result.ik_iterations = iterations;
+  result.stabilization_ms = millisecondsSince(stabilization_start);
+  result.total_ms = millisecondsSince(start);
+  result.cpu_ms = threadCpuMs() - cpu_start;
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_hz) {
+  ImitationSummary s;
+  s.frames = frames.size();
+  s.rate_hz = rate_hz;
+  if (frames.empty()) return s;
+  std::vector<double> total, cpu;
+  total.reserve(frames.size());
+  cpu.reserve(frames.size());
+  double hand = 0.0, foot = 0.0, iters = 0.0;
+  s.min_stability_margin_cm = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const FrameResult& f = frames[i];
+    total.push_back(f.total_ms);
+    cpu.push_back(f.cpu_ms);
+    s.mapping_mean_ms += f.mapping_ms;
+    s.stabilization_mean_ms += f.stabilization_ms;
+    hand += 0.5 * (f.error[0] + f.error[1]);
+    foot += 0.5 * (f.error[2] + f.error[3]);
+    iters += f.ik_iterations;
+    s.ik_iters_max = std::max(s.ik_iters_max, f.ik_iterations);
+    if (!f.stability.stable) ++s.unstable_frames;
+    if (f.held) ++s.held_frames;
+    s.min_stability_margin_cm = std::min(s.min_stability_margin_cm, 100.0 * f.stability.margin_m);
+    if (i > 0 && f.robot_support != frames[i - 1].robot_support) ++s.support_changes;
+    if (f.robot_support != SupportMode::Double) ++s.single_support_frames;
+  }
+  const double n = static_cast<double>(frames.size());
+  s.mean_ms = std::accumulate(total.begin(), total.end(), 0.0) / n;
+  s.mapping_mean_ms /= n;
+  s.stabilization_mean_ms /= n;
+  s.hand_err_cm = 100.0 * hand / n;
+  s.foot_err_cm = 100.0 * foot / n;
+  s.ik_iters_mean = iters / n;
+  std::sort(total.begin(), total.end());
+  const auto percentile = [&](double p) {
+    const auto k = static_cast<size_t>(std::ceil(p * n)) - 1;
+    return total[std::min(k, total.size() - 1)];
+  };
+  s.cpu_mean_ms = std::accumulate(cpu.begin(), cpu.end(), 0.0) / n;
+  std::sort(cpu.begin(), cpu.end());
+  s.cpu_p99_ms = cpu[std::min(static_cast<size_t>(std::ceil(0.99 * n)) - 1, cpu.size() - 1)];
+  s.cpu_max_ms = cpu.back();
+  s.p50_ms = percentile(0.5);
+  s.p99_ms = percentile(0.99);
+  s.max_ms = total.back();
+  return s;
+}
+
+}  // namespace mobimo::imitation

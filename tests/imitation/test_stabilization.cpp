@@ -1,0 +1,142 @@
+// Offset control (Eq. 2.11, Fig. 2.4), the support-mode FSM (Fig. 2.5) and foot retargeting
+// (section 2.4.3, Eq. 2.12) on constructed inputs with known answers.
+#include <mobimo/imitation/stabilization.hpp>
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace im = mobimo::imitation;
+using im::SupportMode;
+
+TEST(Stabilization, ComOffsetIsTheNormalizedProjection) {
+  const Eigen::Vector3d left(0, 0.05, 0), right(0, -0.05, 0);
+  EXPECT_DOUBLE_EQ(im::comOffset(Eigen::Vector3d(0.02, 0.05, 0.3), left, right), 0.0);
+  EXPECT_DOUBLE_EQ(im::comOffset(Eigen::Vector3d(-0.1, -0.05, 0.3), left, right), 1.0);
+  EXPECT_NEAR(im::comOffset(Eigen::Vector3d(0.0, 0.0, 0.25), left, right), 0.5, 1e-15);
+  EXPECT_NEAR(im::comOffset(Eigen::Vector3d(0.0, 0.025, 0.25), left, right), 0.25, 1e-15);
+  EXPECT_DOUBLE_EQ(im::comOffset(Eigen::Vector3d(1, 2, 3), left, left), 0.5);  // degenerate
+}
+
+TEST(Stabilization, VelocityLimitIsANegativeQuadratic) {
+  const im::OffsetControlParams p;
+  EXPECT_DOUBLE_EQ(im::offsetVelocityLimit(0.5, p), p.max_velocity);
+  EXPECT_DOUBLE_EQ(im::offsetVelocityLimit(0.0, p), p.min_velocity);
+  EXPECT_DOUBLE_EQ(im::offsetVelocityLimit(1.0, p), p.min_velocity);
+  EXPECT_LT(p.min_velocity, 0.05 * p.max_velocity);  // ~0 at the borders
+  // symmetric, increasing towards 0.5, quadratic: second differences constant
+  double previous = 0.0;
+  for (int i = 0; i <= 50; ++i) {
+    const double o = i / 100.0;
+    const double v = im::offsetVelocityLimit(o, p);
+    EXPECT_NEAR(v, im::offsetVelocityLimit(1.0 - o, p), 1e-12);
+    if (i > 0) {
+      EXPECT_GT(v, previous);
+    }
+    previous = v;
+  }
+  const double h = 0.1;
+  const double d2a = im::offsetVelocityLimit(0.1, p) - 2 * im::offsetVelocityLimit(0.2, p) +
+                     im::offsetVelocityLimit(0.3, p);
+  const double d2b = im::offsetVelocityLimit(0.6, p) - 2 * im::offsetVelocityLimit(0.7, p) +
+                     im::offsetVelocityLimit(0.8, p);
+  EXPECT_NEAR(d2a, d2b, 1e-12);
+  EXPECT_NEAR(d2a, -8 * (p.max_velocity - p.min_velocity) * h * h, 1e-12);
+}
+
+TEST(Stabilization, StepOffsetReachesTheBorderExactlyAndNeverOvershoots) {
+  const double dt = 1.0 / 30.0;
+  double o = 0.5;
+  int frames = 0;
+  while (o != 0.0 && frames < 1000) {
+    const double next = im::stepOffset(o, 0.0, dt);
+    EXPECT_LE(next, o);
+    EXPECT_LE(o - next, im::offsetVelocityLimit(o) * dt + 1e-15);
+    o = next;
+    ++frames;
+  }
+  EXPECT_EQ(o, 0.0);      // exactly, so the FSM can switch
+  EXPECT_GT(frames, 5);   // a smooth shift, not a jump
+  EXPECT_LT(frames, 60);  // within two seconds at 30 Hz
+  EXPECT_EQ(im::stepOffset(0.3, 0.3, dt), 0.3);
+  EXPECT_EQ(im::stepOffset(0.3, 5.0, 100.0), 1.0);  // target clamped to [0, 1]
+}
+
+TEST(Stabilization, FsmEntersSingleSupportOnlyAtOffsetZeroOrOne) {
+  using im::nextRobotSupport;
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Left, 0.01), SupportMode::Double);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Left, 0.0), SupportMode::Left);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Right, 0.0), SupportMode::Double);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Right, 0.999), SupportMode::Double);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Right, 1.0), SupportMode::Right);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Double, 0.0), SupportMode::Double);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Left, SupportMode::Left, 0.0), SupportMode::Left);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Left, SupportMode::Double, 0.0), SupportMode::Double);
+  // never directly from one single support to the other
+  EXPECT_EQ(nextRobotSupport(SupportMode::Left, SupportMode::Right, 1.0), SupportMode::Double);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Right, SupportMode::Left, 0.0), SupportMode::Double);
+  // touch-down guard
+  EXPECT_EQ(nextRobotSupport(SupportMode::Left, SupportMode::Double, 0.0, false),
+            SupportMode::Left);
+}
+
+TEST(Stabilization, ScriptedHumanSequenceDrivesTheRobotModes) {
+  // human: double (offset 0.5), then left support; robot shifts, then balances, then returns
+  const double dt = 1.0 / 30.0;
+  SupportMode robot = SupportMode::Double;
+  double offset = 0.5;
+  std::vector<SupportMode> human(10, SupportMode::Double);
+  human.resize(70, SupportMode::Left);
+  human.resize(100, SupportMode::Double);
+  int first_single = -1, last_single = -1;
+  for (int i = 0; i < static_cast<int>(human.size()); ++i) {
+    const SupportMode h = human[static_cast<size_t>(i)];
+    robot = im::nextRobotSupport(robot, h, offset);
+    offset = robot == SupportMode::Double ? im::stepOffset(offset, im::targetOffset(h, 0.5), dt)
+                                          : (robot == SupportMode::Left ? 0.0 : 1.0);
+    if (robot == SupportMode::Left) {
+      if (first_single < 0) first_single = i;
+      last_single = i;
+      EXPECT_EQ(offset, 0.0);
+    }
+  }
+  EXPECT_GT(first_single, 10);  // delayed by the offset shift
+  EXPECT_EQ(last_single, 69);   // leaves as soon as the human does
+  EXPECT_NEAR(offset, 0.5, 0.2);
+}
+
+TEST(Stabilization, DoubleSupportRetargetMeetsTheTargetOffsetWithCoplanarFeet) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::Vector3d left(0.01 * u(rng), 0.05 + 0.01 * u(rng), -0.3 + 0.02 * u(rng));
+    const Eigen::Vector3d right(0.01 * u(rng), -0.05 + 0.01 * u(rng), -0.3 + 0.02 * u(rng));
+    const Eigen::Vector3d com(0.02 * u(rng), 0.03 * u(rng), -0.05 + 0.02 * u(rng));
+    const double target = 0.5 + 0.5 * u(rng);
+    const double current = im::comOffset(com, left, right);
+    const im::FootRetarget r = im::retargetDoubleSupport(com, left, right, target);
+    EXPECT_NEAR(r.offset, target, 1e-6) << trial;
+    // the foot on the side the CoM moves to moved towards the CoM, the other stayed
+    if (target < current) {
+      EXPECT_EQ(r.right, right);
+      EXPECT_LE((com - r.left).norm(), (com - left).norm() + 1e-12);
+    } else {
+      EXPECT_EQ(r.left, left);
+      EXPECT_LE((com - r.right).norm(), (com - right).norm() + 1e-12);
+    }
+    // Eq. 2.12: the normal is perpendicular to the feet line, so both feet lie in one plane with
+    // that normal, and the CoM is straight above the target point
+    EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(r.normal.dot(r.right - r.left), 0.0, 1e-6);
+    const Eigen::Vector3d foot_point = r.left + r.offset * (r.right - r.left);
+    EXPECT_NEAR((com - foot_point).normalized().dot(r.normal), 1.0, 1e-9);
+  }
+}
+
+TEST(Stabilization, SingleSupportNormalPointsFromTheSupportFootToTheCom) {
+  const Eigen::Vector3d left(0, 0.05, -0.3), right(0, -0.05, -0.25), com(0.01, 0.0, -0.05);
+  const Eigen::Vector3d n = im::supportNormal(com, left, right, 0.0);
+  EXPECT_NEAR((n - (com - left).normalized()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((im::supportNormal(com, left, right, 1.0) - (com - right).normalized()).norm(), 0.0,
+              1e-12);
+}

@@ -1,17 +1,25 @@
 // `mobimo pddl ...` (plan, validate, ground) and `mobimo assist ...` (generate, bench).
 #ifdef MOBIMO_HAS_ASSIST
 
+#include <termios.h>
+#include <unistd.h>
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
 #include "mobimo/assist/domestic_generator.hpp"
+#include "mobimo/assist/goal_assistant.hpp"
 #include "mobimo/assist/grounding.hpp"
+#include "mobimo/assist/menu.hpp"
 #include "mobimo/assist/pddl.hpp"
 #include "mobimo/assist/plan_validator.hpp"
 #include "mobimo/assist/task_search.hpp"
@@ -63,6 +71,12 @@ struct GenerateArgs {
   std::uint64_t seed = 1;
   std::string goal = "s5";
   std::string out;
+};
+
+struct MenuArgs {
+  std::string domain;
+  std::string problem;
+  bool json = false;
 };
 
 struct BenchArgs {
@@ -201,7 +215,34 @@ int runBench(const BenchArgs& a) {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const bool solved = r.status == assist::SearchStatus::Solved;
     all_solved = all_solved && solved;
+    // goal menu: root, then every schema refined by always selecting the first entry
+    const auto m0 = std::chrono::steady_clock::now();
+    assist::GoalAssistant assistant(domain, problem);
+    assist::GoalMenu menu(assistant);
+    const double root_ms = assistant.stats().candidates_ms + menu.lastBuildMs();
+    (void)m0;
+    double refine_ms_max = 0.0;
+    int refinements = 0;
+    const std::size_t schemas = menu.entries().size();
+    for (std::size_t k = 0; k < schemas; ++k) {
+      menu.reset();
+      for (std::size_t m = 0; m < k; ++m) menu.command(assist::MenuCommand::Down);
+      for (int depth = 0; depth < 20 && (depth == 0 || !menu.finished()); ++depth) {
+        const auto t1 = std::chrono::steady_clock::now();
+        menu.command(assist::MenuCommand::Select);
+        refine_ms_max = std::max(refine_ms_max, std::chrono::duration<double, std::milli>(
+                                                    std::chrono::steady_clock::now() - t1)
+                                                    .count());
+        ++refinements;
+      }
+    }
     sizes.push_back({{"objects", n},
+                     {"root_ms", root_ms},
+                     {"refine_ms_max", refine_ms_max},
+                     {"refinements", refinements},
+                     {"explore_ms", assistant.stats().explore_ms},
+                     {"reachable_atoms", assistant.stats().reachable_atoms},
+                     {"goal_candidates", assistant.stats().candidates},
                      {"plan_ms", plan_ms},
                      {"ground_ms", r.ground_ms},
                      {"search_ms", r.search_ms},
@@ -213,13 +254,100 @@ int runBench(const BenchArgs& a) {
                      {"plan_length", r.plan.size()},
                      {"cost", r.cost}});
     if (!a.json) {
-      std::cout << "objects " << n << ": plan_ms " << plan_ms << " (" << r.atoms << " atoms, "
-                << r.actions << " actions, " << r.plan.size() << " steps)\n";
+      std::cout << "objects " << n << ": root_ms " << root_ms << ", refine_ms_max " << refine_ms_max
+                << ", explore_ms " << assistant.stats().explore_ms << ", plan_ms " << plan_ms
+                << " (" << r.atoms << " atoms, " << r.actions << " actions, " << r.plan.size()
+                << " steps)\n";
     }
   }
   if (a.json)
     printJson({{"goal", a.goal}, {"seed", a.seed}, {"search", a.search}, {"sizes", sizes}});
   return all_solved ? 0 : 1;
+}
+
+// one command from the keyboard (raw terminal) or a typed word (otherwise); nullopt at the end
+std::optional<assist::MenuCommand> readCommand(bool tty) {
+  if (!tty) {
+    std::string word;
+    while (std::cin >> word) {
+      if (word == "quit" || word == "q") return std::nullopt;
+      if (const auto c = assist::parseMenuCommand(word)) return c;
+      std::cerr << "unknown command '" << word << "' (up, down, select, back, rest)\n";
+    }
+    return std::nullopt;
+  }
+  while (true) {
+    const int ch = std::getchar();
+    if (ch == EOF || ch == 'q' || ch == 3 || ch == 4) return std::nullopt;
+    if (ch == 'w') return assist::MenuCommand::Up;
+    if (ch == 's') return assist::MenuCommand::Down;
+    if (ch == '\n' || ch == '\r') return assist::MenuCommand::Select;
+    if (ch == 127 || ch == 8) return assist::MenuCommand::Back;
+    if (ch == ' ' || ch == 'r') return assist::MenuCommand::Rest;
+    if (ch == 27 && std::getchar() == '[') {
+      const int code = std::getchar();
+      if (code == 'A') return assist::MenuCommand::Up;
+      if (code == 'B') return assist::MenuCommand::Down;
+      if (code == 'D') return assist::MenuCommand::Back;
+      if (code == 'C') return assist::MenuCommand::Select;
+    }
+  }
+}
+
+int runMenu(const MenuArgs& a) {
+  requireFile(a.domain);
+  requireFile(a.problem);
+  const assist::Domain domain = assist::loadDomain(a.domain);
+  const assist::Problem problem = assist::loadProblem(a.problem, domain);
+  assist::GoalAssistant assistant(domain, problem);
+  assist::GoalMenu menu(assistant);
+  const bool tty = isatty(STDIN_FILENO) != 0;
+  termios saved{};
+  if (tty) {
+    tcgetattr(STDIN_FILENO, &saved);
+    termios raw = saved;
+    raw.c_lflag &= ~static_cast<tcflag_t>(ICANON | ECHO);
+    tcsetattr(STDIN_FILENO, TCSANOW, &raw);
+    std::cerr << "arrows or w/s: move, enter: select, backspace: back, space: rest, q: quit\n";
+  }
+  int steps = 0;
+  if (!a.json) std::cerr << menu.render();
+  while (!menu.finished()) {
+    const auto c = readCommand(tty);
+    if (!c) break;
+    if (*c != assist::MenuCommand::Rest) ++steps;
+    menu.command(*c);
+    if (!a.json) std::cerr << "\n" << menu.render();
+  }
+  if (tty) tcsetattr(STDIN_FILENO, TCSANOW, &saved);
+  if (!menu.finished()) {
+    if (a.json)
+      printJson({{"finished", false}, {"steps", steps}, {"view", menu.view()}});
+    else
+      std::cout << "no goal chosen\n";
+    return 1;
+  }
+  const auto goals = menu.result();
+  const assist::PlanResult r = assistant.plan(goals);
+  const bool solved = r.status == assist::SearchStatus::Solved;
+  if (a.json) {
+    nlohmann::json names = nlohmann::json::array();
+    for (const auto& g : goals) names.push_back(assistant.candidateName(g));
+    printJson({{"finished", true},
+               {"steps", steps},
+               {"goal", menu.goalText()},
+               {"goals", names},
+               {"path", menu.path()},
+               {"solved", solved},
+               {"plan", r.plan},
+               {"cost", r.cost}});
+  } else {
+    std::cout << "goal: " << menu.goalText() << "\n";
+    for (const auto& g : goals) std::cout << "  " << assistant.candidateName(g) << "\n";
+    std::cout << (solved ? "plan:" : "no plan found") << "\n";
+    for (const auto& step : r.plan) std::cout << step << "\n";
+  }
+  return solved ? 0 : 1;
 }
 
 }  // namespace
@@ -280,6 +408,14 @@ void addPddlCommand(CLI::App& app, Context& context) {
   generate->add_option("--goal", gen_args->goal, "study task s1..s5")->capture_default_str();
   generate->add_option("--out", gen_args->out, "output file (default: stdout)");
   generate->callback([gen_args, &context] { context.exit_code = runGenerate(*gen_args); });
+
+  auto menu_args = std::make_shared<MenuArgs>();
+  CLI::App* menu_app = assist_app->add_subcommand(
+      "menu", "Goal formulation menu driven by up/down/select/back/rest; prints goal and plan");
+  menu_app->add_option("--domain", menu_args->domain, "domain file")->required();
+  menu_app->add_option("--problem", menu_args->problem, "problem file")->required();
+  menu_app->add_flag("--json", menu_args->json, "print {finished, steps, goal, goals, plan, ...}");
+  menu_app->callback([menu_args, &context] { context.exit_code = runMenu(*menu_args); });
 
   auto bench_args = std::make_shared<BenchArgs>();
   CLI::App* bench = assist_app->add_subcommand(

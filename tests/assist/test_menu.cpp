@@ -1,0 +1,194 @@
+// Goal menu: the study tasks S1-S5 in their minimal number of commands (BFS over the menu graph),
+// back/other/any, only feasible entries.
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <functional>
+#include <map>
+#include <string>
+
+#include "mobimo/assist/grounding.hpp"
+#include "mobimo/assist/menu.hpp"
+#include "mobimo/assist/plan_validator.hpp"
+
+namespace mobimo::assist {
+namespace {
+
+const std::string kDir = std::string(MOBIMO_SOURCE_DIR) + "/scenes/assist/";
+
+// the study goal holds once the candidate's goal atoms hold (fluent values overwritten)
+bool achieves(const GoalAssistant& a, const LiftedModel& model, const GoalCandidate& c) {
+  LiftedModel::State s;
+  const auto atoms = a.state().atoms();
+  const auto goal = a.goalAtoms(c);
+  const Domain& d = a.domain();
+  for (const GroundAtom& g : atoms) {
+    bool replaced = false;
+    for (const GroundAtom& h : goal) {
+      if (d.predicates[static_cast<std::size_t>(g.predicate)].is_fluent &&
+          h.predicate == g.predicate &&
+          std::equal(g.args.begin(), g.args.end() - 1, h.args.begin()))
+        replaced = true;
+    }
+    if (!replaced) s.insert(g);
+  }
+  s.insert(goal.begin(), goal.end());
+  return model.goalHolds(s);
+}
+
+std::string key(const GoalMenu& m) {
+  std::string k;
+  for (const auto& p : m.path()) k += p + "|";
+  return k + "#" + std::to_string(m.cursor());
+}
+
+// minimal number of commands (up, down, select, back) to a finished menu whose goals all achieve
+// the target; with `selects_only`, moves are free (the seed's metric: refinements + back)
+int minimalSteps(GoalMenu start, const std::function<bool(const GoalMenu&)>& target,
+                 bool selects_only) {
+  std::deque<std::pair<GoalMenu, int>> open;
+  std::map<std::string, int> seen;
+  open.emplace_back(start, 0);
+  seen[key(start)] = 0;
+  while (!open.empty()) {
+    auto [m, g] = open.front();
+    open.pop_front();
+    if (m.finished()) {
+      if (target(m)) return g;
+      continue;
+    }
+    for (const MenuCommand c :
+         {MenuCommand::Down, MenuCommand::Up, MenuCommand::Select, MenuCommand::Back}) {
+      GoalMenu next = m;
+      if (!next.command(c)) continue;
+      const int cost = selects_only && (c == MenuCommand::Up || c == MenuCommand::Down) ? 0 : 1;
+      const std::string k = key(next);
+      if (seen.count(k) != 0 && seen[k] <= g + cost) continue;
+      seen[k] = g + cost;
+      if (cost == 0) {
+        open.emplace_front(next, g);
+      } else {
+        open.emplace_back(next, g + cost);
+      }
+    }
+  }
+  return -1;
+}
+
+struct Task {
+  std::string file;
+  int commands = 0;
+  int selects = 0;
+};
+
+Task solve(const std::string& name, GoalAssistant& a, const LiftedModel& model) {
+  GoalMenu menu(a);
+  const auto target = [&](const GoalMenu& m) {
+    const auto r = m.result();
+    return !r.empty() && std::all_of(r.begin(), r.end(),
+                                     [&](const GoalCandidate& c) { return achieves(a, model, c); });
+  };
+  return {name, minimalSteps(menu, target, false), minimalSteps(menu, target, true)};
+}
+
+TEST(GoalMenu, StudyTasksS1toS4) {
+  const Domain d = loadDomain(kDir + "domestic.pddl");
+  for (const std::string s : {"s1", "s2", "s3", "s4"}) {
+    const Problem p = loadProblem(kDir + "domestic-" + s + ".pddl", d);
+    GoalAssistant a(d, p);
+    const LiftedModel model(d, p);
+    const Task t = solve(s, a, model);
+    std::cout << s << ": " << t.commands << " commands, " << t.selects << " selects\n";
+    EXPECT_GT(t.commands, 0) << s;
+    EXPECT_GT(t.selects, 0) << s;
+    EXPECT_LE(t.selects, t.commands);
+  }
+}
+
+TEST(GoalMenu, StudyTaskS5NeedsPourThenGive) {
+  const Domain d = loadDomain(kDir + "domestic.pddl");
+  const Problem p = loadProblem(kDir + "domestic-s5.pddl", d);
+  GoalAssistant a(d, p);
+  // menu 1: fill the balloon glass g2 with red wine
+  const int g2 = *p.findObject("g2");
+  const int wine = *p.findObject("red-wine");
+  GoalMenu menu(a);
+  const auto fills = [&](const GoalMenu& m) {
+    const auto r = m.result();
+    return r.size() == 1 && a.schemas()[static_cast<std::size_t>(r[0].schema)].name == "pour" &&
+           a.goalAtoms(r[0]).front().args == std::vector<int>{g2, wine};
+  };
+  const int first = minimalSteps(menu, fills, false);
+  ASSERT_GT(first, 0);
+  // execute: the state changes (content g2 red-wine); only affected references are rebuilt
+  const int content = *d.findPredicate("content");
+  for (int o = 0; o < static_cast<int>(p.objects.size()); ++o) a.references().reference(o);
+  const int before = a.references().builds();
+  a.applyChange({{content, {g2, wine}}}, {});
+  for (int o = 0; o < static_cast<int>(p.objects.size()); ++o) a.references().reference(o);
+  const int rebuilt = a.references().builds() - before;
+  EXPECT_GT(rebuilt, 0);
+  EXPECT_LT(rebuilt, static_cast<int>(p.objects.size()) / 2);
+  // menu 2: give that glass to the friend
+  const LiftedModel model(d, p);
+  GoalMenu menu2(a);
+  const auto gives = [&](const GoalMenu& m) {
+    const auto r = m.result();
+    return r.size() == 1 && a.schemas()[static_cast<std::size_t>(r[0].schema)].name == "give" &&
+           achieves(a, model, r[0]);
+  };
+  const int second = minimalSteps(menu2, gives, false);
+  ASSERT_GT(second, 0);
+  std::cout << "s5: " << first << " + " << second << " commands\n";
+}
+
+TEST(GoalMenu, EntriesAreFeasibleAndBackAnyOtherWork) {
+  const Domain d = loadDomain(kDir + "domestic.pddl");
+  const Problem p = loadProblem(kDir + "domestic-s4.pddl", d);
+  GoalAssistant a(d, p);
+  GoalMenu menu(a);
+  // walk every first-level refinement: each entry's goals are relaxed-reachable
+  const std::size_t roots = menu.entries().size();
+  for (std::size_t k = 0; k < roots; ++k) {
+    menu.reset();
+    for (std::size_t m = 0; m < k; ++m) menu.command(MenuCommand::Down);
+    ASSERT_TRUE(menu.command(MenuCommand::Select));
+    if (menu.finished()) continue;
+    for (const MenuEntry& e : menu.entries()) {
+      if (e.kind == MenuEntry::Kind::Back) continue;
+      ASSERT_FALSE(e.subset.empty()) << e.label;
+      const auto& cands = a.candidates(menu.result().front().schema);
+      EXPECT_TRUE(goalRelaxedReachable(
+          d, a.goalProblem({cands[static_cast<std::size_t>(e.subset.front())]})))
+          << e.label;
+    }
+    // back returns to the root
+    const auto path = menu.path();
+    EXPECT_EQ(path.size(), 1U);
+    menu.command(MenuCommand::Back);
+    EXPECT_TRUE(menu.path().empty());
+  }
+  // any: accepting every object for each parameter finishes with a goal set
+  menu.reset();
+  for (int m = 0; m < 3; ++m) menu.command(MenuCommand::Down);  // drop
+  menu.command(MenuCommand::Select);
+  const std::size_t all = menu.result().size();
+  while (!menu.finished()) {
+    int any = -1;
+    for (std::size_t k = 0; k < menu.entries().size(); ++k) {
+      if (menu.entries()[k].kind == MenuEntry::Kind::Any) any = static_cast<int>(k);
+    }
+    ASSERT_GE(any, 0);
+    while (menu.cursor() != any) menu.command(MenuCommand::Down);
+    menu.command(MenuCommand::Select);
+  }
+  EXPECT_EQ(menu.result().size(), all);
+  EXPECT_TRUE(menu.view()["fully_specified"].get<bool>());
+  // rest does nothing
+  const auto v = menu.view();
+  EXPECT_FALSE(menu.command(MenuCommand::Rest));
+  EXPECT_EQ(menu.view(), v);
+}
+
+}  // namespace
+}  // namespace mobimo::assist

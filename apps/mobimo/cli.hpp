@@ -42,6 +42,9 @@ void addImitateCommand(CLI::App& app, Context& context);
 #ifdef MOBIMO_HAS_PLAN
 void addPlanCommand(CLI::App& app, Context& context);
 #endif
+#if defined(MOBIMO_HAS_PLAN) && defined(MOBIMO_HAS_BENCH_PLAN_COMMAND)
+void addBenchPlanCommand(CLI::App& app, Context& context);
+#endif
 #if defined(MOBIMO_HAS_MOTOR) && defined(MOBIMO_HAS_MOTOR_COMMAND)
 void addMotorCommand(CLI::App& app, Context& context);
 #endif

@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
 #ifdef MOBIMO_HAS_PLAN
   mobimo::cli::addPlanCommand(app, context);
 #endif
+#if defined(MOBIMO_HAS_PLAN) && defined(MOBIMO_HAS_BENCH_PLAN_COMMAND)
+  mobimo::cli::addBenchPlanCommand(app, context);  // adds `bench plan` to the bench group
+#endif
 #if defined(MOBIMO_HAS_MOTOR) && defined(MOBIMO_HAS_MOTOR_COMMAND)
   mobimo::cli::addMotorCommand(app, context);
 #endif

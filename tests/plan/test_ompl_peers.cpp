@@ -1,0 +1,110 @@
+// The OMPL peers: every planner solves the collision_free scene and its path passes the
+// independent validator; the OMPL objective is our cost; the constrained peers never return a
+// path outside the task bounds.
+#include <mobimo/plan/ompl_peers.hpp>
+#include <mobimo/plan/path_validator.hpp>
+#include <mobimo/plan/robot_problem.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace mobimo;
+
+namespace {
+
+scene::Scene loadPlanScene(const std::string& name) {
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  return scene::loadScene(repo + "/scenes/plan/" + name + ".yaml", repo);
+}
+
+plan::PathValidation validate(plan::RobotPlanningContext& context,
+                              const std::vector<Eigen::VectorXd>& path) {
+  return plan::validatePath(context.model(), context.world(), context.scene().ee_link,
+                            context.constraint(), path);
+}
+
+}  // namespace
+
+TEST(OmplPeers, NamesRoundTrip) {
+  for (plan::OmplPlanner p : {plan::OmplPlanner::RrtConnect, plan::OmplPlanner::RrtStar,
+                              plan::OmplPlanner::InformedRrtStar, plan::OmplPlanner::BitStar}) {
+    EXPECT_EQ(plan::omplPlannerFromString(plan::toString(p)), p);
+    EXPECT_EQ(plan::omplPlannerFromString(std::string("ompl:") + plan::toString(p)), p);
+  }
+  EXPECT_FALSE(plan::omplPlannerFromString("ompl:PRM").has_value());
+  EXPECT_EQ(plan::omplVersion(), "1.5.2");
+}
+
+TEST(OmplPeers, ObjectiveCostEqualsOurCost) {
+  plan::ConfigurationSpace space;
+  space.lower = Eigen::VectorXd::Constant(5, -3.0);
+  space.upper = Eigen::VectorXd::Constant(5, 3.0);
+  space.prismatic = {true, true, false, false, false};
+  space.wraps = {false, false, false, false, false};
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Eigen::VectorXd> path;
+  for (int i = 0; i < 12; ++i) {
+    Eigen::VectorXd q(5);
+    for (int k = 0; k < 5; ++k) q[k] = u(rng);
+    path.push_back(q);
+  }
+  const double ours = plan::pathCost(space, path);
+  EXPECT_GT(ours, 0.0);
+  EXPECT_NEAR(plan::omplObjectivePathCost(space, path), ours, 1e-9 * ours);
+  // not the Euclidean length: prismatic and revolute parts add
+  double euclid = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) euclid += (path[i] - path[i - 1]).norm();
+  EXPECT_GT(ours, euclid + 1e-6);
+}
+
+TEST(OmplPeers, EveryPeerSolvesCollisionFreeScene) {
+  const scene::Scene s = loadPlanScene("collision_free");
+  plan::RobotPlanningContext context(s);
+  for (plan::OmplPlanner p : {plan::OmplPlanner::RrtConnect, plan::OmplPlanner::RrtStar,
+                              plan::OmplPlanner::InformedRrtStar, plan::OmplPlanner::BitStar}) {
+    plan::OmplPeerOptions options;
+    options.time_s = 3.0;
+    options.seed = 2;
+    const plan::OmplPeerResult r = plan::solveWithOmpl(context, p, options);
+    ASSERT_EQ(r.status, plan::PlannerStatus::Solved) << plan::toString(p);
+    EXPECT_FALSE(r.projected);
+    ASSERT_GE(r.path.size(), 2u);
+    EXPECT_LT((r.path.front() - context.start()).norm(), 1e-9) << plan::toString(p);
+    EXPECT_LT((r.path.back() - context.goal()).norm(), 1e-9) << plan::toString(p);
+    const plan::PathValidation v = validate(context, r.path);
+    EXPECT_TRUE(v.valid) << plan::toString(p) << ": " << v.reason;
+    EXPECT_GE(r.first_solution_s, 0.0);
+    EXPECT_LE(r.first_solution_s, r.solve_time_s + 1e-6);
+    EXPECT_NEAR(r.cost, plan::pathCost(context.space(), r.path), 1e-9);
+    ASSERT_FALSE(r.cost_history.empty());
+    // the objective OMPL optimized is the cost we report (up to wrap subdivision)
+    EXPECT_NEAR(r.cost_history.back().second, r.cost, 1e-6 * r.cost) << plan::toString(p);
+    EXPECT_GT(r.nodes, 1u);
+  }
+}
+
+TEST(OmplPeers, ConstrainedPeersNeverReturnInvalidPaths) {
+  const scene::Scene s = loadPlanScene("liquid_transport");
+  plan::RobotPlanningContext context(s);
+  ASSERT_TRUE(context.constraint().has_value());
+  int solved = 0;
+  for (plan::OmplPlanner p : {plan::OmplPlanner::RrtConnect, plan::OmplPlanner::RrtStar}) {
+    plan::OmplPeerOptions options;
+    options.time_s = 4.0;
+    options.seed = 1;
+    const plan::OmplPeerResult r = plan::solveWithOmpl(context, p, options);
+    EXPECT_TRUE(r.projected);
+    if (r.status != plan::PlannerStatus::Solved) {
+      EXPECT_TRUE(r.path.empty());
+      continue;
+    }
+    ++solved;
+    const plan::PathValidation v = validate(context, r.path);
+    EXPECT_TRUE(v.valid) << plan::toString(p) << ": " << v.reason << " (max violation "
+                         << v.max_constraint_violation << ")";
+  }
+  RecordProperty("constrained_solved", solved);
+}

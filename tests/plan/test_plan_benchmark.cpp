@@ -1,0 +1,155 @@
+// The planner benchmark: JSON summary and OMPL's benchmark log format (parsed back here the way
+// ompl_benchmark_statistics.py reads it).
+#include <mobimo/plan/plan_benchmark.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace mobimo;
+
+namespace {
+
+std::vector<std::string> split(const std::string& s, const std::string& sep) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (std::size_t p; (p = s.find(sep, start)) != std::string::npos; start = p + sep.size())
+    out.push_back(s.substr(start, p - start));
+  out.push_back(s.substr(start));
+  return out;
+}
+
+std::string firstToken(const std::string& line) {
+  return line.substr(0, line.find(' '));
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+TEST(PlanBenchmark, PlannerListParsing) {
+  EXPECT_EQ(plan::parsePlannerList("bi2rrtstar, ompl:RRTstar").size(), 2u);
+  EXPECT_EQ(plan::parsePlannerList("all").size(), 10u);
+  EXPECT_THROW(plan::parsePlannerList("bi2rrtstar,prm"), std::invalid_argument);
+  EXPECT_THROW(plan::parsePlannerList(""), std::invalid_argument);
+}
+
+TEST(PlanBenchmark, JsonAndOmplLogFormat) {
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  const scene::Scene s = scene::loadScene(repo + "/scenes/plan/collision_free.yaml", repo);
+  const std::string log =
+      (std::filesystem::temp_directory_path() / "mobimo_test_plan_benchmark.log").string();
+  const std::vector<std::string> planners = {"rrt_connect", "ompl:RRTConnect", "ompl:RRTstar"};
+  const nlohmann::json r = plan::runPlanBenchmark(s, planners, 2, 1.5, 5, log);
+  EXPECT_EQ(r["scene"], "collision_free");
+  EXPECT_EQ(r["runs"], 2);
+  EXPECT_DOUBLE_EQ(r["time_s"].get<double>(), 1.5);
+  ASSERT_EQ(r["planners"].size(), planners.size());
+  for (std::size_t i = 0; i < planners.size(); ++i) {
+    const nlohmann::json& p = r["planners"][i];
+    EXPECT_EQ(p["name"], planners[i]);
+    for (const char* key :
+         {"success_rate", "first_solution_s_median", "cost_at_budget_median", "invalid_paths"})
+      EXPECT_TRUE(p.contains(key)) << key;
+    EXPECT_EQ(p["invalid_paths"], 0) << planners[i];
+    EXPECT_GT(p["success_rate"].get<double>(), 0.0) << planners[i];
+  }
+
+  // parse the log back (ompl_benchmark_statistics.py, OMPL 1.5)
+  std::ifstream in(log);
+  ASSERT_TRUE(in.good());
+  std::string line;
+  auto next = [&] {
+    EXPECT_TRUE(static_cast<bool>(std::getline(in, line)));
+    return line;
+  };
+  EXPECT_EQ(next(), "OMPL version 1.5.2");
+  EXPECT_EQ(next(), "Experiment mobimo_plan_collision_free");
+  EXPECT_EQ(next().rfind("Running on ", 0), 0u);
+  EXPECT_EQ(next().rfind("Starting at ", 0), 0u);
+  for (int block = 0; block < 2; ++block) {  // setup info, cpu info
+    EXPECT_EQ(next(), "<<<|");
+    while (std::getline(in, line) && line.rfind("|>>>", 0) != 0) {
+    }
+    EXPECT_EQ(line, "|>>>");
+  }
+  EXPECT_EQ(next(), "5 is the random seed");
+  EXPECT_EQ(next(), "1.5 seconds per run");
+  EXPECT_EQ(next(), "0 MB per run");
+  EXPECT_EQ(next(), "2 runs per planner");
+  EXPECT_TRUE(endsWith(next(), " seconds spent to collect the data"));
+  std::stod(firstToken(line));
+  EXPECT_EQ(next(), "1 enum type");
+  const std::vector<std::string> status = split(next(), "|");
+  ASSERT_EQ(status.size(), 10u);
+  EXPECT_EQ(status[0], "status");
+  EXPECT_EQ(status[7], "Exact solution");
+  EXPECT_EQ(next(), "3 planners");
+  for (const std::string& name : planners) {
+    EXPECT_EQ(next(), "geometric_" + name);
+    const int common = std::stoi(firstToken(next()));
+    EXPECT_TRUE(endsWith(line, " common properties"));
+    for (int i = 0; i < common; ++i) EXPECT_NE(next().find(" = "), std::string::npos);
+    const int nprops = std::stoi(firstToken(next()));
+    EXPECT_TRUE(endsWith(line, " properties for each run"));
+    std::vector<std::string> props;
+    for (int i = 0; i < nprops; ++i) {
+      props.push_back(next());
+      const std::string type = props.back().substr(props.back().rfind(' ') + 1);
+      EXPECT_TRUE(type == "REAL" || type == "INTEGER" || type == "BOOLEAN" || type == "ENUM")
+          << props.back();
+    }
+    EXPECT_TRUE(std::is_sorted(props.begin(), props.end()));
+    const auto index = [&](const std::string& prop) {
+      return static_cast<std::size_t>(std::find(props.begin(), props.end(), prop) - props.begin());
+    };
+    ASSERT_LT(index("best cost REAL"), props.size());
+    ASSERT_LT(index("path valid BOOLEAN"), props.size());
+    ASSERT_LT(index("solved BOOLEAN"), props.size());
+    ASSERT_LT(index("time REAL"), props.size());
+    EXPECT_EQ(next(), "2 runs");
+    for (int run = 0; run < 2; ++run) {
+      std::vector<std::string> values = split(next(), "; ");
+      ASSERT_EQ(values.size(), props.size() + 1) << line;  // trailing "; "
+      EXPECT_EQ(values.back(), "");
+      values.pop_back();
+      for (const std::string& v : values)
+        if (!v.empty() && v != "inf") std::stod(v);  // numbers (or NULL / inf)
+      if (values[index("solved BOOLEAN")] == "1") {
+        EXPECT_EQ(values[index("path valid BOOLEAN")], "1") << name;
+      }
+      EXPECT_LE(std::stod(values[index("time REAL")]), 1.5 * 1.5);
+    }
+    EXPECT_EQ(next(), "2 progress properties for each run");
+    EXPECT_EQ(next(), "best cost REAL");
+    EXPECT_EQ(next(), "time REAL");
+    EXPECT_EQ(next(), "2 runs");
+    for (int run = 0; run < 2; ++run) {
+      std::vector<std::string> samples = split(next(), ";");
+      ASSERT_GE(samples.size(), 2u);
+      EXPECT_EQ(samples.back(), "");
+      samples.pop_back();
+      double last_t = 0;
+      for (const std::string& sample : samples) {
+        const std::vector<std::string> fields = split(sample, ",");
+        ASSERT_EQ(fields.size(), 3u) << sample;  // "cost,time," -> trailing empty field
+        EXPECT_EQ(fields[2], "");
+        const double t = std::stod(fields[1]);
+        EXPECT_GT(t, last_t);
+        last_t = t;
+        if (fields[0] != "inf") {
+          EXPECT_GT(std::stod(fields[0]), 0.0);
+        }
+      }
+    }
+    EXPECT_EQ(next(), ".");
+  }
+  EXPECT_FALSE(static_cast<bool>(std::getline(in, line)));
+  std::remove(log.c_str());
+}

@@ -10,11 +10,11 @@
 #include <mobimo/imitation/imitation_config.hpp>
 #include <mobimo/imitation/imitation_pipeline.hpp>
 #include <mobimo/imitation/imitation_report.hpp>
+#include <mobimo/imitation/live_imitation.hpp>
 #include <mobimo/imitation/mvnx_reader.hpp>
 #include <mobimo/imitation/mxtp_udp.hpp>
 #include <mobimo/imitation/trajectory_writer.hpp>
 
-#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <memory>
@@ -143,8 +143,8 @@ void runFile(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& 
   finish(o, o.file, results, metadata.frame_rate, nlohmann::json::object(), outputs);
 }
 
-// Live: frames from the MXTP receiver; on a stall the last stable pose is held, after the
-// blend time the robot blends to the stance.
+// Live: frames from the MXTP receiver through the shared loop (imitation/live_imitation.hpp);
+// on a stall the last stable pose is held, after the blend time the robot blends to the stance.
 void runLive(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& outputs) {
   namespace mx = im::mxtp;
   mx::ReceiverOptions receiver_options;
@@ -154,69 +154,34 @@ void runLive(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& 
   mx::Receiver receiver(receiver_options);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  using Clock = std::chrono::steady_clock;
-  const auto started = Clock::now();
-  auto last_frame = Clock::now();
-  im::MocapFrame frame;
-  std::vector<im::FrameResult> results;
-  int64_t stalls = 0, blended = 0;
-  const core::Model& model = pipeline.model();
-  Eigen::VectorXd held = pipeline.configuration();
-  double blend_from_time = 0.0;
-  bool stalled = false;
-  while (!g_stop && (o.frames < 0 || static_cast<int64_t>(results.size()) < o.frames)) {
-    const mx::ReceiveStatus status =
-        receiver.receive(frame, std::chrono::milliseconds(static_cast<int>(o.stall_ms)));
-    const double since_frame = std::chrono::duration<double>(Clock::now() - last_frame).count();
-    if (status == mx::ReceiveStatus::Timeout) {
-      if (results.empty() &&
-          std::chrono::duration<double>(Clock::now() - started).count() > o.timeout_s)
-        throw InputError(o.listen + ": no MXTP frames within " + std::to_string(o.timeout_s) +
-                         " s");
-      if (!results.empty()) {
-        if (!stalled) {
-          ++stalls;
-          stalled = true;
-          held = pipeline.configuration();
-          blend_from_time = since_frame;
-        }
-        // hold, then blend towards the stance over blend_s
-        const double alpha =
-            std::clamp((since_frame - blend_from_time - o.blend_s) / o.blend_s, 0.0, 1.0);
-        if (alpha > 0.0) ++blended;
-        const Eigen::VectorXd q = (1.0 - alpha) * held + alpha * pipeline.stanceConfiguration();
-        outputs.emit(results.back().time + since_frame, -1, model.clampToLimits(q));
-        if (results.size() && since_frame > o.timeout_s) break;
-      }
-      continue;
-    }
-    last_frame = Clock::now();
-    if (!pipeline.started()) {
-      const im::MocapMetadata& metadata = receiver.metadata();
-      im::MocapMetadata copy = metadata;
-      if (copy.body_parts[0] < 0) im::assignMvnBodyParts(copy);
-      pipeline.start(copy, &frame);
-    }
-    if (stalled) {
-      // resume: the pipeline continues from its last stable state
-      stalled = false;
-    }
-    try {
-      results.push_back(pipeline.process(frame));
-    } catch (const im::ImitationError& e) {
-      std::cerr << "mobimo imitate: dropped frame: " << e.what() << "\n";
-      continue;
-    }
-    outputs.emit(frame.time, frame.index, pipeline.configuration());
+  im::LiveImitationOptions live;
+  live.max_frames = o.frames;
+  live.stall_ms = o.stall_ms;
+  live.blend_s = o.blend_s;
+  live.timeout_s = o.timeout_s;
+  im::LiveImitationResult result;
+  try {
+    result = im::runLiveImitation(
+        receiver, pipeline, live,
+        [&](const im::LiveOutput& out) { outputs.emit(out.time, out.index, *out.q); },
+        [] { return g_stop != 0; });
+  } catch (const im::MocapError& e) {
+    throw InputError(o.listen + ": " + e.what());
   }
-  if (results.empty()) throw InputError(o.listen + ": no frames imitated");
-  const mx::MxtpStats& stats = receiver.stats();
-  nlohmann::json extra = {{"packets", stats.packets},     {"lost", stats.lost},
-                          {"reordered", stats.reordered}, {"duplicated", stats.duplicated},
-                          {"malformed", stats.malformed}, {"stalls", stalls},
-                          {"blended_outputs", blended}};
-  const double rate = receiver.metadata().frame_rate;
-  finish(o, o.listen, results, rate, extra, outputs);
+  for (const std::string& message : result.dropped_messages)
+    std::cerr << "mobimo imitate: dropped frame: " << message << "\n";
+  if (result.frames.empty()) throw InputError(o.listen + ": no frames imitated");
+  const mx::MxtpStats& stats = result.stats;
+  nlohmann::json extra = {{"packets", stats.packets},
+                          {"lost", stats.lost},
+                          {"reordered", stats.reordered},
+                          {"duplicated", stats.duplicated},
+                          {"malformed", stats.malformed},
+                          {"stalls", result.stalls},
+                          {"held_outputs", result.held_outputs},
+                          {"blended_outputs", result.blended_outputs},
+                          {"dropped_frames", result.dropped_frames}};
+  finish(o, o.listen, result.frames, result.rate_hz, extra, outputs);
 }
 
 }  // namespace

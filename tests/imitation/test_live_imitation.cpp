@@ -1,0 +1,186 @@
+// The live path end to end: a shared recording streamed over 127.0.0.1 (ephemeral port) with
+// 20% loss, 10% reordering, 5% duplicates and 5% garbage into the loop `mobimo imitate --listen`
+// uses. Every imitated frame and every stall output is re-checked for static stability; the
+// receiver's counters equal the injected faults; when the sender stops, the last stable pose is
+// held, then blended to the stance, and the loop ends after the timeout. Bounded in time
+// (~2 s) and packets (one pass over a 112-frame recording).
+#include <mobimo/core/kinematics.hpp>
+#include <mobimo/core/model.hpp>
+#include <mobimo/imitation/live_imitation.hpp>
+#include <mobimo/imitation/mvnx_reader.hpp>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "mocap_test_support.hpp"
+
+namespace mobimo::imitation {
+namespace {
+
+const std::string kSource = MOBIMO_SOURCE_DIR;
+
+TEST(LiveImitation, FaultInjectedStreamStaysStableAndStallBlendsToStance) {
+  MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
+  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
+  const core::SemanticDescription semantic =
+      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
+  const RobotImitationConfig config =
+      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  ImitationPipeline pipeline(model, semantic, config);
+
+  mxtp::ReceiverOptions ro;
+  ro.host = "127.0.0.1";
+  ro.port = 0;  // ephemeral
+  mxtp::Receiver receiver(ro);
+
+  mxtp::FaultInjection faults;
+  faults.loss = 0.2;
+  faults.reorder = 0.1;
+  faults.duplicate = 0.05;
+  faults.garbage = 0.05;
+  faults.seed = 2026;
+  mxtp::SenderStats sent;
+  std::thread sender_thread([&] {
+    MvnxReader reader(path);
+    mxtp::SenderOptions so;
+    so.host = "127.0.0.1";
+    so.port = receiver.port();
+    so.rate_hz = 240.0;
+    mxtp::Sender sender(so);
+    sender.sendMetadata(reader.metadata());
+    std::vector<MocapFrame> frames;
+    MocapFrame f;
+    while (reader.next(f)) frames.push_back(f);
+    // first and last samples clean: loss before the first or after the last sample is invisible
+    for (size_t k = 0; k < frames.size(); ++k) {
+      sender.setFaults(k == 0 || k + 1 == frames.size() ? mxtp::FaultInjection{} : faults);
+      sender.send(frames[k]);
+    }
+    sender.flush();
+    sent = sender.stats();
+  });
+
+  LiveImitationOptions options;
+  options.stall_ms = 60.0;
+  options.blend_s = 0.25;   // hold 0.25 s, blend over 0.25 s
+  options.timeout_s = 0.8;  // then stop
+  options.max_frames = 10000;
+  std::vector<Eigen::VectorXd> outputs;
+  std::vector<LiveOutput> meta;
+  core::Data data(model);
+  size_t unstable = 0, checked = 0;
+  const ImitationParams& params = pipeline.params();
+  const auto start = std::chrono::steady_clock::now();
+  const LiveImitationResult result = runLiveImitation(receiver, pipeline, options,
+                                                      [&](const LiveOutput& out) {
+                                                        outputs.push_back(*out.q);
+                                                        meta.push_back(out);
+                                                        meta.back().q = nullptr;
+                                                        EXPECT_TRUE(out.q->allFinite());
+                                                      },
+                                                      {});
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  sender_thread.join();
+
+  // re-check every imitated frame independently (FrameResult carries the support mode)
+  size_t frame_output = 0;
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    SupportMode support = SupportMode::Double;
+    if (!meta[i].stalled) support = result.frames[frame_output++].robot_support;
+    core::forwardKinematics(model, data, outputs[i]);
+    const SupportStability s =
+        checkSupportStability(model, data, pipeline.soles(), support, params);
+    ++checked;
+    if (!s.stable) {
+      ++unstable;
+      ADD_FAILURE() << "output " << i << " (stalled " << meta[i].stalled << ", blend "
+                    << meta[i].blend << ") margin " << s.margin_m << " contacts " << s.contacts_ok;
+    }
+  }
+  EXPECT_EQ(frame_output, result.frames.size());
+  EXPECT_EQ(unstable, 0u);
+
+  const ImitationSummary summary = summarize(result.frames, result.rate_hz);
+  std::cout << "live: sent frames " << sent.frames << " datagrams " << sent.datagrams << " lost "
+            << sent.lost << " reordered " << sent.reordered << " duplicated " << sent.duplicated
+            << " garbage " << sent.garbage << "\nlive: received packets " << result.stats.packets
+            << " frames " << result.stats.frames << " lost " << result.stats.lost << " reordered "
+            << result.stats.reordered << " duplicated " << result.stats.duplicated << " malformed "
+            << result.stats.malformed << "; imitated " << result.frames.size() << " dropped "
+            << result.dropped_frames << " unstable " << summary.unstable_frames << " held "
+            << summary.held_frames << " p99 " << summary.p99_ms << " ms (cpu " << summary.cpu_p99_ms
+            << ")\nlive: stalls " << result.stalls << " held outputs " << result.held_outputs
+            << " blended outputs " << result.blended_outputs << " checked outputs " << checked
+            << " elapsed " << elapsed << " s\n";
+
+  // the injected faults happened and the receiver counted exactly them
+  ASSERT_GT(sent.lost, 5u);
+  ASSERT_GT(sent.reordered, 2u);
+  ASSERT_GT(sent.garbage, 0u);
+  EXPECT_EQ(result.stats.packets, sent.datagrams);
+  EXPECT_EQ(result.stats.lost, sent.lost);
+  EXPECT_EQ(result.stats.reordered, sent.reordered);
+  EXPECT_EQ(result.stats.duplicated, sent.duplicated);
+  EXPECT_EQ(result.stats.malformed, sent.garbage);
+  // late (reordered) samples are dropped; every other sample is imitated, none rejected
+  EXPECT_EQ(result.dropped_frames, 0);
+  EXPECT_EQ(result.frames.size(), sent.frames - sent.lost - sent.reordered);
+  EXPECT_EQ(summary.unstable_frames, 0u);
+
+  // stall: one stall at the end; held outputs equal the last imitated configuration exactly,
+  // blend factors rise monotonically, the last output is the stance; ended by the timeout
+  EXPECT_EQ(result.stalls, 1);
+  EXPECT_TRUE(result.timed_out);
+  EXPECT_GT(result.held_outputs, 0);
+  EXPECT_GT(result.blended_outputs, 0);
+  size_t first_stall = outputs.size();
+  for (size_t i = 0; i < meta.size(); ++i)
+    if (meta[i].stalled) {
+      first_stall = i;
+      break;
+    }
+  ASSERT_GT(first_stall, 0u);
+  ASSERT_LT(first_stall, outputs.size());
+  const Eigen::VectorXd last_stable = outputs[first_stall - 1];
+  double previous_blend = 0.0;
+  for (size_t i = first_stall; i < outputs.size(); ++i) {
+    ASSERT_TRUE(meta[i].stalled) << "output " << i << " after the stall began";
+    EXPECT_GE(meta[i].blend, previous_blend);
+    previous_blend = meta[i].blend;
+    if (meta[i].blend == 0.0) {
+      EXPECT_TRUE(outputs[i] == last_stable) << "held output " << i;
+    }
+    EXPECT_GT(meta[i].time, meta[first_stall - 1].time);
+  }
+  EXPECT_EQ(meta.back().blend, 1.0);
+  EXPECT_LT((outputs.back() - model.clampToLimits(pipeline.stanceConfiguration())).norm(), 1e-12);
+  // bounded: the stream lasts ~0.5 s, the stall ends the loop 0.8 s after the last frame
+  EXPECT_LT(elapsed, 5.0);
+}
+
+TEST(LiveImitation, NoDataIsAClearErrorAfterTheTimeout) {
+  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
+  const core::SemanticDescription semantic =
+      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
+  const RobotImitationConfig config =
+      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  ImitationPipeline pipeline(model, semantic, config);
+  mxtp::ReceiverOptions ro;
+  ro.port = 0;
+  mxtp::Receiver receiver(ro);
+  LiveImitationOptions options;
+  options.stall_ms = 20.0;
+  options.timeout_s = 0.1;
+  EXPECT_THROW(runLiveImitation(receiver, pipeline, options), MocapError);
+  // a stop request ends the loop before any frame
+  int polls = 0;
+  const LiveImitationResult r =
+      runLiveImitation(receiver, pipeline, options, {}, [&] { return ++polls > 3; });
+  EXPECT_TRUE(r.frames.empty());
+}
+
+}  // namespace
+}  // namespace mobimo::imitation

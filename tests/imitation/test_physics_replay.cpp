@@ -1,0 +1,322 @@
+// Physics replay (issue 3, verification): a MuJoCo model of the NAO built from our URDF data
+// (core::Model bodies: joint frames, masses, CoM, inertias; sole boxes from the SRDF rectangles,
+// slightly larger; a floor plane; a free joint on the torso; position servos on every joint) is
+// driven along the trajectory ImitationPipeline produces, and must not fall: the torso height
+// stays within 3 cm of its initial value and the torso tilt under 15 degrees. Recordings: the
+// shared test_mocap.mvnx (skipped when absent) and the synthetic one-leg balance.
+#include <mobimo/core/kinematics.hpp>
+#include <mobimo/core/model.hpp>
+#include <mobimo/imitation/imitation_pipeline.hpp>
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mocap_test_support.hpp"
+#include "one_leg_balance.hpp"
+
+namespace mobimo::imitation {
+namespace {
+
+const std::string kSource = MOBIMO_SOURCE_DIR;
+
+struct Robot {
+  core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
+  core::SemanticDescription semantic =
+      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
+  RobotImitationConfig config =
+      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+};
+const Robot& robot() {
+  static const Robot r;
+  return r;
+}
+
+struct Trajectory {
+  std::vector<Eigen::VectorXd> q;
+  std::vector<SupportMode> support;
+  double rate = 30.0;
+  std::array<core::Sole, 2> soles{};
+};
+
+Trajectory imitate(const MocapRecording& recording, ImitationParams params = {}) {
+  ImitationPipeline pipeline(robot().model, robot().semantic, robot().config, params);
+  pipeline.start(recording.metadata, recording.frames.empty() ? nullptr : &recording.frames[0]);
+  Trajectory t;
+  for (const MocapFrame& frame : recording.frames) {
+    t.support.push_back(pipeline.process(frame).robot_support);
+    t.q.push_back(pipeline.configuration());
+  }
+  t.rate = recording.metadata.frame_rate > 0.0 ? recording.metadata.frame_rate : 30.0;
+  t.soles = pipeline.soles();
+  return t;
+}
+
+/// Ground frame of the support soles in the root frame (origin at the left/support sole, z the
+/// mean sole normal, x the first sole's forward axis projected on the ground).
+core::Transform groundFrame(const core::Model& model, const core::Data& data,
+                            const std::array<core::Sole, 2>& soles, SupportMode support) {
+  const core::Transform left = core::framePose(model, data, soles[0].frame);
+  const core::Transform right = core::framePose(model, data, soles[1].frame);
+  const core::Transform& first = support == SupportMode::Right ? right : left;
+  Eigen::Vector3d n = support == SupportMode::Double
+                          ? (left.rotation.col(2) + right.rotation.col(2)).normalized()
+                          : first.rotation.col(2);
+  Eigen::Vector3d x = first.rotation.col(0);
+  x = (x - x.dot(n) * n).normalized();
+  core::Transform g;
+  g.rotation.col(0) = x;
+  g.rotation.col(1) = n.cross(x);
+  g.rotation.col(2) = n;
+  g.translation = support == SupportMode::Double ? 0.5 * (left.translation + right.translation)
+                                                 : first.translation;
+  // the origin in the ground plane: sole origins may differ in height by the contact tolerance
+  return g;
+}
+
+std::string vec(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v.x() << ' ' << v.y() << ' ' << v.z();
+  return s.str();
+}
+std::string quat(const Eigen::Matrix3d& r) {
+  const Eigen::Quaterniond q(r);
+  std::ostringstream s;
+  s.precision(12);
+  s << q.w() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z();
+  return s.str();
+}
+
+struct ServoParams {
+  double kp_leg = 20.0, kp_other = 10.0;  ///< [N m/rad]
+  double damping = 0.3;                   ///< [N m s/rad]
+  double armature = 0.01;                 ///< [kg m^2] reflected rotor inertia (geared servos)
+  double sole_margin = 0.01;              ///< [m] sole boxes larger than the FSR rectangles
+  double timestep = 0.001;                ///< [s]
+  /// feed-forward of the static joint torques (gravity minus what contacts carry, from the last
+  /// step), as a stiff geared servo holds its pose; without it kp <= 50 lets the stance hip
+  /// sag ~0.12 rad in single support and the early touch-down of the swing foot tips the robot
+  bool gravity_compensation = true;
+};
+
+/// MJCF of `model` with the root body placed at `world_root` (free joint).
+std::string buildMjcf(const core::Model& model, const std::array<core::Sole, 2>& soles,
+                      const core::Transform& world_root, const ServoParams& p) {
+  std::vector<std::vector<int>> children(model.bodies.size());
+  for (size_t b = 1; b < model.bodies.size(); ++b)
+    children[static_cast<size_t>(model.bodies[b].parent)].push_back(static_cast<int>(b));
+  std::ostringstream xml;
+  xml.precision(12);
+  xml << "<mujoco model=\"" << model.name << "\">\n"
+      << "  <compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"true\"/>\n"
+      << "  <option timestep=\"" << p.timestep << "\" gravity=\"0 0 -9.81\"/>\n"
+      << "  <worldbody>\n"
+      << "    <geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\" contype=\"0\" conaffinity=\"1\""
+         " friction=\"1 0.005 0.0001\"/>\n";
+  const auto soleGeoms = [&](int body) {
+    for (const core::Sole& sole : soles) {
+      const core::Frame& frame = model.frames[static_cast<size_t>(sole.frame)];
+      if (frame.body != body) continue;
+      const double h = 0.005;  // half thickness; the box's bottom face is the sole plane
+      const Eigen::Vector3d centre(0.5 * (sole.min_x + sole.max_x), 0.5 * (sole.min_y + sole.max_y),
+                                   h);
+      const Eigen::Vector3d half(0.5 * (sole.max_x - sole.min_x) + p.sole_margin,
+                                 0.5 * (sole.max_y - sole.min_y) + p.sole_margin, h);
+      xml << "<geom name=\"" << frame.name << "\" type=\"box\" size=\"" << vec(half) << "\" pos=\""
+          << vec(frame.placement * centre) << "\" quat=\"" << quat(frame.placement.rotation)
+          << "\" contype=\"1\" conaffinity=\"0\" friction=\"1 0.005 0.0001\"/>\n";
+    }
+  };
+  const auto inertial = [&](const core::Body& b) {
+    const double mass = std::max(b.mass, 1e-3);
+    Eigen::Matrix3d i = b.inertia;
+    if (b.mass < 1e-3 || i.diagonal().minCoeff() < 1e-7) i = Eigen::Matrix3d::Identity() * 1e-6;
+    xml << "<inertial pos=\"" << vec(b.com) << "\" mass=\"" << mass << "\" fullinertia=\""
+        << i(0, 0) << ' ' << i(1, 1) << ' ' << i(2, 2) << ' ' << i(0, 1) << ' ' << i(0, 2) << ' '
+        << i(1, 2) << "\"/>\n";
+  };
+  const std::function<void(int)> body = [&](int index) {
+    const core::Body& b = model.bodies[static_cast<size_t>(index)];
+    const int var = b.variable;
+    xml << "<body name=\"" << b.joint_name << "\" pos=\"" << vec(b.placement.translation)
+        << "\" quat=\"" << quat(b.placement.rotation) << "\">\n";
+    const double lo = model.lower_limits[var], hi = model.upper_limits[var];
+    xml << "<joint name=\"" << b.joint_name << "\" type=\""
+        << (b.type == core::JointType::Revolute ? "hinge" : "slide") << "\" axis=\"0 0 1\"";
+    if (std::isfinite(lo) && std::isfinite(hi)) {
+      // joint value = multiplier * q + offset
+      const double a = b.multiplier * lo + b.offset, c = b.multiplier * hi + b.offset;
+      xml << " limited=\"true\" range=\"" << std::min(a, c) << ' ' << std::max(a, c) << "\"";
+    }
+    xml << " damping=\"" << p.damping << "\" armature=\"" << p.armature << "\"/>\n";
+    inertial(b);
+    soleGeoms(index);
+    for (int c : children[static_cast<size_t>(index)]) body(c);
+    xml << "</body>\n";
+  };
+  xml << "    <body name=\"root\" pos=\"" << vec(world_root.translation) << "\" quat=\""
+      << quat(world_root.rotation) << "\">\n<freejoint name=\"root\"/>\n";
+  inertial(model.bodies[0]);
+  soleGeoms(0);
+  for (int c : children[0]) body(c);
+  xml << "    </body>\n  </worldbody>\n  <actuator>\n";
+  for (size_t b = 1; b < model.bodies.size(); ++b) {
+    const std::string& name = model.bodies[b].joint_name;
+    const bool leg = name.find("Hip") != std::string::npos ||
+                     name.find("Knee") != std::string::npos ||
+                     name.find("Ankle") != std::string::npos;
+    xml << "    <position name=\"" << name << "\" joint=\"" << name << "\" kp=\""
+        << (leg ? p.kp_leg : p.kp_other) << "\"/>\n";
+  }
+  xml << "  </actuator>\n</mujoco>\n";
+  return xml.str();
+}
+
+struct ReplayResult {
+  double initial_height = 0.0;
+  double min_height = 1e9, max_height = -1e9, max_tilt_deg = 0.0;
+  double kin_min_height = 1e9, kin_max_height = -1e9, kin_max_tilt_deg = 0.0;
+  double max_track_err = 0.0;  ///< [rad] worst |joint - target| after settling
+  std::string worst_joint;
+  double sim_seconds = 0.0;
+};
+
+using ModelPtr = std::unique_ptr<mjModel, decltype(&mj_deleteModel)>;
+using DataPtr = std::unique_ptr<mjData, decltype(&mj_deleteData)>;
+
+ReplayResult replay(const Trajectory& t, const std::string& name, const ServoParams& p = {}) {
+  const core::Model& model = robot().model;
+  core::Data data(model);
+  const int torso = model.frameIndex("torso");
+  const core::Frame& torso_frame = model.frames[static_cast<size_t>(torso)];
+  ReplayResult r;
+  // the kinematic torso height/tilt above the support ground of each frame (for reference)
+  for (size_t k = 0; k < t.q.size(); ++k) {
+    core::forwardKinematics(model, data, t.q[k]);
+    const core::Transform g = groundFrame(model, data, t.soles, t.support[k]);
+    const core::Transform torso_in_ground = g.inverse() * core::framePose(model, data, torso);
+    r.kin_min_height = std::min(r.kin_min_height, torso_in_ground.translation.z());
+    r.kin_max_height = std::max(r.kin_max_height, torso_in_ground.translation.z());
+    r.kin_max_tilt_deg =
+        std::max(r.kin_max_tilt_deg,
+                 std::acos(std::clamp(torso_in_ground.rotation(2, 2), -1.0, 1.0)) * 180.0 / M_PI);
+  }
+  core::forwardKinematics(model, data, t.q.front());
+  core::Transform world_root = groundFrame(model, data, t.soles, t.support.front()).inverse();
+  world_root.translation.z() += 0.0005;  // soles 0.5 mm above the floor
+  const std::string xml = buildMjcf(model, t.soles, world_root, p);
+  const test::TempFile file(name + ".xml", xml);
+  char error[1000] = "";
+  ModelPtr m(mj_loadXML(file.path().c_str(), nullptr, error, sizeof(error)), &mj_deleteModel);
+  if (!m) {
+    ADD_FAILURE() << "MuJoCo rejected the model: " << error << "\n" << xml;
+    return r;
+  }
+  DataPtr d(mj_makeData(m.get()), &mj_deleteData);
+  // actuator i drives body i + 1 (same order); joint value = multiplier * q + offset
+  std::vector<int> qadr(model.bodies.size(), -1), dofadr(model.bodies.size(), -1);
+  for (size_t b = 1; b < model.bodies.size(); ++b) {
+    const int j = mj_name2id(m.get(), mjOBJ_JOINT, model.bodies[b].joint_name.c_str());
+    EXPECT_GE(j, 0);
+    qadr[b] = m->jnt_qposadr[j];
+    dofadr[b] = m->jnt_dofadr[j];
+  }
+  const auto targets = [&](const Eigen::VectorXd& q, double* ctrl) {
+    for (size_t b = 1; b < model.bodies.size(); ++b) {
+      const core::Body& body = model.bodies[b];
+      ctrl[b - 1] = body.multiplier * q[body.variable] + body.offset;
+    }
+  };
+  targets(t.q.front(), d->ctrl);
+  for (size_t b = 1; b < model.bodies.size(); ++b) d->qpos[qadr[b]] = d->ctrl[b - 1];
+  mj_forward(m.get(), d.get());
+  const auto torsoPose = [&] {
+    core::Transform root;
+    root.translation = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3);  // body 1 = root
+    root.rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9);
+    return root * torso_frame.placement;
+  };
+  r.initial_height = torsoPose().translation.z();
+  const auto sample = [&] {
+    const core::Transform pose = torsoPose();
+    r.min_height = std::min(r.min_height, pose.translation.z());
+    r.max_height = std::max(r.max_height, pose.translation.z());
+    r.max_tilt_deg = std::max(r.max_tilt_deg,
+                              std::acos(std::clamp(pose.rotation(2, 2), -1.0, 1.0)) * 180.0 / M_PI);
+  };
+  std::vector<double> from(static_cast<size_t>(m->nu)), to(static_cast<size_t>(m->nu));
+  const auto run = [&](double seconds, bool track) {
+    const int steps = static_cast<int>(std::lround(seconds / m->opt.timestep));
+    for (int s = 0; s < steps; ++s) {
+      const double a = (s + 1.0) / steps;
+      for (int i = 0; i < m->nu; ++i) d->ctrl[i] = (1.0 - a) * from[i] + a * to[i];
+      if (p.gravity_compensation)
+        // feed-forward: the static torque of the last step (gravity and Coriolis minus what
+        // contacts and limits carried), so the servos only correct the tracking error
+        for (size_t b = 1; b < model.bodies.size(); ++b) {
+          const int dof = dofadr[b];
+          d->qfrc_applied[dof] = d->qfrc_bias[dof] - d->qfrc_constraint[dof];
+        }
+      mj_step(m.get(), d.get());
+      sample();
+      if (track)
+        for (int i = 0; i < m->nu; ++i) {
+          const double err = std::abs(d->qpos[qadr[i + 1]] - d->ctrl[i]);
+          if (err > r.max_track_err) {
+            r.max_track_err = err;
+            r.worst_joint = model.bodies[static_cast<size_t>(i) + 1].joint_name;
+          }
+        }
+      r.sim_seconds += m->opt.timestep;
+    }
+  };
+  targets(t.q.front(), from.data());
+  to = from;
+  run(0.5, false);  // settle on the first frame
+  for (size_t k = 1; k < t.q.size(); ++k) {
+    from = to;
+    targets(t.q[k], to.data());
+    run(1.0 / t.rate, true);
+  }
+  from = to;
+  run(1.0, true);  // hold the last frame
+  std::cout << name << ": torso height initial " << r.initial_height << " m, range ["
+            << r.min_height << ", " << r.max_height << "], max tilt " << r.max_tilt_deg
+            << " deg; kinematic height range [" << r.kin_min_height << ", " << r.kin_max_height
+            << "], max tilt " << r.kin_max_tilt_deg << " deg; max servo error " << r.max_track_err
+            << " rad (" << r.worst_joint << "); " << r.sim_seconds << " s simulated, " << t.q.size()
+            << " frames\n";
+  return r;
+}
+
+void expectUpright(const ReplayResult& r, const std::string& name) {
+  EXPECT_LT(r.max_height - r.initial_height, 0.03) << name;
+  EXPECT_LT(r.initial_height - r.min_height, 0.03) << name;
+  EXPECT_LT(r.max_tilt_deg, 15.0) << name;
+}
+
+TEST(PhysicsReplay, SharedRecordingDoesNotFall) {
+  MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
+  const Trajectory t = imitate(loadMocapFile(path));
+  ASSERT_GT(t.q.size(), 100u);
+  expectUpright(replay(t, "test_mocap.mvnx"), "test_mocap.mvnx");
+}
+
+TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
+  const Trajectory t = imitate(test::oneLegBalance());
+  const auto single =
+      static_cast<size_t>(std::count(t.support.begin(), t.support.end(), SupportMode::Left));
+  ASSERT_GE(single, 70u);  // the replay includes a long single-support phase
+  expectUpright(replay(t, "one-leg-balance"), "one-leg-balance");
+}
+
+}  // namespace
+}  // namespace mobimo::imitation

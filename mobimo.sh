@@ -77,6 +77,17 @@ case "$cmd" in
     "$m" bench kinematics --robot models/omnirob.urdf --json
     echo "== mobimo bench kinematics --robot models/nao.urdf --chain r_sole:r_gripper --json"
     "$m" bench kinematics --robot models/nao.urdf --chain r_sole:r_gripper --json
+    echo "== mobimo plan --scene scenes/plan/liquid_transport.yaml --planner bi2rrtstar --time 2 --json"
+    "$m" plan --scene scenes/plan/liquid_transport.yaml --planner bi2rrtstar --time 2 --seed 1 \
+      --out "$build_dir/demo_path.json" --json
+    echo "== mobimo pddl plan scenes/assist/domestic.pddl scenes/assist/domestic-s5.pddl"
+    "$m" pddl plan scenes/assist/domestic.pddl scenes/assist/domestic-s5.pddl
+    recording="$here/../shared/data/mocap/test_mocap.mvnx"
+    if [ -f "$recording" ]; then
+      echo "== mobimo imitate $recording --json (trajectory and report in build/)"
+      "$m" imitate "$recording" --out "$build_dir/demo_traj.csv" \
+        --report "$build_dir/demo_imitation.html" --json
+    fi
     ;;
   bench)
     setup; build

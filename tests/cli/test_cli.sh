@@ -52,5 +52,30 @@ for k in ["fk_ns","fk_kdl_ns","jac_ns","jac_kdl_ns"]: assert d[k]>0, k
 "$mobimo" bench kinematics --robot models/nao.urdf --chain nonsense >/dev/null 2>"$tmp/err"; rc=$?
 check "bad --chain exits 2" test "$rc" -eq 2
 
+# planning, assistant, planners: one cheap run each, and bad input exits 2
+"$mobimo" pddl plan scenes/assist/domestic.pddl scenes/assist/domestic-s1.pddl --json >"$tmp/pddl.json"
+check "pddl plan solves S1 with a one-line plan" python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1])); assert d["solved"] and d["plan"] and d["cost"]>0' "$tmp/pddl.json"
+"$mobimo" pddl plan /nonexistent.pddl x.pddl >/dev/null 2>"$tmp/err"; rc=$?
+check "pddl missing file exits 2" test "$rc" -eq 2
+printf 'select\nselect\nselect\nselect\n' | "$mobimo" assist menu --domain scenes/assist/domestic.pddl \
+  --problem scenes/assist/domestic-s1.pddl --json >"$tmp/menu.json" 2>/dev/null
+check "assist menu driven by typed commands ends with a planned goal" python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1])); assert d["finished"] and d["solved"] and d["plan"]' "$tmp/menu.json"
+"$mobimo" plan --scene scenes/plan/collision_free.yaml --planner bi2rrtstar --time 1 --seed 1 \
+  --out "$tmp/path.json" --json >"$tmp/plan.json"
+check "plan returns a valid path and writes path.json" python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1])); p=json.load(open(sys.argv[2]))
+assert d["solved"] and d["valid"] and len(p["waypoints"])==d["waypoints"]
+assert len(p["joint_names"])==10 and all(len(w)==10 for w in p["waypoints"])' "$tmp/plan.json" "$tmp/path.json"
+for args in "imitate /nonexistent.mvnx" "motor learn /nonexistent.mvnx" "reach stance /nonexistent.h5 --grasp 0,0,0,0,0,0" "mocap info /nonexistent.bvh" "plan --scene /nonexistent.yaml --planner rrt"; do
+  # shellcheck disable=SC2086
+  "$mobimo" $args >/dev/null 2>"$tmp/err"; rc=$?
+  check "'$args' exits 2 with a message" test "$rc" -eq 2 -a -s "$tmp/err"
+done
+
 echo "$pass passed, $fail failed"
 test "$fail" -eq 0

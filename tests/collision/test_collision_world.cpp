@@ -741,7 +741,7 @@ class CollisionRobotModels : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CollisionRobotModels, SelfCollisionEqualsFclDirectAt1000Configurations) {
   const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/" + GetParam() + ".urdf";
-  if (!fs::exists(urdf)) GTEST_SKIP() << urdf << " not written yet";
+  ASSERT_TRUE(fs::exists(urdf)) << urdf << " is part of the repository";
   const core::Model model = core::buildModelFromUrdfFile(urdf);
   core::Data data(model);
   CollisionWorld world = CollisionWorld::fromUrdfFile(model, urdf);
@@ -780,7 +780,7 @@ TEST_P(CollisionRobotModels, SelfCollisionEqualsFclDirectAt1000Configurations) {
 
 TEST_P(CollisionRobotModels, UpdateAndSelfCheckAllocateNothingAndTiming) {
   const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/" + GetParam() + ".urdf";
-  if (!fs::exists(urdf)) GTEST_SKIP() << urdf << " not written yet";
+  ASSERT_TRUE(fs::exists(urdf)) << urdf << " is part of the repository";
   const core::Model model = core::buildModelFromUrdfFile(urdf);
   core::Data data(model);
   CollisionWorld world = CollisionWorld::fromUrdfFile(model, urdf);

@@ -137,7 +137,7 @@ TEST(IkAllocations, NoneDuringSolvesOnTheLwr) {
 
 TEST(IkAllocations, NoneDuringSolvesOnTheNaoArm) {
   const std::optional<ik_test::TestArm> arm = ik_test::loadNaoRightArm();
-  if (!arm) GTEST_SKIP() << "models/nao.urdf does not exist yet";
+  ASSERT_TRUE(arm) << "models/nao.urdf is part of the repository";
   runEverySolver(*arm, 2);
 }
 

@@ -142,7 +142,7 @@ TEST(IkExact, LwrRandomReachableTargets) {
 
 TEST(IkExact, NaoRightArmRandomReachableTargets) {
   const std::optional<TestArm> arm = loadNaoRightArm();
-  if (!arm) GTEST_SKIP() << "models/nao.urdf does not exist yet";
+  ASSERT_TRUE(arm) << "models/nao.urdf is part of the repository";
   EXPECT_GE(convergenceRate(*arm, Solver::Exact, Dim::Pose6, 2000, 4).success, 0.995);
   EXPECT_GE(convergenceRate(*arm, Solver::Exact, Dim::PositionAxis5, 1000, 5).success, 0.995);
   EXPECT_GE(convergenceRate(*arm, Solver::Exact, Dim::Position3, 1000, 6).success, 0.995);
@@ -200,7 +200,7 @@ TEST(IkDls, ConvergesFromNearbySeeds) {
 
 TEST(IkDls, NaoRightArmRandomReachableTargets) {
   const std::optional<TestArm> arm = loadNaoRightArm();
-  if (!arm) GTEST_SKIP() << "models/nao.urdf does not exist yet";
+  ASSERT_TRUE(arm) << "models/nao.urdf is part of the repository";
   EXPECT_GE(convergenceRate(*arm, Solver::DlsToTolerance, Dim::Position3, 300, 12).success, 0.6);
   EXPECT_GE(convergenceRate(*arm, Solver::DlsToTolerance, Dim::PositionAxis5, 300, 13).success,
             0.15);
@@ -216,7 +216,7 @@ TEST(IkWeightedDls, LwrRandomReachableTargets) {
 
 TEST(IkWeightedDls, NaoRightArmRandomReachableTargets) {
   const std::optional<TestArm> arm = loadNaoRightArm();
-  if (!arm) GTEST_SKIP() << "models/nao.urdf does not exist yet";
+  ASSERT_TRUE(arm) << "models/nao.urdf is part of the repository";
   EXPECT_GE(convergenceRate(*arm, Solver::WeightedDls, Dim::Position3, 300, 18).success, 0.7);
   convergenceRate(*arm, Solver::WeightedDls, Dim::PositionAxis5, 300, 19);
 }

@@ -15,58 +15,7 @@
 #include <iostream>
 #include <new>
 
-// ---- allocation counter (the hot path must not allocate) ----------------------------------------
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-void* countedAlloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* countedAlignedAlloc(std::size_t n, std::align_val_t align) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  const auto a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-void* operator new(std::size_t n) {
-  return countedAlloc(n);
-}
-void* operator new[](std::size_t n) {
-  return countedAlloc(n);
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  return countedAlignedAlloc(n, a);
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return countedAlignedAlloc(n, a);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
+#include "../support/counting_allocator.hpp"
 
 using namespace mobimo;
 using collision::CheckScope;
@@ -799,14 +748,14 @@ TEST_P(CollisionRobotModels, UpdateAndSelfCheckAllocateNothingAndTiming) {
     (void)world.inSelfCollision();
   }
   int hits = 0;
-  g_allocations = 0;
-  g_counting = true;
-  for (const auto& p : poses) {
-    world.update(p);
-    hits += world.inSelfCollision();
+  {
+    const test_support::AllocationCounter counter;
+    for (const auto& p : poses) {
+      world.update(p);
+      hits += world.inSelfCollision();
+    }
+    EXPECT_EQ(counter.count(), 0);
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
 
   // timing: random configurations (mixed outcomes) and the neutral one (free: all pairs tested)
   const auto time = [&](const auto& body) {

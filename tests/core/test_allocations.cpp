@@ -14,64 +14,12 @@
 
 #include "test_ik_common.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-
-void* countedAllocation(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) {
-  return countedAllocation(size);
-}
-void* operator new[](std::size_t size) {
-  return countedAllocation(size);
-}
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return countedAllocation(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return countedAllocation(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "../support/counting_allocator.hpp"
 
 namespace mobimo::core {
 namespace {
 
-/// Counts allocations made while alive.
-class AllocationCounter {
- public:
-  AllocationCounter() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~AllocationCounter() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
+using test_support::AllocationCounter;
 
 void runEverySolver(const ik_test::TestArm& arm, std::uint64_t seed) {
   const Chain& chain = *arm.chain;
@@ -150,8 +98,7 @@ namespace {
 TEST(Allocations, KinematicsStabilityAndManipulabilityAllocateNothing) {
   const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/nao.urdf";
   const Model model = buildModelFromUrdfFile(urdf);
-  const std::vector<Sole> soles =
-      resolveSoles(model, loadSemanticDescriptionFor(urdf).soles);
+  const std::vector<Sole> soles = resolveSoles(model, loadSemanticDescriptionFor(urdf).soles);
   ASSERT_EQ(soles.size(), 2u);
   Data data(model);
   const Chain chain(model, "r_sole", "r_gripper");
@@ -182,3 +129,14 @@ TEST(Allocations, KinematicsStabilityAndManipulabilityAllocateNothing) {
 
 }  // namespace
 }  // namespace mobimo::core
+
+namespace {
+
+TEST(Allocations, TheCounterSeesAnAllocation) {
+  const mobimo::test_support::AllocationCounter counter;
+  auto vector = std::make_unique<std::vector<double>>(100);
+  EXPECT_GE(counter.count(), 2);  // the vector object and its buffer
+  EXPECT_EQ(vector->size(), 100u);
+}
+
+}  // namespace

@@ -1,7 +1,5 @@
 # mobimo::imitation: motion-capture inputs (MVNX, BVH, MXTP over UDP); the imitation pipeline
 # (posture mapping, IK, stabilization) lives in the same module.
-file(GLOB MOBIMO_IMITATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-
 # The BVH mappings shipped in config/mocap/ are compiled in, so a CMU file needs no flags and
 # no installed data files.
 file(GLOB MOBIMO_MOCAP_MAPPINGS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/config/mocap/*.yaml)
@@ -32,10 +30,5 @@ const std::size_t kEmbeddedMappingCount = @MOBIMO_MOCAP_MAPPING_COUNT@;
 }  // namespace mobimo::imitation::detail
 " @ONLY)
 
-add_library(mobimo_imitation ${MOBIMO_IMITATION_SOURCES} ${MOBIMO_MOCAP_MAPPINGS_CPP})
-add_library(mobimo::imitation ALIAS mobimo_imitation)
-set_target_properties(mobimo_imitation PROPERTIES EXPORT_NAME imitation OUTPUT_NAME mobimo_imitation)
-target_include_directories(mobimo_imitation PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+mobimo_add_module(imitation EXTRA_SOURCES ${MOBIMO_MOCAP_MAPPINGS_CPP})
 target_link_libraries(mobimo_imitation PUBLIC mobimo::core Threads::Threads)
-mobimo_set_warnings(mobimo_imitation)

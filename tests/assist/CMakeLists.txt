@@ -1,6 +1,2 @@
-# One test executable per test_*.cpp file.
-file(GLOB MOBIMO_ASSIST_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-foreach(test_source IN LISTS MOBIMO_ASSIST_TESTS)
-  get_filename_component(test_name ${test_source} NAME_WE)
-  mobimo_add_test(assist_${test_name} SOURCES ${test_source} LIBS mobimo::assist)
-endforeach()
+# One GoogleTest executable per test_*.cpp file.
+mobimo_add_module_tests(assist LIBS mobimo::assist)

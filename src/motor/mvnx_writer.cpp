@@ -1,4 +1,5 @@
 // MVNX v4 writer.
+#include <mobimo/imitation/mocap_frame.hpp>
 #include <mobimo/motor/mvnx_writer.hpp>
 
 #include <cmath>
@@ -56,29 +57,7 @@ void writeFrame(std::ofstream& out, const MvnxFramePoses& poses, const std::stri
 MvnxDocument mvnDocumentSkeleton(double frame_rate) {
   MvnxDocument d;
   d.frame_rate = frame_rate;
-  d.segment_names = {"Pelvis",
-                     "L5",
-                     "L3",
-                     "T12",
-                     "T8",
-                     "Neck",
-                     "Head",
-                     "RightShoulder",
-                     "RightUpperArm",
-                     "RightForeArm",
-                     "RightHand",
-                     "LeftShoulder",
-                     "LeftUpperArm",
-                     "LeftForeArm",
-                     "LeftHand",
-                     "RightUpperLeg",
-                     "RightLowerLeg",
-                     "RightFoot",
-                     "RightToe",
-                     "LeftUpperLeg",
-                     "LeftLowerLeg",
-                     "LeftFoot",
-                     "LeftToe"};
+  d.segment_names = imitation::mvnSegmentNames();  // the 23 MVN segments, reader order
   d.segment_parents = {-1, 0,  1,  2, 3,  4,  5,  4, 7,  8,  9, 4,
                        11, 12, 13, 0, 15, 16, 17, 0, 19, 20, 21};
   d.joint_names = {"jL5S1",       "jL4L3",          "jL1T12",           "jT9T8",

@@ -85,15 +85,8 @@ void addBenchPlanCommand(CLI::App& app, Context& context) {
   cmd->add_option("--seed", options->seed, "base random seed");
   cmd->add_option("--out", options->out, "write the OMPL benchmark log (.log) here");
   cmd->add_flag("--json", options->json, "print one JSON object");
-  cmd->callback([options, &context] {
-    try {
-      context.exit_code = runBenchPlan(*options);
-    } catch (const scene::SceneError& e) {
-      throw InputError(e.what());
-    } catch (const plan::ProblemError& e) {
-      throw InputError(e.what());
-    }
-  });
+  // SceneError and ProblemError are bad input: main() turns them into exit code 2.
+  cmd->callback([options, &context] { context.exit_code = runBenchPlan(*options); });
 }
 
 }  // namespace mobimo::cli

@@ -133,15 +133,8 @@ void addPlanCommand(CLI::App& app, Context& context) {
   cmd->add_option("--out", options->out, "write the path (JSON) here");
   cmd->add_flag("--faithful", options->faithful, "the reference code's choices (no improvements)");
   cmd->add_flag("--json", options->json, "print one JSON object");
-  cmd->callback([options, &context] {
-    try {
-      context.exit_code = runPlan(*options);
-    } catch (const scene::SceneError& e) {
-      throw InputError(e.what());
-    } catch (const plan::ProblemError& e) {
-      throw InputError(e.what());
-    }
-  });
+  // SceneError and ProblemError are bad input: main() turns them into exit code 2.
+  cmd->callback([options, &context] { context.exit_code = runPlan(*options); });
 }
 
 }  // namespace mobimo::cli

@@ -40,6 +40,7 @@ struct ImitateOptions {
   double blend_s = 2.0;
   double timeout_s = 10.0;
   bool no_postprocess = false;
+  bool faithful = false;
   bool json = false;
 };
 
@@ -217,6 +218,9 @@ void addImitateCommand(CLI::App& app, Context& context) {
       ->capture_default_str();
   imitate->add_flag("--no-postprocess", o->no_postprocess,
                     "skip the post-processing of section 2.5 (for comparison)");
+  imitate->add_flag("--faithful", o->faithful,
+                    "the seed's DLS (lambda 0.3) for the 5-D foot IK of the stabilization, "
+                    "instead of Levenberg-Marquardt");
   imitate->add_flag("--json", o->json, "print one JSON object");
   imitate->callback([o, &context] {
     if (o->file.empty() == o->listen.empty())
@@ -227,6 +231,7 @@ void addImitateCommand(CLI::App& app, Context& context) {
     const im::RobotImitationConfig config = im::loadRobotImitationConfig(config_path);
     im::ImitationParams params;
     params.postprocess = !o->no_postprocess;
+    params.exact_foot_ik = !o->faithful;
     im::ImitationPipeline pipeline(model, semantic, config, params);
     Outputs outputs;
     if (!o->out.empty()) outputs.writer = std::make_unique<im::TrajectoryWriter>(o->out, model);

@@ -832,21 +832,7 @@ class Grounder {
   }
 
   double actionCost(const Action& a) const {
-    if (!domain_.uses_action_costs) return 1.0;
-    double total = 0.0;
-    for (const CostTerm& c : a.costs) {
-      total += c.constant;
-      if (c.function < 0) continue;
-      std::vector<int> values;
-      for (const Term& t : c.args) values.push_back(termValue(t));
-      for (const NumericValue& v : problem_.numeric_init) {
-        if (v.function == c.function && v.args == values) {
-          total += v.value;
-          break;
-        }
-      }
-    }
-    return total;
+    return assist::actionCost(domain_, problem_, a, [this](const Term& t) { return termValue(t); });
   }
 
   template <typename F>

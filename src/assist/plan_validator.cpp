@@ -157,23 +157,10 @@ LiftedModel::State LiftedModel::apply(const State& state, int action,
 }
 
 double LiftedModel::cost(int action, const std::vector<int>& args) const {
-  const Action& a = domain_.actions[static_cast<std::size_t>(action)];
-  if (!domain_.uses_action_costs) return 1.0;
-  double total = 0.0;
-  for (const CostTerm& c : a.costs) {
-    total += c.constant;
-    if (c.function < 0) continue;
-    std::vector<int> values;
-    for (const Term& t : c.args)
-      values.push_back(t.isVariable() ? args[static_cast<std::size_t>(t.index)] : t.index);
-    for (const NumericValue& v : problem_.numeric_init) {
-      if (v.function == c.function && v.args == values) {
-        total += v.value;
-        break;
-      }
-    }
-  }
-  return total;
+  return actionCost(domain_, problem_, domain_.actions[static_cast<std::size_t>(action)],
+                    [&](const Term& t) {
+                      return t.isVariable() ? args[static_cast<std::size_t>(t.index)] : t.index;
+                    });
 }
 
 bool LiftedModel::goalHolds(const State& state) const {

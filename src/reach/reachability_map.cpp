@@ -262,6 +262,21 @@ struct ASample {
   std::uint64_t valid_configs = 0;
 };
 
+/// The split frame S of a two-part sampling (after chain element split_elements - 1; the chain
+/// root when 0), in the chain root frame and in the world. Needs the model FK in `data` and the
+/// chain FK in `chain_data`.
+struct SplitFrame {
+  core::Transform in_root, in_world;
+};
+SplitFrame splitFrame(const core::Model& model, const core::Data& data,
+                      const core::ChainData& chain_data, int root_frame, int split_elements) {
+  SplitFrame f;
+  f.in_root = split_elements > 0 ? chain_data.element_poses[static_cast<size_t>(split_elements - 1)]
+                                 : core::Transform::identity();
+  f.in_world = core::framePose(model, data, root_frame) * f.in_root;
+  return f;
+}
+
 }  // namespace
 
 ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildParams& params) {
@@ -311,12 +326,11 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
     Eigen::VectorXd q = robot.wholeBody(qc, qs);
     core::forwardKinematics(model, probe.data, q);
     core::chainForwardKinematics(chain, probe.chain_data, qc);
-    const core::Transform s_root =
-        split_e > 0 ? probe.chain_data.element_poses[static_cast<size_t>(split_e - 1)]
-                    : core::Transform::identity();
-    const core::Transform s_world = core::framePose(model, probe.data, robot.rootFrame()) * s_root;
+    const core::Transform world_s =
+        splitFrame(model, probe.data, probe.chain_data, robot.rootFrame(), split_e)
+            .in_world.inverse();
     std::vector<core::Transform> rel(nbodies);
-    for (std::size_t b = 0; b < nbodies; ++b) rel[b] = s_world.inverse() * probe.data.body_poses[b];
+    for (std::size_t b = 0; b < nbodies; ++b) rel[b] = world_s * probe.data.body_poses[b];
     return rel;
   };
   std::vector<char> dep_a(nbodies, 0), dep_b(nbodies, 0);
@@ -455,11 +469,10 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
           b_valid[b] = 1;
           core::chainForwardKinematics(chain, ws.chain_data, qc);
           const core::Matrix6Xd& jac = core::chainJacobian(chain, ws.chain_data);
-          const core::Transform s_root =
-              split_e > 0 ? ws.chain_data.element_poses[static_cast<size_t>(split_e - 1)]
-                          : core::Transform::identity();
-          const core::Transform s_world =
-              core::framePose(model, ws.data, robot.rootFrame()) * s_root;
+          const SplitFrame sf =
+              splitFrame(model, ws.data, ws.chain_data, robot.rootFrame(), split_e);
+          const core::Transform& s_root = sf.in_root;
+          const core::Transform& s_world = sf.in_world;
           const core::Transform world_s = s_world.inverse();
           Eigen::Vector3d moment = Eigen::Vector3d::Zero();
           for (std::size_t k = 0; k < nbodies; ++k)
@@ -535,11 +548,10 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
               out.swing.assign(qs.data(), qs.data() + qs.size());
             }
             core::chainForwardKinematics(chain, ws.chain_data, qc);
-            const core::Transform s_root =
-                split_e > 0 ? ws.chain_data.element_poses[static_cast<size_t>(split_e - 1)]
-                            : core::Transform::identity();
-            const core::Transform s_world =
-                core::framePose(model, ws.data, robot.rootFrame()) * s_root;
+            const SplitFrame sf =
+                splitFrame(model, ws.data, ws.chain_data, robot.rootFrame(), split_e);
+            const core::Transform& s_root = sf.in_root;
+            const core::Transform& s_world = sf.in_world;
             const core::Transform world_s = s_world.inverse();
             const core::Transform root_s = s_root.inverse();
             Eigen::Vector3d moment_a = Eigen::Vector3d::Zero();

@@ -196,4 +196,28 @@ std::string toString(const Domain& domain, const Problem& problem, const GroundA
 std::string toString(const Domain& domain, const Problem& problem, const Formula& formula,
                      const std::vector<Variable>& variables, const std::vector<int>& binding = {});
 
+/// Cost of one action instance: 1 without :action-costs, else the sum of its cost terms
+/// (constants plus initial values of cost functions). `value_of(term)` is the object index a
+/// term of the action denotes under the instance's binding. Shared by grounding and validation.
+template <typename ValueOf>
+double actionCost(const Domain& domain, const Problem& problem, const Action& action,
+                  const ValueOf& value_of) {
+  if (!domain.uses_action_costs) return 1.0;
+  double total = 0.0;
+  std::vector<int> values;
+  for (const CostTerm& c : action.costs) {
+    total += c.constant;
+    if (c.function < 0) continue;
+    values.clear();
+    for (const Term& t : c.args) values.push_back(value_of(t));
+    for (const NumericValue& v : problem.numeric_init) {
+      if (v.function == c.function && v.args == values) {
+        total += v.value;
+        break;
+      }
+    }
+  }
+  return total;
+}
+
 }  // namespace mobimo::assist

@@ -3,6 +3,9 @@ file(GLOB MOBIMO_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_executable(mobimo ${MOBIMO_CLI_SOURCES})
 target_link_libraries(mobimo PRIVATE mobimo::core nlohmann_json::nlohmann_json CLI11::CLI11
   mobimo_kdl_peer)
+# MPI shards map builds and planner benchmarks when started by mpirun (apps/mobimo/mpi_session.hpp).
+find_package(MPI REQUIRED COMPONENTS C)
+target_link_libraries(mobimo PRIVATE MPI::MPI_C)
 foreach(module IN LISTS MOBIMO_MODULES)
   if(module STREQUAL "core")
     continue()
@@ -14,7 +17,7 @@ foreach(module IN LISTS MOBIMO_MODULES)
   endif()
 endforeach()
 # Command groups whose file is present (a module may grow commands over time).
-foreach(group imitate motor plan bench_plan)
+foreach(group imitate motor plan bench_plan kb)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}_command.cpp)
     string(TOUPPER ${group} group_upper)
     target_compile_definitions(mobimo PRIVATE MOBIMO_HAS_${group_upper}_COMMAND=1)

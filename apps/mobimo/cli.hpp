@@ -51,5 +51,8 @@ void addMotorCommand(CLI::App& app, Context& context);
 #ifdef MOBIMO_HAS_REACH
 void addReachCommand(CLI::App& app, Context& context);
 #endif
+#if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_KB_COMMAND)
+void addKbCommand(CLI::App& app, Context& context);
+#endif
 
 }  // namespace mobimo::cli

@@ -51,6 +51,9 @@ void addMotorCommand(CLI::App& app, Context& context);
 #ifdef MOBIMO_HAS_REACH
 void addReachCommand(CLI::App& app, Context& context);
 #endif
+#if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_BENCH_IMITATION_COMMAND)
+void addBenchImitationCommand(CLI::App& app, Context& context);  // `bench imitation`
+#endif
 #if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_KB_COMMAND)
 void addKbCommand(CLI::App& app, Context& context);
 #endif

@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
 #ifdef MOBIMO_HAS_REACH
   mobimo::cli::addReachCommand(app, context);
 #endif
+#if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_BENCH_IMITATION_COMMAND)
+  mobimo::cli::addBenchImitationCommand(app, context);  // adds `bench imitation`
+#endif
 #if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_KB_COMMAND)
   mobimo::cli::addKbCommand(app, context);
 #endif

@@ -20,6 +20,7 @@ namespace {
 
 using ik_test::loadLwr;
 using ik_test::loadNaoRightArm;
+using ik_test::LwrQuery;
 using ik_test::randomConfiguration;
 using ik_test::TestArm;
 
@@ -243,11 +244,8 @@ TEST(IkDls, JointLimitWeightingKeepsJointsInsideLimits) {
   //  - one big jump to the target (to tolerance): clamping (default) keeps the result inside;
   //    without clamping Eq. 2.9 cannot stop a full-size step of a joint that was moving away from
   //    one limit, so it violates less often than unweighted DLS but not never (printed).
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
-  std::mt19937_64 rng(21);
+  LwrQuery lwr(21);
+  auto& [arm, chain, data, ws, rng] = lwr;
   const Eigen::ArrayXd lo = chain.lowerLimits().array(), hi = chain.upperLimits().array();
   auto violation = [&](const Eigen::VectorXd& q) {
     return std::max((lo - q.array()).maxCoeff(), (q.array() - hi).maxCoeff());
@@ -320,10 +318,8 @@ TEST(IkDls, JointLimitWeightingKeepsJointsInsideLimits) {
 
 TEST(IkDls, WeightOnlyWhileMovingTowardsALimit) {
   // Eq. 2.9 via dlsStep: a joint moving away from its limit gets weight 1 (full step)
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
+  LwrQuery lwr;
+  auto& [arm, chain, data, ws, rng] = lwr;
   Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.3);
   q[3] = 1.9;  // J4 close to its upper limit 2.0943
   Eigen::VectorXd q_goal = q;
@@ -346,11 +342,8 @@ TEST(IkDls, WeightOnlyWhileMovingTowardsALimit) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(IkWeightedDls, IdentityWeightsEqualPlainDlsStep) {
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
-  std::mt19937_64 rng(31);
+  LwrQuery lwr(31);
+  auto& [arm, chain, data, ws, rng] = lwr;
   for (int t = 0; t < 50; ++t) {
     const Eigen::VectorXd q = randomConfiguration(chain, rng);
     const IkTask task =
@@ -372,10 +365,8 @@ TEST(IkWeightedDls, IdentityWeightsEqualPlainDlsStep) {
 }
 
 TEST(IkWeightedDls, VariableDampingFollowsEq39) {
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
+  LwrQuery lwr;
+  auto& [arm, chain, data, ws, rng] = lwr;
   Eigen::VectorXd qdot(7);
   const IkTask task = IkTask::pose(Transform::identity());
   WeightedDlsParams p;
@@ -398,11 +389,8 @@ TEST(IkWeightedDls, VariableDampingFollowsEq39) {
 }
 
 TEST(IkWeightedDls, ZeroWeightFreezesAJoint) {
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
-  std::mt19937_64 rng(41);
+  LwrQuery lwr(41);
+  auto& [arm, chain, data, ws, rng] = lwr;
   for (int t = 0; t < 20; ++t) {
     const int frozen = t % 7;
     WeightedDlsParams p;
@@ -423,11 +411,8 @@ TEST(IkWeightedDls, ZeroWeightFreezesAJoint) {
 }
 
 TEST(IkWeightedDls, NullSpaceMotionLeavesTaskVelocityUnchanged) {
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
-  std::mt19937_64 rng(51);
+  LwrQuery lwr(51);
+  auto& [arm, chain, data, ws, rng] = lwr;
   int active = 0;
   for (int t = 0; t < 50; ++t) {
     // joints near their limits so that z (Eq. 3.10) is active
@@ -470,10 +455,8 @@ TEST(IkWeightedDls, NullSpaceMotionLeavesTaskVelocityUnchanged) {
 }
 
 TEST(IkWeightedDls, VelocityControllerTracksATrajectoryAt120Hz) {
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
+  LwrQuery lwr;
+  auto& [arm, chain, data, ws, rng] = lwr;
   Eigen::VectorXd q(7);
   q << 0.2, 0.6, -0.3, -1.3, 0.4, 0.8, 0.1;
   const Transform start = chainForwardKinematics(chain, data, q);
@@ -555,10 +538,8 @@ TEST(IkTasks, PositionAxisAlignsTheChosenTipAxis) {
 }
 
 TEST(IkTasks, Misuse) {
-  const TestArm arm = loadLwr();
-  const Chain& chain = *arm.chain;
-  ChainData data(chain);
-  IkWorkspace ws(chain);
+  LwrQuery lwr;
+  auto& [arm, chain, data, ws, rng] = lwr;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
   const IkTask pose = IkTask::pose(Transform::identity());
   EXPECT_THROW(solveExact(chain, data, ws, pose, q), std::invalid_argument);

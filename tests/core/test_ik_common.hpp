@@ -2,6 +2,7 @@
 // Shared helpers of the IK tests: the LWR arm (models/omnirob.urdf when present, else a URDF
 // string built from design/facts/omnirob.md), the NAO right arm, seeded random configurations.
 #include <mobimo/core/chain.hpp>
+#include <mobimo/core/ik.hpp>
 #include <mobimo/core/model.hpp>
 
 #include <filesystem>
@@ -38,6 +39,16 @@ inline TestArm loadLwr() {
   arm.chain = std::make_unique<Chain>(*arm.model, "lwr_link_0", "tcp");
   return arm;
 }
+
+/// The LWR chain with the per-query buffers an IK test works on (the Model/Data split).
+struct LwrQuery {
+  explicit LwrQuery(std::uint64_t seed = 0) : rng(seed) {}
+  TestArm arm = loadLwr();
+  const Chain& chain = *arm.chain;
+  ChainData data{chain};
+  IkWorkspace ws{chain};
+  std::mt19937_64 rng;
+};
 
 /// NAO torso -> r_gripper, or nullopt when models/nao.urdf is missing.
 inline std::optional<TestArm> loadNaoRightArm() {

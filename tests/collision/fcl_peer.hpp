@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "../support/random_configuration.hpp"
+
 namespace peer {
 
 using LinkPair = std::pair<std::string, std::string>;
@@ -179,15 +181,6 @@ inline double fclDistance(const fcl::CollisionGeometryd* a, const fcl::Transform
   return std::max(0.0, fcl::distance(a, ta, b, tb, request, result));
 }
 
-/// Random configuration inside the joint limits (continuous joints in [-pi, pi]).
-inline Eigen::VectorXd randomConfiguration(const mobimo::core::Model& model, std::mt19937_64& rng) {
-  Eigen::VectorXd q(model.nq);
-  for (int i = 0; i < model.nq; ++i) {
-    const double lo = std::isfinite(model.lower_limits[i]) ? model.lower_limits[i] : -M_PI;
-    const double hi = std::isfinite(model.upper_limits[i]) ? model.upper_limits[i] : M_PI;
-    q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
-  }
-  return q;
-}
+using mobimo::test_support::randomConfiguration;
 
 }  // namespace peer

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 
+#include "../support/random_configuration.hpp"
+
 namespace mobimo::core::ik_test {
 
 inline std::string readFile(const std::string& path) {
@@ -62,15 +64,6 @@ inline std::optional<TestArm> loadNaoRightArm() {
   return arm;
 }
 
-/// Uniform configuration in the chain limits (dim dof).
-inline Eigen::VectorXd randomConfiguration(const Chain& chain, std::mt19937_64& rng) {
-  Eigen::VectorXd q(chain.dof());
-  for (int j = 0; j < chain.dof(); ++j) {
-    const double lo = std::isfinite(chain.lowerLimits()[j]) ? chain.lowerLimits()[j] : -3.14159;
-    const double hi = std::isfinite(chain.upperLimits()[j]) ? chain.upperLimits()[j] : 3.14159;
-    q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
-  }
-  return q;
-}
+using test_support::randomConfiguration;
 
 }  // namespace mobimo::core::ik_test

@@ -10,6 +10,7 @@
 #include <kdl/treefksolverpos_recursive.hpp>
 #include <kdl/treejnttojacsolver.hpp>
 
+#include "../support/random_configuration.hpp"
 #include "kdl_peer.hpp"
 
 #include <random>
@@ -21,15 +22,7 @@ namespace {
 const std::string kNao = std::string(MOBIMO_SOURCE_DIR) + "/models/nao.urdf";
 const std::string kOmnirob = std::string(MOBIMO_SOURCE_DIR) + "/models/omnirob.urdf";
 
-Eigen::VectorXd randomConfiguration(const core::Model& model, std::mt19937_64& rng) {
-  Eigen::VectorXd q(model.nq);
-  for (int i = 0; i < model.nq; ++i) {
-    const double lo = std::isfinite(model.lower_limits[i]) ? model.lower_limits[i] : -M_PI;
-    const double hi = std::isfinite(model.upper_limits[i]) ? model.upper_limits[i] : M_PI;
-    q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
-  }
-  return q;
-}
+using test_support::randomConfiguration;
 
 double maxDifference(const core::Transform& a, const core::Transform& b) {
   return std::max((a.rotation - b.rotation).cwiseAbs().maxCoeff(),

@@ -8,6 +8,8 @@
 
 #include <unistd.h>
 #include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -29,15 +31,48 @@ nlohmann::json weightsJson(const Eigen::VectorXd& weights) {
   return out;
 }
 
-motor::TrialWeights learnFile(const std::string& path, motor::Side side) {
+motor::LearningMethod parseLearner(const std::string& name) {
+  const auto method = motor::learningMethodFromName(name);
+  if (!method) throw InputError("--learner must be seed or refined, not '" + name + "'");
+  return *method;
+}
+
+motor::TrialWeights learnFile(const std::string& path, motor::Side side,
+                              motor::LearningMethod method) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such file");
+  motor::WeightLearningParams params;
+  params.method = method;
   try {
-    return motor::learnRecordingFile(path, side);
+    return motor::learnRecordingFile(path, side, params);
   } catch (const imitation::MocapError& e) {
     throw InputError(e.what());
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }
+}
+
+// Weights and every residual measure of one learning result.
+nlohmann::json resultJson(const motor::WeightLearningResult& r) {
+  return {{"learner", std::string(motor::learningMethodName(r.method))},
+          {"weights", weightsJson(r.weights)},
+          {"ee_tracking_error_cm", r.tracking_error_m * 100.0},
+          {"joint_rmse_rad", r.joint_rmse_rad},
+          {"joint_rmse_all_rad", r.joint_rmse_all_rad},
+          {"joint_mean_abs_rad", r.joint_mean_abs_rad},
+          {"joint_rmse_per_joint_rad", weightsJson(r.joint_rmse)},
+          {"iterations", r.iterations},
+          {"controller_runs", r.controller_runs}};
+}
+
+// A synthetic pouring trial (10 s at 120 Hz by default) mapped like a recording.
+motor::MappedMotion benchmarkMotion(const motor::UpperBodyModel& model, double duration_s,
+                                    double rate, std::uint64_t seed) {
+  motor::MappedMotion motion;
+  motion.dt = 1.0 / rate;
+  motion.q = motor::synthesizeTrial(model, motor::profileWeights(motor::WeightProfile::Proximal),
+                                    duration_s, rate, 0.004, seed);
+  motor::computeHandTrajectory(model, motion);
+  return motion;
 }
 
 double finiteOrZero(double v) {
@@ -55,33 +90,108 @@ void addMotorCommand(CLI::App& app, Context& context) {
   CLI::App* learn = motor->add_subcommand(
       "learn",
       "Map an MVNX recording onto the 19-DOF upper-body model (scaled from its T-pose) and learn\n"
-      "the joint weights of the weighted DLS tracking controller (Algorithms 1-2).\n"
+      "the joint weights of the weighted DLS tracking controller.\n"
+      "  --learner refined  Algorithms 1-2 of the seed with its parameters, then a pattern search\n"
+      "                     on the log weights that lowers the mean joint residual directly\n"
+      "                     (default; an improvement: the JSON also holds the result of\n"
+      "                     Algorithms 1-2 alone under \"seed\")\n"
+      "  --learner seed     Algorithms 1-2 only (the seed's method; what study uses by default)\n"
+      "Residuals [rad]: joint_rmse_rad is the seed's mean residual (mean over the 19 joints of\n"
+      "each joint's trajectory RMSE); joint_rmse_all_rad the RMS over all joints and frames.\n"
       "Example: mobimo motor learn take.mvnx --side left --json");
   auto file = std::make_shared<std::string>();
   auto side = std::make_shared<std::string>("left");
+  auto learner = std::make_shared<std::string>("refined");
   auto json = std::make_shared<bool>(false);
   learn->add_option("FILE", *file, "MVNX recording")->required();
   learn->add_option("--side", *side, "arm: left (default, the seed's pouring hand) or right");
+  learn->add_option("--learner", *learner, "refined (default) or seed");
   learn->add_flag("--json", *json, "print one JSON object");
-  learn->callback([file, side, json, &context] {
-    const motor::TrialWeights t = learnFile(*file, parseSide(*side));
-    const nlohmann::json out = {{"file", *file},
-                                {"side", *side},
-                                {"weights", weightsJson(t.weights)},
-                                {"ee_tracking_error_cm", t.tracking_error_m * 100.0},
-                                {"joint_rmse_rad", t.joint_rmse_rad},
-                                {"iterations", t.iterations},
-                                {"runtime_s", t.runtime_s}};
+  learn->callback([file, side, learner, json, &context] {
+    const motor::TrialWeights t = learnFile(*file, parseSide(*side), parseLearner(*learner));
+    nlohmann::json out = resultJson(t.learned);
+    out["file"] = *file;
+    out["side"] = *side;
+    out["runtime_s"] = t.runtime_s;
+    out["cpu_s"] = t.cpu_s;
+    if (t.learned.seed) out["seed"] = resultJson(*t.learned.seed);
     if (*json) {
       printJson(out);
     } else {
-      std::cout << *file << ": tracking error " << t.tracking_error_m * 100 << " cm, joint RMSE "
-                << t.joint_rmse_rad << " rad, " << t.iterations << " iterations, " << t.runtime_s
-                << " s\n";
+      auto line = [](const char* name, const motor::WeightLearningResult& r) {
+        std::cout << name << ": tracking error " << r.tracking_error_m * 100
+                  << " cm, mean joint RMSE " << r.joint_rmse_rad << " rad (RMS over all "
+                  << r.joint_rmse_all_rad << " rad), " << r.iterations << " iterations\n";
+      };
+      std::cout << *file << " (" << t.runtime_s << " s)\n";
+      if (t.learned.seed) line("seed", *t.learned.seed);
+      line(motor::learningMethodName(t.learned.method).data(), t.learned);
       for (int j = 0; j < motor::kUpperBodyDof; ++j)
         std::cout << "  " << motor::upperBodyJointNames()[static_cast<size_t>(j)] << " "
-                  << t.weights[j] << "\n";
+                  << t.weights[j] << "  (rmse " << t.learned.joint_rmse[j] << " rad)\n";
     }
+    context.exit_code = 0;
+  });
+
+  // bench
+  CLI::App* bench = motor->add_subcommand(
+      "bench",
+      "Time the weight learning on a synthetic pouring trial (proximal profile, motor noise)\n"
+      "of the given length and rate: CPU time of this process per learning, median of the\n"
+      "repetitions (the goal: 10 s at 120 Hz in <= 2 s on one core).\n"
+      "Example: mobimo motor bench --duration 10 --rate 120 --repeat 3 --json");
+  auto bench_duration = std::make_shared<double>(10.0);
+  auto bench_rate = std::make_shared<double>(120.0);
+  auto bench_repeat = std::make_shared<int>(3);
+  auto bench_learner = std::make_shared<std::string>("refined");
+  auto bench_json = std::make_shared<bool>(false);
+  bench->add_option("--duration", *bench_duration, "trial length [s] (default 10)");
+  bench->add_option("--rate", *bench_rate, "frame rate [Hz] (default 120)");
+  bench->add_option("--repeat", *bench_repeat, "repetitions (default 3)");
+  bench->add_option("--learner", *bench_learner, "refined (default, as motor learn) or seed");
+  bench->add_flag("--json", *bench_json, "print one JSON object");
+  bench->callback([bench_duration, bench_rate, bench_repeat, bench_learner, bench_json, &context] {
+    if (!(*bench_duration > 0.05) || !(*bench_rate > 0.0) || *bench_repeat < 1)
+      throw InputError("--duration, --rate and --repeat must be positive");
+    motor::WeightLearningParams params;
+    params.method = parseLearner(*bench_learner);
+    const motor::UpperBodyModel model = motor::buildUpperBodyModel(
+        motor::BodyDimensions::standard(motor::Side::Left), motor::Side::Left);
+    const motor::MappedMotion motion = benchmarkMotion(model, *bench_duration, *bench_rate, 3);
+    std::vector<double> cpu, wall;
+    motor::WeightLearningResult result;
+    for (int r = 0; r < *bench_repeat; ++r) {
+      motor::TrackingController controller(model, motion);
+      const std::clock_t cpu_start = std::clock();
+      const auto start = std::chrono::steady_clock::now();
+      result = motor::learnJointWeights(controller, params);
+      wall.push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      cpu.push_back(static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+    }
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      const size_t m = v.size() / 2;
+      return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+    };
+    const double runs = std::max(1, result.controller_runs);
+    const nlohmann::json out = {{"frames", motion.frames()},
+                                {"rate_hz", *bench_rate},
+                                {"learner", *bench_learner},
+                                {"repeat", *bench_repeat},
+                                {"cpu_s_median", median(cpu)},
+                                {"wall_s_median", median(wall)},
+                                {"cpu_s", cpu},
+                                {"controller_runs", result.controller_runs},
+                                {"cpu_ms_per_controller_run", 1e3 * median(cpu) / runs},
+                                {"ee_tracking_error_cm", result.tracking_error_m * 100.0},
+                                {"joint_rmse_rad", result.joint_rmse_rad}};
+    if (*bench_json)
+      printJson(out);
+    else
+      std::cout << motion.frames() << " frames, learner " << *bench_learner << ": " << median(cpu)
+                << " s CPU (median of " << *bench_repeat << "), " << result.controller_runs
+                << " controller runs\n";
     context.exit_code = 0;
   });
 
@@ -143,89 +253,98 @@ void addMotorCommand(CLI::App& app, Context& context) {
   auto scores_file = std::make_shared<std::string>();
   auto report = std::make_shared<std::string>();
   auto study_side = std::make_shared<std::string>("left");
+  auto study_learner = std::make_shared<std::string>("seed");
   auto study_json = std::make_shared<bool>(false);
   study->add_option("--group", *group_specs, "NAME=DIR (repeat; at least one)")->required();
   study->add_option("--scores", *scores_file, "CSV subject,score");
   study->add_option("--out", *report, "HTML report to write");
   study->add_option("--side", *study_side, "arm (default left)");
+  study->add_option("--learner", *study_learner,
+                    "seed (default, Algorithms 1-2) or refined (see motor learn --help)");
   study->add_flag("--json", *study_json, "print one JSON object");
-  study->callback([group_specs, scores_file, report, study_side, study_json, &context] {
-    const motor::Side s = parseSide(*study_side);
-    std::vector<motor::StudyGroup> groups;
-    for (const std::string& spec : *group_specs) {
-      const size_t eq = spec.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-        throw InputError("--group must be NAME=DIR, not '" + spec + "'");
-      motor::StudyGroup g{spec.substr(0, eq), {}};
-      const std::string dir = spec.substr(eq + 1);
-      if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": no such directory");
-      std::vector<std::string> files;
-      for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-        std::string ext = entry.path().extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-        if (entry.is_regular_file() && ext == ".mvnx") files.push_back(entry.path().string());
-      }
-      std::sort(files.begin(), files.end());
-      if (files.size() < 2) throw InputError(dir + ": needs at least 2 .mvnx files");
-      for (const std::string& f : files) {
-        if (isatty(2)) std::cerr << "\rlearning " << f << std::flush;
-        g.trials.push_back(learnFile(f, s));
-      }
-      if (isatty(2)) std::cerr << "\n";
-      groups.push_back(std::move(g));
-    }
-    std::map<std::string, double> scores;
-    if (!scores_file->empty()) {
-      try {
-        scores = motor::readScores(*scores_file);
-      } catch (const std::invalid_argument& e) {
-        throw InputError(e.what());
-      }
-    }
-    const motor::StudyResult result = motor::analyzeStudy(groups, scores);
-    if (!report->empty()) {
-      std::ofstream out(*report);
-      if (!out) throw InputError(*report + ": cannot write");
-      out << motor::studyReportHtml(result, groups);
-    }
-    nlohmann::json joints = nlohmann::json::array();
-    for (const auto& j : result.joints) {
-      nlohmann::json entry = {{"name", j.name},
-                              {"mean", j.mean},
-                              {"sd", j.sd},
-                              {"t", finiteOrZero(j.t_test.t)},
-                              {"df", j.t_test.df},
-                              {"p", j.t_test.p},
-                              {"anova_F", finiteOrZero(j.anova.f)},
-                              {"anova_p", j.anova.p}};
-      if (j.score_correlation.n > 0)
-        entry["score_correlation"] = {{"r", j.score_correlation.r},
-                                      {"p", j.score_correlation.p},
-                                      {"n", j.score_correlation.n}};
-      joints.push_back(entry);
-    }
-    nlohmann::json trials = nlohmann::json::array();
-    for (const auto& g : groups)
-      for (const auto& t : g.trials)
-        trials.push_back({{"file", t.file},
-                          {"group", g.name},
-                          {"subject", t.subject},
-                          {"ee_tracking_error_cm", t.tracking_error_m * 100.0},
-                          {"joint_rmse_rad", t.joint_rmse_rad},
-                          {"runtime_s", t.runtime_s}});
-    const nlohmann::json out = {
-        {"groups", result.groups}, {"joints", joints}, {"trials", trials}, {"report", *report}};
-    if (*study_json) {
-      printJson(out);
-    } else {
-      for (const auto& j : result.joints) {
-        std::cout << j.name;
-        for (const auto& g : result.groups) std::cout << "  " << g << " " << j.mean.at(g);
-        std::cout << "  t " << j.t_test.t << " p " << j.t_test.p << "\n";
-      }
-    }
-    context.exit_code = 0;
-  });
+  study->callback(
+      [group_specs, scores_file, report, study_side, study_learner, study_json, &context] {
+        const motor::Side s = parseSide(*study_side);
+        const motor::LearningMethod method = parseLearner(*study_learner);
+        std::vector<motor::StudyGroup> groups;
+        for (const std::string& spec : *group_specs) {
+          const size_t eq = spec.find('=');
+          if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+            throw InputError("--group must be NAME=DIR, not '" + spec + "'");
+          motor::StudyGroup g{spec.substr(0, eq), {}};
+          const std::string dir = spec.substr(eq + 1);
+          if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": no such directory");
+          std::vector<std::string> files;
+          for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+            std::string ext = entry.path().extension().string();
+            std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+            if (entry.is_regular_file() && ext == ".mvnx") files.push_back(entry.path().string());
+          }
+          std::sort(files.begin(), files.end());
+          if (files.size() < 2) throw InputError(dir + ": needs at least 2 .mvnx files");
+          for (const std::string& f : files) {
+            if (isatty(2)) std::cerr << "\rlearning " << f << std::flush;
+            g.trials.push_back(learnFile(f, s, method));
+          }
+          if (isatty(2)) std::cerr << "\n";
+          groups.push_back(std::move(g));
+        }
+        std::map<std::string, double> scores;
+        if (!scores_file->empty()) {
+          try {
+            scores = motor::readScores(*scores_file);
+          } catch (const std::invalid_argument& e) {
+            throw InputError(e.what());
+          }
+        }
+        const motor::StudyResult result = motor::analyzeStudy(groups, scores);
+        if (!report->empty()) {
+          std::ofstream out(*report);
+          if (!out) throw InputError(*report + ": cannot write");
+          out << motor::studyReportHtml(result, groups);
+        }
+        nlohmann::json joints = nlohmann::json::array();
+        for (const auto& j : result.joints) {
+          nlohmann::json entry = {{"name", j.name},
+                                  {"mean", j.mean},
+                                  {"sd", j.sd},
+                                  {"t", finiteOrZero(j.t_test.t)},
+                                  {"df", j.t_test.df},
+                                  {"p", j.t_test.p},
+                                  {"anova_F", finiteOrZero(j.anova.f)},
+                                  {"anova_p", j.anova.p}};
+          if (j.score_correlation.n > 0)
+            entry["score_correlation"] = {{"r", j.score_correlation.r},
+                                          {"p", j.score_correlation.p},
+                                          {"n", j.score_correlation.n}};
+          joints.push_back(entry);
+        }
+        nlohmann::json trials = nlohmann::json::array();
+        for (const auto& g : groups)
+          for (const auto& t : g.trials)
+            trials.push_back({{"file", t.file},
+                              {"group", g.name},
+                              {"subject", t.subject},
+                              {"ee_tracking_error_cm", t.tracking_error_m * 100.0},
+                              {"joint_rmse_rad", t.joint_rmse_rad},
+                              {"joint_rmse_all_rad", t.learned.joint_rmse_all_rad},
+                              {"runtime_s", t.runtime_s}});
+        const nlohmann::json out = {{"groups", result.groups},
+                                    {"learner", *study_learner},
+                                    {"joints", joints},
+                                    {"trials", trials},
+                                    {"report", *report}};
+        if (*study_json) {
+          printJson(out);
+        } else {
+          for (const auto& j : result.joints) {
+            std::cout << j.name;
+            for (const auto& g : result.groups) std::cout << "  " << g << " " << j.mean.at(g);
+            std::cout << "  t " << j.t_test.t << " p " << j.t_test.p << "\n";
+          }
+        }
+        context.exit_code = 0;
+      });
 }
 
 }  // namespace mobimo::cli

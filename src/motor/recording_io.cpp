@@ -47,12 +47,14 @@ UpperBodyRecording loadUpperBodyRecording(const std::string& path, Side side) {
 #include <mobimo/motor/study.hpp>
 
 #include <chrono>
+#include <ctime>
 
 namespace mobimo::motor {
 
 TrialWeights learnRecordingFile(const std::string& path, Side side,
                                 const WeightLearningParams& params) {
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   const UpperBodyRecording recording = loadUpperBodyRecording(path, side);
   const UpperBodyModel model = buildUpperBodyModel(dimensionsFromTpose(recording), side);
   const MappedMotion motion = mapRecording(model, recording);
@@ -65,7 +67,9 @@ TrialWeights learnRecordingFile(const std::string& path, Side side,
   trial.tracking_error_m = learned.tracking_error_m;
   trial.joint_rmse_rad = learned.joint_rmse_rad;
   trial.iterations = learned.iterations;
+  trial.learned = learned;
   trial.runtime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  trial.cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   return trial;
 }
 

@@ -32,20 +32,27 @@ const Eigen::MatrixXd& TrackingController::run(const Eigen::Ref<const Eigen::Vec
   if (weights.size() != kUpperBodyDof)
     throw std::invalid_argument("TrackingController::run: weights must have 19 values");
   // The task term of qdot is unchanged by W -> cW except through the damping of Eq. 3.9, which
-  // sees sqrt(det(Jw Jw^T)) ~ c^6, and the null-space term scales with c. So that the damping
-  // reacts to the configuration and not to the weights' common scale, and only the weights'
-  // ratios matter, the weights are normalized to a product of one over the six largest (the
-  // dominant terms of det(Jw Jw^T)); the null-space gain applies to the normalized weights.
+  // sees sqrt(det(Jw Jw^T)) ~ c^6, and the null-space term scales with c. With normalization
+  // on, the weights are rescaled to a product of one over the six largest (the dominant terms of
+  // det(Jw Jw^T)) so that only their ratios matter.
   std::array<double, kUpperBodyDof> sorted{};
   for (int j = 0; j < kUpperBodyDof; ++j) {
-    if (!(weights[j] > 0.0))
-      throw std::invalid_argument("TrackingController::run: weights must be > 0");
+    if (!(weights[j] >= 0.0) || !std::isfinite(weights[j]))
+      throw std::invalid_argument("TrackingController::run: weights must be finite and >= 0");
     sorted[static_cast<size_t>(j)] = weights[j];
   }
   std::partial_sort(sorted.begin(), sorted.begin() + 6, sorted.end(), std::greater<>());
-  double log_top = 0.0;
-  for (int j = 0; j < 6; ++j) log_top += std::log(sorted[static_cast<size_t>(j)]);
-  const double scale = normalize_ ? std::exp(-log_top / 6.0) : 1.0;
+  if (!(sorted[0] > 0.0))
+    throw std::invalid_argument("TrackingController::run: at least one weight must be > 0");
+  double scale = 1.0;
+  if (normalize_) {
+    if (!(sorted[5] > 0.0))
+      throw std::invalid_argument(
+          "TrackingController::run: weight normalization needs six weights > 0");
+    double log_top = 0.0;
+    for (int j = 0; j < 6; ++j) log_top += std::log(sorted[static_cast<size_t>(j)]);
+    scale = std::exp(-log_top / 6.0);
+  }
   params_.joint_weights = scale * weights;  // same size: no allocation
   const MappedMotion& ref = *reference_;
   const int n = ref.frames();
@@ -84,6 +91,16 @@ Eigen::VectorXd TrackingController::jointRmse() const {
   Eigen::VectorXd r(kUpperBodyDof);
   for (int j = 0; j < kUpperBodyDof; ++j) r[j] = jointRmse(j);
   return r;
+}
+
+double TrackingController::meanJointRmse() const {
+  double sum = 0.0;
+  for (int j = 0; j < kUpperBodyDof; ++j) sum += jointRmse(j);
+  return sum / kUpperBodyDof;
+}
+
+double TrackingController::meanAbsoluteJointError() const {
+  return (q_c_ - reference_->q).cwiseAbs().sum() / static_cast<double>(q_c_.size());
 }
 
 double TrackingController::totalJointRmse() const {

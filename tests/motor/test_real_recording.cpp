@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 
@@ -43,6 +42,17 @@ TEST(MotorRealRecording, MappingReproducesTheRecordedHandMotion) {
   }
 }
 
+void printResult(const char* name, const WeightLearningResult& r) {
+  std::cout << name << ": tracking " << r.tracking_error_m * 100 << " cm, mean joint RMSE "
+            << r.joint_rmse_rad << " rad, RMS over all " << r.joint_rmse_all_rad
+            << " rad, mean |error| " << r.joint_mean_abs_rad << " rad, " << r.iterations
+            << " sweeps, " << r.controller_runs << " runs\nweights";
+  for (int j = 0; j < kUpperBodyDof; ++j) std::cout << " " << r.weights[j];
+  std::cout << "\nper-joint rmse";
+  for (int j = 0; j < kUpperBodyDof; ++j) std::cout << " " << r.joint_rmse[j];
+  std::cout << "\n";
+}
+
 TEST(MotorRealRecording, LearnedWeightsMeetTheSeedsTrackingFigures) {
   if (!std::filesystem::exists(kRecording)) GTEST_SKIP() << kRecording << " not present";
   const UpperBodyRecording recording = loadUpperBodyRecording(kRecording, Side::Left);
@@ -50,25 +60,24 @@ TEST(MotorRealRecording, LearnedWeightsMeetTheSeedsTrackingFigures) {
   const MappedMotion motion = mapRecording(model, recording);
   TrackingController controller(model, motion);
   controller.run(Eigen::VectorXd::Ones(kUpperBodyDof));
-  const double unit_rmse = controller.totalJointRmse();
-  std::cout << "unit weights: tracking " << controller.meanTrackingError() * 100 << " cm, joints "
-            << controller.totalJointRmse() << " rad\n";
-  const auto start = std::chrono::steady_clock::now();
-  const WeightLearningResult result = learnJointWeights(controller);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "learned: tracking " << result.tracking_error_m * 100 << " cm, joints "
-            << result.joint_rmse_rad << " rad, " << result.iterations << " sweeps, "
-            << result.controller_runs << " runs, " << seconds << " s\nweights";
-  for (int j = 0; j < kUpperBodyDof; ++j) std::cout << " " << result.weights[j];
-  std::cout << "\nper-joint rmse";
-  for (int j = 0; j < kUpperBodyDof; ++j) std::cout << " " << result.joint_rmse[j];
-  std::cout << "\n";
-  EXPECT_LE(result.tracking_error_m * 100, 0.64);  // the seed's 0.64 cm
-  // The seed reports 0.029 rad; on this recording the learned weights reach about 0.068 rad
-  // (forearm and wrist roll dominate, see docs/motor.md). Guard against regressions.
-  EXPECT_LE(result.joint_rmse_rad, 0.08);
-  EXPECT_LT(result.joint_rmse_rad, unit_rmse);
+  const double unit_rmse = controller.meanJointRmse();
+  std::cout << "unit weights: tracking " << controller.meanTrackingError() * 100
+            << " cm, mean joint RMSE " << unit_rmse << " rad\n";
+  WeightLearningParams params;
+  params.method = LearningMethod::Refined;
+  const WeightLearningResult refined = learnJointWeights(controller, params);
+  ASSERT_NE(refined.seed, nullptr);
+  const WeightLearningResult& seed = *refined.seed;
+  printResult("seed (Algorithms 1-2)", seed);
+  printResult("refined", refined);
+  // the seed's Section 3.5.2: mean tracking error 0.64 cm, mean joint residual 0.029 rad (the
+  // mean over joints of the per-joint trajectory RMSE, see docs/motor.md)
+  EXPECT_LE(seed.tracking_error_m * 100, 0.64);
+  EXPECT_LE(refined.tracking_error_m * 100, 0.64);
+  EXPECT_LE(refined.joint_rmse_rad, 0.029);
+  // Algorithms 1-2 alone reach about 0.038 rad on this take (docs/motor.md): guard regressions
+  EXPECT_LE(seed.joint_rmse_rad, 0.045);
+  EXPECT_LT(seed.joint_rmse_rad, 0.5 * unit_rmse);
 }
 #endif
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace mobimo::motor {
@@ -91,11 +92,34 @@ TEST(MotorTracking, ControllerReproducesATrajectoryItGenerated) {
   controller.run(profileWeights(WeightProfile::Distributed));
   EXPECT_LT(controller.meanTrackingError(), 2e-3);
   EXPECT_GT(controller.totalJointRmse(), 0.02);
-  // a common scale of the weights changes nothing (normalized before the run)
+  // W_q as given (the seed): a common scale c of the weights changes the null-space motion
+  // (~ c) but not the task term while the damping is off; with normalization, nothing
   const Eigen::MatrixXd a = controller.run(weights);
   const Eigen::MatrixXd b = controller.run(7.0 * weights);
-  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-6);
+  controller.setNormalizeWeights(true);
+  const Eigen::MatrixXd normalized = controller.run(weights);  // a copy: run reuses its buffer
+  EXPECT_LT((normalized - controller.run(7.0 * weights)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT((normalized - a).cwiseAbs().maxCoeff(), 1e-9);  // the profile's scale is not 1
+  core::WeightedDlsParams no_nullspace;
+  no_nullspace.nullspace_gain = 0.0;
+  TrackingController task_only(model, motion, no_nullspace);
+  const Eigen::MatrixXd c = task_only.run(weights);
+  EXPECT_LT((c - task_only.run(7.0 * weights)).cwiseAbs().maxCoeff(), 1e-9);
+  // the residual measures of the last run against a direct computation
+  const Eigen::MatrixXd diff = task_only.jointTrajectory() - motion.q;
+  double mean_rmse = 0.0;
+  for (int j = 0; j < kUpperBodyDof; ++j)
+    mean_rmse += std::sqrt(diff.row(j).squaredNorm() / static_cast<double>(diff.cols()));
+  EXPECT_NEAR(task_only.meanJointRmse(), mean_rmse / kUpperBodyDof, 1e-12);
+  EXPECT_NEAR(task_only.meanAbsoluteJointError(), diff.cwiseAbs().mean(), 1e-12);
+  EXPECT_NEAR(task_only.totalJointRmse(), std::sqrt(diff.squaredNorm() / diff.size()), 1e-12);
+  // RMS over everything >= mean of per-joint RMS >= mean absolute (power-mean inequalities)
+  EXPECT_GE(task_only.totalJointRmse(), task_only.meanJointRmse());
+  EXPECT_GE(task_only.meanJointRmse(), task_only.meanAbsoluteJointError());
   EXPECT_THROW(controller.run(Eigen::VectorXd::Ones(3)), std::invalid_argument);
+  EXPECT_THROW(controller.run(Eigen::VectorXd::Zero(kUpperBodyDof)), std::invalid_argument);
+  EXPECT_THROW(controller.run(-Eigen::VectorXd::Ones(kUpperBodyDof)), std::invalid_argument);
 }
 
 TEST(MotorLearning, LearningReducesTheJointResidualOfAKnownStrategy) {
@@ -117,6 +141,24 @@ TEST(MotorLearning, LearningReducesTheJointResidualOfAKnownStrategy) {
   const double proximal = result.weights.segment(10, 3).mean();
   const double distal = result.weights.segment(16, 3).mean();
   EXPECT_GT(proximal, distal);
+  EXPECT_EQ(result.method, LearningMethod::Seed);
+  EXPECT_EQ(result.seed, nullptr);
+  EXPECT_GE(result.weights.minCoeff(), 0.0);
+  // the refinement starts from this result and only accepts steps that lower the mean joint
+  // residual within the tracking slack
+  WeightLearningParams refined_params;
+  refined_params.method = LearningMethod::Refined;
+  const WeightLearningResult refined = learnJointWeights(controller, refined_params);
+  ASSERT_NE(refined.seed, nullptr);
+  EXPECT_DOUBLE_EQ(refined.seed->joint_rmse_rad, result.joint_rmse_rad);
+  EXPECT_LE(refined.joint_rmse_rad, result.joint_rmse_rad);
+  EXPECT_LE(refined.tracking_error_m,
+            (1.0 + refined_params.refine_tracking_slack) * result.tracking_error_m + 1e-12);
+  EXPECT_GT(refined.controller_runs, result.controller_runs);
+  // the controller holds the run with the returned weights
+  const double reported = refined.joint_rmse_rad;
+  controller.run(refined.weights);
+  EXPECT_DOUBLE_EQ(controller.meanJointRmse(), reported);
 }
 
 }  // namespace

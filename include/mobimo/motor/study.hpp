@@ -18,9 +18,11 @@ struct TrialWeights {
   std::string subject;      ///< file stem up to the first '_' ("P03_T02.mvnx" -> "P03")
   Eigen::VectorXd weights;  ///< dim 19
   double tracking_error_m = 0.0;
-  double joint_rmse_rad = 0.0;
+  double joint_rmse_rad = 0.0;  ///< the seed's mean residual (WeightLearningResult)
   int iterations = 0;
-  double runtime_s = 0.0;
+  double runtime_s = 0.0;        ///< wall time of reading, mapping and learning [s]
+  double cpu_s = 0.0;            ///< CPU time of this process over the same span [s]
+  WeightLearningResult learned;  ///< everything the learning reported
 };
 
 /// Subject id of a recording file: its stem up to the first '_'.

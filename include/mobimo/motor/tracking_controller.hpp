@@ -19,10 +19,9 @@ class TrackingController {
                      core::WeightedDlsParams params = {});
 
   /// Runs the controller over the whole reference with joint weights W_q = diag(weights)
-  /// (dim 19, > 0) from q(0) = q^h(0); returns q^c (19 x frames) [rad].
-  /// The result depends only on the weights' ratios: the weights are rescaled to a product of 1
-  /// over their six largest before the run (so that the damping of Eq. 3.9, which sees
-  /// sqrt(det(Jw Jw^T)), reacts to the configuration and not to the weights' common scale).
+  /// (dim 19, finite, >= 0, not all 0) from q(0) = q^h(0); returns q^c (19 x frames) [rad].
+  /// With weight normalization on (see setNormalizeWeights) the weights are first rescaled to a
+  /// product of 1 over their six largest, so the result depends on their ratios only.
   const Eigen::MatrixXd& run(const Eigen::Ref<const Eigen::VectorXd>& weights);
 
   const Eigen::MatrixXd& jointTrajectory() const { return q_c_; }  ///< last run, 19 x frames
@@ -30,12 +29,19 @@ class TrackingController {
   const Eigen::Matrix3Xd& handPositions() const { return hand_c_; }
   /// Mean distance between recorded and controlled hand positions of the last run [m].
   double meanTrackingError() const;
-  /// RMS over frames of q^c_j - q^h_j for joint j of the last run [rad].
+  /// RMS over frames of q^c_j - q^h_j for joint j of the last run [rad] (the seed's
+  /// computeJointTrajectoryError of Alg. 2).
   double jointRmse(int joint) const;
   /// Per-joint RMSE (dim 19) of the last run [rad].
   Eigen::VectorXd jointRmse() const;
-  /// RMS of q^c - q^h over all joints and frames of the last run [rad].
+  /// The seed's "mean residual error" (Section 3.5.2): mean over the 19 joints of the per-joint
+  /// RMSE of the last run [rad].
+  double meanJointRmse() const;
+  /// RMS of q^c - q^h over all joints and frames of the last run [rad] (weighs the worst joints
+  /// more than meanJointRmse).
   double totalJointRmse() const;
+  /// Mean of |q^c - q^h| over all joints and frames of the last run [rad].
+  double meanAbsoluteJointError() const;
 
   const UpperBodyModel& model() const { return *model_; }
   const MappedMotion& reference() const { return *reference_; }
@@ -51,12 +57,15 @@ class TrackingController {
   Eigen::Matrix3Xd hand_c_;
   Eigen::VectorXd q_, qdot_;
   int runs_ = 0;
-  bool normalize_ = true;
+  bool normalize_ = false;
 
  public:
-  /// Weight normalization before each run (see run); on by default. Off: W_q = diag(weights)
-  /// exactly as given, so the damping also follows the weights' common scale.
+  /// Weight normalization before each run, off by default (the seed: W_q = diag(weights) as
+  /// given). On: the weights are rescaled to a product of 1 over their six largest, so the
+  /// damping of Eq. 3.9 (which sees sqrt(det(Jw Jw^T)) ~ c^6 under W -> cW) and the null-space
+  /// motion (~ c) no longer follow the weights' common scale.
   void setNormalizeWeights(bool on) { normalize_ = on; }
+  bool normalizesWeights() const { return normalize_; }
 };
 
 }  // namespace mobimo::motor

@@ -1,9 +1,12 @@
 // mobimo reach build|invert|stance|eval: reachability maps, inverse maps, stance selection.
 #ifdef MOBIMO_HAS_REACH
 #include "cli.hpp"
+#include "mpi_session.hpp"
 
 #include <mobimo/collision/shapes.hpp>
 #include <mobimo/reach/map_io.hpp>
+#include <mobimo/reach/map_svg.hpp>
+#include <mobimo/reach/sharded_build.hpp>
 
 #include <unistd.h>
 #include <chrono>
@@ -11,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace mobimo::cli {
@@ -102,6 +106,31 @@ void addSceneObstacles(const std::string& path, collision::CollisionWorld& world
   std::cerr << "scene " << path << ": " << added << " obstacles\n";
 }
 
+void writeSvg(const std::string& path, const std::string& svg) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write the picture");
+  out << svg;
+  if (!out) throw InputError(path + ": cannot write the picture");
+  std::cerr << "picture " << path << "\n";
+}
+
+std::optional<double> optionalNumber(const std::string& text, const char* what) {
+  if (text.empty()) return std::nullopt;
+  return parseNumbers(text, 1, what)[0];
+}
+
+void checkWritable(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
+  if (!std::filesystem::is_directory(parent))
+    throw InputError(path + ": the folder " + parent.string() + " does not exist");
+}
+
+std::string hex(std::uint64_t value) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
+  return text;
+}
+
 void checkRobot(const reach::ReachabilityMap& map, const std::string& robot,
                 const std::string& file) {
   if (robot.empty()) return;
@@ -120,7 +149,8 @@ void addReachCommand(CLI::App& app, Context& context) {
   // ---- build
   struct BuildOptions {
     std::string robot, root, tip, mode = "arm", step = "default=0.3", out, lock = "auto",
-                                  stance_frame, swing_sole, offset = "0,0.1,0";
+                                  stance_frame, swing_sole, offset = "0,0.1,0", svg,
+                                  svg_color = "manipulability", svg_z, svg_y;
     double voxel = 0.02, orientation_bin = 0.0, margin = 0.01;
     bool faithful = false, json = false, no_collision = false;
   };
@@ -149,8 +179,23 @@ void addReachCommand(CLI::App& app, Context& context) {
   build->add_option("--margin", b->margin, "stability margin [m]")->capture_default_str();
   build->add_flag("--no-collision", b->no_collision, "skip self-collision checks");
   build->add_option("--out", b->out, "output HDF5 file")->required();
+  build->add_option("--svg", b->svg,
+                    "write horizontal and vertical cross-sections (seed Fig. 4.8) to this SVG");
+  build->add_option("--svg-color", b->svg_color, "voxel colour: manipulability or reachability")
+      ->capture_default_str();
+  build->add_option("--svg-z", b->svg_z,
+                    "[m] height of the horizontal cut (root frame; default: busiest layer)");
+  build->add_option("--svg-y", b->svg_y,
+                    "[m] y of the vertical cut (root frame; default: busiest layer)");
   build->add_flag("--json", b->json, "print one JSON object");
+  build->footer(
+      "Multi-process: `mpirun -n K mobimo reach build ...` shards the part-A samples over the K\n"
+      "ranks (TBB threads inside each) and merges them on rank 0 into the map one process would\n"
+      "build (same checksum); rank 0 writes the file and prints; the other ranks print nothing.\n"
+      "As root in a container: OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1.");
   build->callback([b, &context] {
+    MpiSession mpi;  // one rank unless started by mpirun
+    const auto t0 = std::chrono::steady_clock::now();
     reach::BuildParams p;
     p.root = b->root;
     p.tip = b->tip;
@@ -176,9 +221,34 @@ void addReachCommand(CLI::App& app, Context& context) {
     } else {
       p.locked = splitList(b->lock);
     }
-    p.progress = progressBar();
-    const reach::ReachabilityMap map = reach::buildReachabilityMap(b->robot, p);
+    reach::SectionSvgParams svg;
+    try {
+      svg.color = reach::svgColorFromString(b->svg_color);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--svg-color: ") + e.what());
+    }
+    svg.horizontal_z = optionalNumber(b->svg_z, "--svg-z");
+    svg.vertical_y = optionalNumber(b->svg_y, "--svg-y");
+    checkWritable(b->out);  // on every rank: a failure must not leave the others waiting
+    if (!b->svg.empty()) checkWritable(b->svg);
+    if (mpi.isRoot()) p.progress = progressBar();
+    p.shard_index = mpi.rank();
+    p.shard_count = mpi.size();
+    reach::ReachabilityMap map = reach::buildReachabilityMap(b->robot, p);
+    if (mpi.size() > 1) {
+      const std::vector<std::string> parts = mpi.gatherToRoot(reach::serializeShard(map));
+      if (!mpi.isRoot()) {
+        context.exit_code = 0;
+        return;
+      }
+      std::vector<reach::ReachabilityMap> shards;
+      for (const std::string& bytes : parts) shards.push_back(reach::deserializeShard(bytes, map));
+      map = reach::mergeReachabilityShards(std::move(shards));
+      map.build_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     reach::saveReachabilityMap(map, b->out);
+    if (!b->svg.empty()) writeSvg(b->svg, reach::reachabilityMapSvg(map, svg));
     const auto bytes = std::filesystem::file_size(b->out);
     nlohmann::json out = {{"configs_sampled", map.configs_sampled},
                           {"configs_valid", map.configs_valid},
@@ -192,7 +262,9 @@ void addReachCommand(CLI::App& app, Context& context) {
                           {"part_a_sampled", map.a_sampled},
                           {"part_b_valid", map.b_valid},
                           {"part_b_sampled", map.b_sampled},
-                          {"cells", map.orientation_bin > 0 ? "voxel-orientation" : "voxel"}};
+                          {"cells", map.orientation_bin > 0 ? "voxel-orientation" : "voxel"},
+                          {"ranks", mpi.size()},
+                          {"checksum", hex(reach::mapFileChecksum(b->out))}};
     if (b->json) {
       printJson(out);
     } else {
@@ -241,7 +313,7 @@ void addReachCommand(CLI::App& app, Context& context) {
 
   // ---- stance
   struct StanceOptions {
-    std::string in, grasp, scene, robot, method = "indexed";
+    std::string in, grasp, scene, robot, method = "indexed", svg;
     double tolerance = 0.1;
     bool json = false, no_refine = false;
   };
@@ -256,6 +328,9 @@ void addReachCommand(CLI::App& app, Context& context) {
   stance->add_option("--tolerance", so->tolerance, "roll/pitch tolerance [rad]")
       ->capture_default_str();
   stance->add_flag("--no-refine", so->no_refine, "return the stored configuration (faithful)");
+  stance->add_option("--svg", so->svg,
+                     "write the IRM cut and the floor candidates at the grasp (seed Figs. 4.11, "
+                     "4.12) to this SVG");
   stance->add_flag("--json", so->json, "print one JSON object");
   stance->callback([so, &context] {
     const auto g = parseNumbers(so->grasp, 6, "--grasp");
@@ -270,8 +345,15 @@ void addReachCommand(CLI::App& app, Context& context) {
         so->method == "faithful" ? reach::StanceMethod::Faithful : reach::StanceMethod::Indexed;
     p.roll_pitch_tolerance = so->tolerance;
     p.refine = !so->no_refine;
-    const reach::StanceResult s =
-        selector.select(core::transformFromXyzRpy({g[0], g[1], g[2]}, {g[3], g[4], g[5]}), p);
+    if (!so->svg.empty()) checkWritable(so->svg);
+    const core::Transform grasp = core::transformFromXyzRpy({g[0], g[1], g[2]}, {g[3], g[4], g[5]});
+    const reach::StanceResult s = selector.select(grasp, p);
+    std::size_t candidates = 0;
+    if (!so->svg.empty()) {
+      const auto all = selector.candidates(grasp, p);
+      candidates = all.size();
+      writeSvg(so->svg, reach::stanceSvg(irm, grasp, all, s));
+    }
     nlohmann::json configuration = nlohmann::json::object();
     const core::Model& model = selector.robot().model();
     if (s.found) {
@@ -291,6 +373,7 @@ void addReachCommand(CLI::App& app, Context& context) {
                           {"candidates", s.candidates},
                           {"query_ms", s.query_ms},
                           {"total_ms", s.total_ms}};
+    if (!so->svg.empty()) out["floor_candidates"] = candidates;
     if (so->json)
       printJson(out);
     else if (s.found)
@@ -328,6 +411,7 @@ void addReachCommand(CLI::App& app, Context& context) {
     p.seed = eo->seed;
     p.verify_restarts = eo->restarts;
     p.faithful = !eo->no_faithful;
+    p.progress = progressBar();
     const reach::EvalResult r = reach::evaluateStanceSelection(selector, p);
     nlohmann::json out = {{"irm_success", r.irm_success},
                           {"irm_refined_success", r.irm_refined_success},
@@ -348,6 +432,57 @@ void addReachCommand(CLI::App& app, Context& context) {
       std::cout << "IRM " << 100 * r.irm_success << "% vs random RM " << 100 * r.rm_random_success
                 << "% of " << r.samples << " grasps; query " << r.query_ms_mean << " ms mean, "
                 << r.query_ms_p99 << " ms p99\n";
+    context.exit_code = 0;
+  });
+
+  // ---- info
+  struct InfoOptions {
+    std::string in;
+    bool json = false;
+  };
+  auto io = std::make_shared<InfoOptions>();
+  CLI::App* info = reach->add_subcommand(
+      "info", "Check a map file (checksum, version, kind) and print what it holds");
+  info->add_option("map", io->in, "forward or inverse map (HDF5)")->required();
+  info->add_flag("--json", io->json, "print one JSON object");
+  info->footer(
+      "Two maps hold the same content exactly when their checksums are equal (the checksum\n"
+      "covers every dataset and defining attribute, not the build time).");
+  info->callback([io, &context] {
+    const std::string kind = reach::mapFileKind(io->in);
+    reach::InverseReachabilityMap irm;
+    if (kind == "irm")
+      irm = reach::loadInverseReachabilityMap(io->in);
+    else
+      irm.map = reach::loadReachabilityMap(io->in);  // verifies the checksum
+    const reach::ReachabilityMap& map = irm.map;
+    std::ostringstream steps;
+    for (std::size_t i = 0; i < map.joint_names.size(); ++i)
+      steps << (i ? "," : "") << map.joint_names[i] << "=" << map.steps[i];
+    nlohmann::json out = {{"kind", kind},
+                          {"robot", map.robot_name},
+                          {"root", map.root},
+                          {"tip", map.tip},
+                          {"mode", reach::toString(map.mode)},
+                          {"stance_frame", map.stance_frame},
+                          {"steps", steps.str()},
+                          {"voxel_size", map.voxel_size},
+                          {"orientation_bin", map.orientation_bin},
+                          {"configs_sampled", map.configs_sampled},
+                          {"configs_valid", map.configs_valid},
+                          {"entries", map.numEntries()},
+                          {"voxels", map.numVoxels()},
+                          {"memory_bytes", kind == "irm" ? irm.memoryBytes() : map.memoryBytes()},
+                          {"build_s", map.build_seconds},
+                          {"file_bytes", std::filesystem::file_size(io->in)},
+                          {"checksum", hex(reach::mapFileChecksum(io->in))}};
+    if (io->json)
+      printJson(out);
+    else
+      std::cout << io->in << ": " << (kind == "irm" ? "inverse" : "forward") << " map of "
+                << map.robot_name << " " << map.root << " -> " << map.tip << ", "
+                << map.numEntries() << " entries in " << map.numVoxels() << " voxels, checksum "
+                << hex(reach::mapFileChecksum(io->in)) << " (verified)\n";
     context.exit_code = 0;
   });
 }

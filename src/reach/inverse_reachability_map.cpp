@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <unordered_map>
@@ -31,7 +32,22 @@ std::uint64_t packBin(std::int64_t h, std::int64_t ux, std::int64_t uy, std::int
   return (c(h + (1LL << 23), 24) << 30) | (c(ux, 10) << 20) | (c(uy, 10) << 10) | c(uz, 10);
 }
 
-// Candidate stance of an entry for a grasp; false when it fails the floor tests.
+// The floor tests of Alg. 5 for entry e at `grasp`: the flat stance (x, y, yaw) of the stance
+// frame when its height, roll/pitch and yaw relative to the grasp are within the limits.
+std::optional<Eigen::Vector3d> floorStance(const ReachRobot& robot, const ReachabilityMap& map,
+                                           std::size_t e, const core::Transform& grasp,
+                                           double height_tolerance, double roll_pitch_tolerance,
+                                           double grasp_yaw, double yaw_limit) {
+  const core::Transform stance = grasp * (robot.tipInRoot(e).inverse() * map.stance_in_root);
+  if (std::abs(stance.translation.z()) > height_tolerance) return std::nullopt;
+  const Eigen::Vector3d rpy = core::rpyFromRotation(stance.rotation);
+  if (std::abs(rpy.x()) > roll_pitch_tolerance || std::abs(rpy.y()) > roll_pitch_tolerance)
+    return std::nullopt;
+  if (std::abs(wrapAngle(rpy.z() - grasp_yaw)) > yaw_limit) return std::nullopt;
+  return Eigen::Vector3d(stance.translation.x(), stance.translation.y(), rpy.z());
+}
+
+// Candidate stance of an entry for a grasp.
 struct Candidate {
   std::size_t entry = 0;
   double w = 0.0;
@@ -150,14 +166,11 @@ StanceResult StanceSelector::select(ReachWorkspace& ws, const core::Transform& g
   const auto worst = [&] { return top.size() < keep ? -1.0 : top.back().w; };
   const auto consider = [&](std::size_t e) -> bool {
     ++result.candidates;
-    const core::Transform stance = grasp * (robot_->tipInRoot(e).inverse() * map.stance_in_root);
-    if (std::abs(stance.translation.z()) > htol) return false;
-    const Eigen::Vector3d rpy = core::rpyFromRotation(stance.rotation);
-    if (std::abs(rpy.x()) > tol || std::abs(rpy.y()) > tol) return false;
-    if (std::abs(wrapAngle(rpy.z() - grasp_yaw)) > params.yaw_limit) return false;
+    const auto flat = floorStance(*robot_, map, e, grasp, htol, tol, grasp_yaw, params.yaw_limit);
+    if (!flat) return false;
     const double w = map.entry_w[e];
     if (w <= worst()) return true;
-    Candidate c{e, w, stancePose(stance.translation.x(), stance.translation.y(), rpy.z())};
+    Candidate c{e, w, stancePose(flat->x(), flat->y(), flat->z())};
     const auto it = std::find_if(top.begin(), top.end(), [&](const Candidate& o) {
       return o.w < w || (o.w == w && o.entry > e);
     });
@@ -235,6 +248,26 @@ StanceResult StanceSelector::select(ReachWorkspace& ws, const core::Transform& g
   }
   result.total_ms = msSince(t0);
   return result;
+}
+
+std::vector<StanceCandidate> StanceSelector::candidates(const core::Transform& grasp,
+                                                        const StanceParams& params) const {
+  const ReachabilityMap& map = irm_.map;
+  const double voxel = map.voxel_size;
+  const double htol = params.height_tolerance >= 0.0 ? params.height_tolerance : 0.5 * voxel;
+  const double grasp_yaw = core::rpyFromRotation(grasp.rotation).z();
+  const double reach = 0.5 * std::sqrt(3.0) * voxel + htol;
+  std::vector<StanceCandidate> out;
+  for (std::size_t v = 0; v < irm_.voxel_keys.size(); ++v) {
+    const Eigen::Vector3d c = grasp * voxelCenter(irm_.voxel_keys[v], voxel);
+    if (std::abs(c.z()) > reach) continue;  // not cut by the floor
+    for (std::uint32_t e = irm_.voxel_begin[v]; e < irm_.voxel_begin[v + 1]; ++e) {
+      const auto flat = floorStance(*robot_, map, e, grasp, htol, params.roll_pitch_tolerance,
+                                    grasp_yaw, params.yaw_limit);
+      if (flat) out.push_back({flat->x(), flat->y(), flat->z(), map.entry_w[e], e});
+    }
+  }
+  return out;
 }
 
 EvalResult evaluateStanceSelection(StanceSelector& selector, const EvalParams& params) {
@@ -338,6 +371,8 @@ EvalResult evaluateStanceSelection(StanceSelector& selector, const EvalParams& p
           grasp.translation.x() - offset.x(), grasp.translation.y() - offset.y(), yaw);
       if (verify(stance, grasp, robot.wholeBody(e))) ++random_ok;
     }
+    if (params.progress)
+      params.progress(static_cast<double>(result.samples) / static_cast<double>(params.grasps));
   }
   const auto stats = [](std::vector<double> v, double& mean, double& p50, double& p99) {
     if (v.empty()) return;

@@ -105,6 +105,7 @@ class File {
     const hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
     const hid_t space = H5Screate_simple(1, dims, nullptr);
     hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(plist, false);  // no timestamps: the same map gives the same bytes
     if (v.size() > 4096) {
       const hsize_t chunk[1] = {std::min<hsize_t>(v.size(), 1 << 16)};
       H5Pset_chunk(plist, 1, chunk);
@@ -160,9 +161,11 @@ class File {
     H5Tclose(type);
     if (status < 0) fail("cannot write attribute '" + name + "'");
   }
-  void attr(const std::string& name, const std::vector<double>& values) {
-    fnv(checksum, name.data(), name.size());
-    fnv(checksum, values.data(), values.size() * sizeof(double));
+  void attr(const std::string& name, const std::vector<double>& values, bool sum = true) {
+    if (sum) {
+      fnv(checksum, name.data(), name.size());
+      fnv(checksum, values.data(), values.size() * sizeof(double));
+    }
     const hsize_t dims[1] = {static_cast<hsize_t>(values.size())};
     const hid_t space =
         values.size() == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, dims, nullptr);
@@ -173,7 +176,9 @@ class File {
     H5Sclose(space);
     if (status < 0) fail("cannot write attribute '" + name + "'");
   }
-  void attr(const std::string& name, double value) { attr(name, std::vector<double>{value}); }
+  void attr(const std::string& name, double value, bool sum = true) {
+    attr(name, std::vector<double>{value}, sum);
+  }
   void attrU64(const std::string& name, std::uint64_t value) {
     fnv(checksum, name.data(), name.size());
     fnv(checksum, &value, sizeof value);
@@ -211,7 +216,7 @@ class File {
     }
     return value;
   }
-  std::vector<double> readDoubles(const std::string& name) {
+  std::vector<double> readDoubles(const std::string& name, bool sum = true) {
     const hid_t a = openAttr(name);
     const hid_t space = H5Aget_space(a);
     const hssize_t count = H5Sget_simple_extent_npoints(space);
@@ -220,12 +225,14 @@ class File {
     const herr_t status = H5Aread(a, H5T_NATIVE_DOUBLE, v.data());
     H5Aclose(a);
     if (status < 0) fail("cannot read attribute '" + name + "'");
-    fnv(checksum, name.data(), name.size());
-    fnv(checksum, v.data(), v.size() * sizeof(double));
+    if (sum) {
+      fnv(checksum, name.data(), name.size());
+      fnv(checksum, v.data(), v.size() * sizeof(double));
+    }
     return v;
   }
-  double readDouble(const std::string& name) {
-    const auto v = readDoubles(name);
+  double readDouble(const std::string& name, bool sum = true) {
+    const auto v = readDoubles(name, sum);
     if (v.size() != 1) fail("attribute '" + name + "' is not a number");
     return v[0];
   }
@@ -283,7 +290,8 @@ void writeMap(File& f, const ReachabilityMap& map, const std::string& kind) {
   f.attrU64("a_sampled", map.a_sampled);
   f.attrU64("b_sampled", map.b_sampled);
   f.attrU64("b_valid", map.b_valid);
-  f.attr("build_seconds", map.build_seconds);
+  // wall time: information only, outside the checksum (which identifies the content)
+  f.attr("build_seconds", map.build_seconds, false);
   f.writeText("urdf", map.urdf_text);
   f.writeText("srdf", map.srdf_text);
   f.writeData("steps", map.steps);
@@ -305,8 +313,9 @@ void writeMap(File& f, const ReachabilityMap& map, const std::string& kind) {
 
 ReachabilityMap readMap(File& f, const std::string& expected_kind) {
   const std::uint64_t version = f.readU64("format_version");
-  if (version != static_cast<std::uint64_t>(ReachabilityMap::kFormatVersion))
-    f.fail("format version " + std::to_string(version) + ", this build reads version " +
+  // version 1 had build_seconds inside the checksum; otherwise the same layout
+  if (version != static_cast<std::uint64_t>(ReachabilityMap::kFormatVersion) && version != 1)
+    f.fail("format version " + std::to_string(version) + ", this build reads versions 1 to " +
            std::to_string(ReachabilityMap::kFormatVersion));
   const std::string kind = f.readString("kind");
   if (kind != expected_kind)
@@ -343,7 +352,7 @@ ReachabilityMap readMap(File& f, const std::string& expected_kind) {
   map.a_sampled = f.readU64("a_sampled");
   map.b_sampled = f.readU64("b_sampled");
   map.b_valid = f.readU64("b_valid");
-  map.build_seconds = f.readDouble("build_seconds");
+  map.build_seconds = f.readDouble("build_seconds", version == 1);
   map.urdf_text = f.readText("urdf");
   map.srdf_text = f.readText("srdf");
   map.steps = f.readData<double>("steps");
@@ -386,15 +395,24 @@ void finish(File& f, bool write) {
   }
 }
 
+void refuseShard(const ReachabilityMap& map, const std::string& path) {
+  if (map.shard_count > 1)
+    throw MapFileError(path + ": shard " + std::to_string(map.shard_index) + " of " +
+                       std::to_string(map.shard_count) +
+                       " of a map (merge the shards with mergeReachabilityShards first)");
+}
+
 }  // namespace
 
 void saveReachabilityMap(const ReachabilityMap& map, const std::string& path) {
+  refuseShard(map, path);
   File f(path, true);
   writeMap(f, map, "rm");
   finish(f, true);
 }
 
 void saveInverseReachabilityMap(const InverseReachabilityMap& irm, const std::string& path) {
+  refuseShard(irm.map, path);
   File f(path, true);
   writeMap(f, irm.map, "irm");
   f.attr("tilt_bin", irm.tilt_bin);
@@ -439,6 +457,11 @@ InverseReachabilityMap loadInverseReachabilityMap(const std::string& path) {
 std::string mapFileKind(const std::string& path) {
   File f(path, false);
   return f.readString("kind", false);
+}
+
+std::uint64_t mapFileChecksum(const std::string& path) {
+  File f(path, false);
+  return f.readU64("checksum", false);
 }
 
 }  // namespace mobimo::reach

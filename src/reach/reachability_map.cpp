@@ -282,6 +282,9 @@ SplitFrame splitFrame(const core::Model& model, const core::Data& data,
 ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildParams& params) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!(params.voxel_size > 0.0)) throw std::invalid_argument("voxel size must be positive");
+  if (params.shard_count < 1 || params.shard_index < 0 || params.shard_index >= params.shard_count)
+    throw std::invalid_argument("shard " + std::to_string(params.shard_index) + " of " +
+                                std::to_string(params.shard_count) + " does not exist");
   if (params.orientation_bin != 0.0 && !(params.orientation_bin >= 0.15))
     throw std::invalid_argument("orientation bin must be 0 (3-D voxels) or >= 0.15 rad");
   ReachabilityMap map;
@@ -434,9 +437,7 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
 
   // ---- part B table (every grid sample): validity, CoM moment, Jacobian, spheres
   const std::uint64_t nb = robot.sizeB(), na = robot.sizeA();
-  map.a_sampled = na;
   map.b_sampled = nb;
-  map.configs_sampled = na * nb;
   const int kb = n - split;
   std::vector<char> b_valid(nb, 0);
   std::vector<Eigen::Vector3d> b_moment(nb);
@@ -516,9 +517,17 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
   const bool keep_best = map.orientation_bin > 0.0;
   std::vector<Entry> best;  // keep_best: sorted by cell, one per cell
   std::vector<Entry> all;
+  // this process's part-A samples: ia = shard_index + k * shard_count, k in [0, my_na)
+  const auto shards = static_cast<std::uint64_t>(params.shard_count);
+  const auto shard = static_cast<std::uint64_t>(params.shard_index);
+  const std::uint64_t my_na = na > shard ? (na - shard + shards - 1) / shards : 0;
+  map.shard_index = params.shard_index;
+  map.shard_count = params.shard_count;
+  map.a_sampled = my_na;
+  map.configs_sampled = my_na * nb;
   const std::uint64_t chunk = 64;
-  for (std::uint64_t begin = 0; begin < na; begin += chunk) {
-    const std::uint64_t end = std::min(na, begin + chunk);
+  for (std::uint64_t begin = 0; begin < my_na; begin += chunk) {
+    const std::uint64_t end = std::min(my_na, begin + chunk);
     std::vector<ASample> results(end - begin);
     tbb::parallel_for(
         tbb::blocked_range<std::uint64_t>(begin, end, 1),
@@ -529,8 +538,9 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
           std::vector<AElement> elements(static_cast<size_t>(split_e));
           std::vector<Eigen::Vector3d> a_centers(nsa);
           JacobianBlock jac(6, n);
-          for (std::uint64_t ia = range.begin(); ia != range.end(); ++ia) {
-            ASample& out = results[ia - begin];
+          for (std::uint64_t mine = range.begin(); mine != range.end(); ++mine) {
+            const std::uint64_t ia = shard + mine * shards;
+            ASample& out = results[mine - begin];
             qc.setZero();
             robot.decodeA(ia, qc);
             Eigen::VectorXd q = robot.wholeBody(qc, Eigen::VectorXd());
@@ -632,8 +642,9 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
         });
     // merge in A order (deterministic whatever the thread count)
     std::vector<Entry> merged;
-    for (std::uint64_t ia = begin; ia < end; ++ia) {
-      ASample& r = results[ia - begin];
+    for (std::uint64_t k = begin; k < end; ++k) {
+      ASample& r = results[k - begin];
+      const std::uint64_t ia = shard + k * shards;
       if (!r.valid) continue;
       const auto index = static_cast<std::uint32_t>(map.a_samples.size());
       map.a_samples.push_back(ia);
@@ -661,11 +672,15 @@ ReachabilityMap buildReachabilityMap(const std::string& urdf_path, const BuildPa
       }
       best.swap(next);
     }
-    if (params.progress) params.progress(static_cast<double>(end) / static_cast<double>(na));
+    if (params.progress) params.progress(static_cast<double>(end) / static_cast<double>(my_na));
   }
   if (!keep_best) {
-    std::stable_sort(all.begin(), all.end(),
-                     [](const Entry& x, const Entry& y) { return x.cell < y.cell; });
+    // a total order (cell, part-A sample, part-B sample): the same as the order of generation
+    // within a cell, and what mergeReachabilityShards uses
+    std::sort(all.begin(), all.end(), [](const Entry& x, const Entry& y) {
+      if (x.cell != y.cell) return x.cell < y.cell;
+      return x.a != y.a ? x.a < y.a : x.b < y.b;
+    });
     best.swap(all);
   }
   map.entry_cell.reserve(best.size());

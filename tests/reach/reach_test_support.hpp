@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace mobimo::reach::testing {
 
@@ -21,8 +22,10 @@ struct TempDir {
 
 /// Planar chain in the xy plane: revolute z joints j1..jn with links of the given lengths along
 /// x, a fixed tip frame at the end. `geometry` adds a base box (0.3 m) and a box along the last
-/// link, so that folding the last link back over the base collides.
-inline std::string planarUrdf(const std::vector<double>& lengths, bool geometry = false) {
+/// link, so that folding the last link back over the base collides. `origin` places the first
+/// joint in the base frame (x y z [m]).
+inline std::string planarUrdf(const std::vector<double>& lengths, bool geometry = false,
+                              const std::string& origin = "0 0 0") {
   std::ostringstream u;
   u << "<robot name=\"planar\">\n<link name=\"base\">";
   if (geometry)
@@ -42,8 +45,9 @@ inline std::string planarUrdf(const std::vector<double>& lengths, bool geometry 
     u << "<inertial><mass value=\"0.1\"/><inertia ixx=\"1e-3\" ixy=\"0\" ixz=\"0\" iyy=\"1e-3\" "
          "iyz=\"0\" izz=\"1e-3\"/></inertial></link>\n";
     u << "<joint name=\"j" << i + 1 << "\" type=\"revolute\"><parent link=\"" << parent
-      << "\"/><child link=\"" << child << "\"/><origin xyz=\"" << previous
-      << " 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"-3.14159\" upper=\"3.14159\" effort=\"1\" "
+      << "\"/><child link=\"" << child << "\"/><origin xyz=\""
+      << (i == 0 ? origin : std::to_string(previous) + " 0 0")
+      << "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-3.14159\" upper=\"3.14159\" effort=\"1\" "
          "velocity=\"1\"/></joint>\n";
     previous = lengths[i];
   }

@@ -21,6 +21,7 @@
 #include <mobimo/reach/reach_robot.hpp>
 #include <mobimo/reach/reachability_map.hpp>
 
+#include <functional>
 #include <memory>
 
 namespace mobimo::reach {
@@ -78,6 +79,14 @@ struct StanceResult {
   double total_ms = 0.0;       ///< with refinement
 };
 
+/// One stance of Alg. 5's IRM_stance: a configuration whose stance frame, with the tip at the
+/// grasp, lies flat on the floor within the tolerances.
+struct StanceCandidate {
+  double x = 0.0, y = 0.0, yaw = 0.0;  ///< [m, m, rad] floor pose of the stance frame
+  double manipulability = 0.0;         ///< of the stored configuration
+  std::size_t entry = 0;               ///< IRM entry
+};
+
 /// Stance queries on one IRM; owns a ReachRobot (add scene obstacles to robot().world()).
 class StanceSelector {
  public:
@@ -90,6 +99,11 @@ class StanceSelector {
   /// Same with a caller's workspace (one per thread; make it after adding obstacles).
   StanceResult select(ReachWorkspace& ws, const core::Transform& grasp,
                       const StanceParams& params) const;
+  /// Every candidate of Alg. 5 for the grasp (the faithful voxel scan: floor cut, roll/pitch and
+  /// height tolerance, yaw limit; no refinement, no scene), in IRM entry order. For pictures
+  /// (Fig. 4.12) and analysis; select() is the query.
+  std::vector<StanceCandidate> candidates(const core::Transform& grasp,
+                                          const StanceParams& params = {}) const;
   /// Floor pose (x, y, yaw) -> stance frame transform in the world.
   static core::Transform stancePose(double x, double y, double yaw);
   /// Tip pose of whole-body q (dim nq) in the world with the stance frame at `stance`.
@@ -111,6 +125,8 @@ struct EvalParams {
   int verify_restarts = 20;  ///< random restarts of the verification IK
   StanceParams stance;       ///< refine is ignored: raw stance, then verification
   bool faithful = true;      ///< also run the faithful query (slow) on every grasp
+  /// Called after every grasp with the fraction done in [0, 1] (from the calling thread).
+  std::function<void(double)> progress;
 };
 struct EvalResult {
   int samples = 0;

@@ -1,8 +1,10 @@
 #pragma once
 // Map storage in HDF5 (readable with h5py): attributes robot, chain, root, tip, mode, steps,
 // voxel_size, format_version, kind ("rm" or "irm"), checksum (FNV-1a 64 over every dataset and
-// the attributes that define the map); datasets for the entries, grids, part-A table, the robot
-// description (urdf, srdf as bytes) and, for an IRM, both indexes.
+// the attributes that define the map: not over build_seconds, so equal maps have equal
+// checksums whatever the thread or process count; no object timestamps either); datasets for the
+// entries, grids, part-A table, the robot description (urdf, srdf as bytes) and, for an IRM, both
+// indexes.
 #include <mobimo/reach/inverse_reachability_map.hpp>
 #include <mobimo/reach/reachability_map.hpp>
 
@@ -17,6 +19,7 @@ class MapFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Throws MapFileError when the map is only a shard of a multi-process build.
 void saveReachabilityMap(const ReachabilityMap& map, const std::string& path);
 void saveInverseReachabilityMap(const InverseReachabilityMap& irm, const std::string& path);
 /// Throws MapFileError (also when the file holds an IRM).
@@ -25,5 +28,7 @@ ReachabilityMap loadReachabilityMap(const std::string& path);
 InverseReachabilityMap loadInverseReachabilityMap(const std::string& path);
 /// "rm" or "irm"; throws MapFileError.
 std::string mapFileKind(const std::string& path);
+/// The stored content checksum (not verified: load the map for that); throws MapFileError.
+std::uint64_t mapFileChecksum(const std::string& path);
 
 }  // namespace mobimo::reach

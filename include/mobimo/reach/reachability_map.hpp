@@ -72,12 +72,16 @@ struct BuildParams {
   bool self_collision = true;
   /// Called now and then with the fraction done in [0, 1] (from the calling thread).
   std::function<void(double)> progress;
+  /// Shard of a multi-process build (sharded_build.hpp): this process samples the part-A
+  /// samples ia with ia % shard_count == shard_index (interleaved, so that ranks get a similar
+  /// mix of cheap and expensive samples). 0 of 1: the whole map.
+  int shard_index = 0, shard_count = 1;
 };
 
 /// The forward map. Every vector documents its dimension; "na" is the number of valid part-A
 /// samples, "n" the chain dof, "ns" the swing-leg dof, "ne" the number of stored entries.
 struct ReachabilityMap {
-  static constexpr int kFormatVersion = 1;
+  static constexpr int kFormatVersion = 2;  ///< 2: build_seconds outside the checksum
   // ---- what was built
   std::string robot_name;
   std::string urdf_path;  ///< as given to the build (used to resolve meshes)
@@ -109,7 +113,10 @@ struct ReachabilityMap {
   std::uint64_t configs_sampled = 0;  ///< size of the joint grid (A x B)
   std::uint64_t configs_valid = 0;    ///< valid configurations before one-per-cell reduction
   std::uint64_t a_sampled = 0, b_sampled = 0, b_valid = 0;
-  double build_seconds = 0.0;
+  double build_seconds = 0.0;  ///< [s] wall time; not part of the content (nor of the checksum)
+  /// A shard (shard_count > 1) holds only its own part-A samples: merge the shards with
+  /// mergeReachabilityShards before using or storing the map.
+  int shard_index = 0, shard_count = 1;
 
   std::size_t numEntries() const { return entry_w.size(); }
   /// Number of distinct position voxels.

@@ -1,2 +1,22 @@
 # One GoogleTest executable per test_*.cpp file.
 mobimo_add_module_tests(assist LIBS mobimo::assist)
+# Knowledge base tests read SQLite directly and talk HTTP with cpp-httplib; the restart test
+# starts the built CLI (`mobimo kb serve`) as a child process.
+foreach(kb_test assist_test_knowledge_base assist_test_kb_server assist_test_kb_restart)
+  if(TARGET ${kb_test})
+    target_link_libraries(${kb_test} PRIVATE SQLite::SQLite3 PkgConfig::HTTPLIB)
+  endif()
+endforeach()
+if(TARGET assist_test_kb_restart AND TARGET mobimo)
+  target_compile_definitions(assist_test_kb_restart PRIVATE
+    MOBIMO_CLI_PATH="$<TARGET_FILE:mobimo>")
+  add_dependencies(assist_test_kb_restart mobimo)
+endif()
+# SHA-1 is checked against OpenSSL's as a second implementation where OpenSSL is installed.
+find_package(OpenSSL QUIET COMPONENTS Crypto)
+if(TARGET assist_test_kb_codec AND OpenSSL_FOUND)
+  target_link_libraries(assist_test_kb_codec PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(assist_test_kb_codec PRIVATE MOBIMO_TEST_OPENSSL=1)
+endif()
+add_test(NAME assist_test_kb_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_kb_cli.sh $<TARGET_FILE:mobimo> ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,308 @@
+// `mobimo kb ...`: the knowledge base server (serve) and an offline export of its database.
+#ifdef MOBIMO_HAS_ASSIST
+
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "cli.hpp"
+#include "mobimo/assist/kb_server.hpp"
+#include "mobimo/assist/kb_websocket.hpp"
+#include "mobimo/assist/knowledge_base.hpp"
+#include "mobimo/assist/pddl.hpp"
+
+namespace mobimo::cli {
+
+namespace {
+
+namespace assist = mobimo::assist;
+
+std::string readText(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError("cannot open file '" + path + "'");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct KbArgs {
+  std::string db;
+  std::string domain = "scenes/assist/domestic.pddl";
+  std::string problem;
+  int port = 8710;
+  int ws_port = -2;  // -2: port + 1
+  std::string bind = "127.0.0.1";
+  std::string token;
+  std::string token_file;
+  std::string synchronous = "full";
+  std::string goal = "(and)";
+  std::string out;
+  bool json = false;
+};
+
+std::string loadToken(const KbArgs& args) {
+  if (!args.token.empty()) return args.token;
+  if (args.token_file.empty()) {
+    throw InputError("writes need a token: give --token TOKEN or --token-file FILE");
+  }
+  std::string text = readText(args.token_file);
+  const std::size_t end = text.find_first_of("\r\n");
+  text = text.substr(0, end);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.pop_back();
+  if (text.empty()) throw InputError(args.token_file + ":1: the token file is empty");
+  return text;
+}
+
+// Blocks SIGINT/SIGTERM for this thread and the threads it starts (sigwait takes them);
+// restores the previous mask when it goes out of scope.
+class BlockedStopSignals {
+ public:
+  BlockedStopSignals() {
+    sigemptyset(&signals_);
+    sigaddset(&signals_, SIGINT);
+    sigaddset(&signals_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals_, &previous_);
+  }
+  ~BlockedStopSignals() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  BlockedStopSignals(const BlockedStopSignals&) = delete;
+  BlockedStopSignals& operator=(const BlockedStopSignals&) = delete;
+  /// Waits for one of them; returns its number.
+  int wait() const {
+    int received = 0;
+    sigwait(&signals_, &received);
+    return received;
+  }
+
+ private:
+  sigset_t signals_;
+  sigset_t previous_;
+};
+
+assist::KnowledgeBaseOptions kbOptions(const KbArgs& args) {
+  if (args.synchronous != "full" && args.synchronous != "normal") {
+    throw InputError("--synchronous must be full or normal, got '" + args.synchronous + "'");
+  }
+  assist::KnowledgeBaseOptions o;
+  o.synchronous_full = args.synchronous == "full";
+  return o;
+}
+
+void runServe(const KbArgs& args, Context& context) {
+  const std::string token = loadToken(args);
+  const std::string domain_text = readText(args.domain);
+  assist::Domain domain =
+      assist::parseDomain(domain_text, std::filesystem::path(args.domain).filename());
+  std::optional<assist::Problem> problem;
+  if (!args.problem.empty()) problem = assist::loadProblem(args.problem, domain);
+
+  // block the stop signals before any thread exists so that every server thread inherits it
+  const BlockedStopSignals stop_signals;
+  assist::KnowledgeBase kb(std::move(domain), args.db, kbOptions(args));
+  if (problem && kb.revision() == 0) kb.importProblem(*problem);
+
+  assist::KbServerOptions options;
+  options.bind_address = args.bind;
+  options.port = args.port;
+  options.ws_port = args.ws_port == -2 ? (args.port == 0 ? 0 : args.port + 1) : args.ws_port;
+  options.token = token;
+  options.domain_text = domain_text;
+  assist::KbServer server(kb, options);
+  server.start();
+  const nlohmann::json ready = {{"db", args.db},
+                                {"domain", kb.domain().name},
+                                {"bind", args.bind},
+                                {"port", server.port()},
+                                {"ws_port", server.wsPort()},
+                                {"revision", kb.revision()},
+                                {"objects", kb.objectCount()}};
+  if (args.json) {
+    printJson(ready);  // once ready, so a parent process can read the ports
+  }
+  std::cerr << "mobimo kb: serving " << args.db << " (domain " << kb.domain().name << ", revision "
+            << kb.revision() << ", " << kb.objectCount() << " objects) on http://" << args.bind
+            << ":" << server.port();
+  if (server.wsPort() >= 0)
+    std::cerr << " and ws://" << args.bind << ":" << server.wsPort() << "/changes";
+  std::cerr << "; SIGINT or SIGTERM stops" << std::endl;
+
+  const int received = stop_signals.wait();
+  std::cerr << "mobimo kb: " << (received == SIGINT ? "SIGINT" : "SIGTERM")
+            << ", stopping at revision " << kb.revision() << std::endl;
+  server.stop();
+  context.exit_code = 0;
+}
+
+// Median and 95th percentile of `values` (sorted in place).
+nlohmann::json summary(std::vector<double>& values) {
+  std::sort(values.begin(), values.end());
+  const auto at = [&](double q) {
+    return values[std::min(values.size() - 1, static_cast<std::size_t>(q * values.size()))];
+  };
+  return {{"median_ms", at(0.5)}, {"p95_ms", at(0.95)}, {"max_ms", values.back()}};
+}
+
+// Acknowledged write latency of the knowledge base (commit included) for both synchronous
+// settings, and the delay until a WebSocket subscriber has the change.
+void runBench(const KbArgs& args, int writes) {
+  if (writes < 1) throw InputError("--writes must be at least 1");
+  const assist::Domain domain = assist::loadDomain(args.domain);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("mobimo-kb-bench-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  nlohmann::json runs = nlohmann::json::array();
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::duration d) {
+    return std::chrono::duration<double, std::milli>(d).count();
+  };
+  for (const bool full : {true, false}) {
+    const std::filesystem::path db = dir / (full ? "full.sqlite" : "normal.sqlite");
+    std::filesystem::remove(db);
+    assist::KnowledgeBaseOptions o;
+    o.synchronous_full = full;
+    assist::KnowledgeBase kb(domain, db, o);
+    kb.add({"bench-table",
+            "table",
+            {{"in-room", {"bench-table", "kitchen"}}},
+            nlohmann::json::object()});
+    assist::KbServerOptions so;
+    so.token = "bench";
+    so.port = 0;
+    so.ws_port = 0;
+    assist::KbServer server(kb, so);
+    server.start();
+    assist::WebSocketClient subscriber("127.0.0.1", server.wsPort(), "/changes");
+    subscriber.receiveText(std::chrono::seconds(5));  // hello
+    std::vector<double> write_ms;
+    std::vector<double> notify_ms;
+    const auto begin = Clock::now();
+    for (int i = 0; i < writes; ++i) {
+      assist::KbPatch patch;
+      patch.properties = {{"i", i}};
+      const auto start = Clock::now();
+      kb.patch("bench-table", patch);
+      write_ms.push_back(ms(Clock::now() - start));
+      if (!subscriber.receiveText(std::chrono::seconds(5))) {
+        throw std::runtime_error("kb bench: the subscriber missed change " + std::to_string(i));
+      }
+      notify_ms.push_back(ms(Clock::now() - start));
+    }
+    const double total_s = ms(Clock::now() - begin) / 1000.0;
+    runs.push_back({{"synchronous", full ? "full" : "normal"},
+                    {"writes", writes},
+                    {"writes_per_s", writes / total_s},
+                    {"write", summary(write_ms)},
+                    {"write_to_subscriber", summary(notify_ms)}});
+    subscriber.close();
+    server.stop();
+  }
+  std::filesystem::remove_all(dir);
+  const nlohmann::json result = {{"domain", domain.name}, {"runs", runs}};
+  if (args.json) {
+    printJson(result);
+  } else {
+    for (const auto& r : runs) {
+      std::cout << "synchronous=" << r["synchronous"].get<std::string>() << ": "
+                << r["writes_per_s"].get<double>() << " writes/s, write median "
+                << r["write"]["median_ms"].get<double>() << " ms, to subscriber median "
+                << r["write_to_subscriber"]["median_ms"].get<double>() << " ms\n";
+    }
+  }
+}
+
+void runExport(const KbArgs& args) {
+  if (!std::filesystem::is_regular_file(args.db))
+    throw InputError("cannot open file '" + args.db + "'");
+  assist::Domain domain = assist::loadDomain(args.domain);
+  assist::KnowledgeBase kb(std::move(domain), args.db, kbOptions(args));
+  const std::string text = kb.toPddl("kb-state", args.goal);
+  assist::parseProblem(text, kb.domain(), "--goal");  // reject a bad goal here
+  if (args.out.empty()) {
+    std::cout << text;
+  } else {
+    std::ofstream out(args.out, std::ios::binary);
+    if (!out) throw InputError("cannot write '" + args.out + "'");
+    out << text;
+  }
+}
+
+}  // namespace
+
+void addKbCommand(CLI::App& app, Context& context) {
+  CLI::App* kb = app.add_subcommand(
+      "kb",
+      "The knowledge base: objects of the world with PDDL types and facts, persisted in SQLite,\n"
+      "served over HTTP/JSON with a WebSocket change feed (docs/knowledge_base.md).");
+  kb->require_subcommand(1);
+  auto args = std::make_shared<KbArgs>();
+
+  CLI::App* serve = kb->add_subcommand(
+      "serve",
+      "Serve a knowledge base. Reads need nothing; writes need 'Authorization: Bearer TOKEN'.\n"
+      "Every acknowledged write is committed (SQLite WAL, synchronous=FULL) before the reply,\n"
+      "so a killed server restarts with all of them. Example:\n"
+      "  mobimo kb serve --db kb.sqlite --port 8710 --token-file token.txt \\\n"
+      "      --problem scenes/assist/domestic-s5.pddl\n"
+      "  curl localhost:8710/objects?type=glass\n"
+      "  curl -X PATCH -H 'Authorization: Bearer ...' -d '{\"attributes\":{\"position\":"
+      "\"couch-table\"}}' localhost:8710/objects/g2\n"
+      "  curl -G --data-urlencode 'goal=(= (in-room omnirob) garden)' "
+      "localhost:8710/problem.pddl");
+  serve->add_option("--db", args->db, "SQLite file (created when missing)")->required();
+  serve->add_option("--port", args->port, "HTTP port (0: any free port; see --json)")
+      ->capture_default_str();
+  serve->add_option("--bind", args->bind, "address to listen on (IPv4)")->capture_default_str();
+  serve->add_option("--ws-port", args->ws_port,
+                    "WebSocket port (default: HTTP port + 1; -1: none)");
+  serve->add_option("--domain", args->domain, "PDDL domain the objects are typed by")
+      ->capture_default_str();
+  serve->add_option("--problem", args->problem,
+                    "PDDL problem whose objects and :init seed an empty database");
+  auto* token = serve->add_option("--token", args->token, "bearer token for writes");
+  serve->add_option("--token-file", args->token_file, "file whose first line is the token")
+      ->excludes(token);
+  serve
+      ->add_option("--synchronous", args->synchronous,
+                   "full: a commit survives power loss; normal: survives a killed process")
+      ->capture_default_str();
+  serve->add_flag("--json", args->json,
+                  "print one JSON object {port, ws_port, revision, objects} once serving");
+  serve->callback([args, &context] { runServe(*args, context); });
+
+  CLI::App* bench = kb->add_subcommand(
+      "bench",
+      "Measure acknowledged write latency (SQLite commit included) with synchronous=full and\n"
+      "normal, and the delay until a WebSocket subscriber has the change. Temporary files only.");
+  auto writes = std::make_shared<int>(200);
+  bench->add_option("--writes", *writes, "writes per setting")->capture_default_str();
+  bench->add_option("--domain", args->domain, "PDDL domain")->capture_default_str();
+  bench->add_flag(
+      "--json", args->json,
+      "one JSON object {domain, runs:[{synchronous, writes, writes_per_s, write:{median_ms,"
+      " p95_ms, max_ms}, write_to_subscriber:{...}}]}");
+  bench->callback([args, writes] { runBench(*args, *writes); });
+
+  CLI::App* exp = kb->add_subcommand(
+      "export", "Print the state of a knowledge base database as a PDDL problem (offline).");
+  exp->add_option("--db", args->db, "SQLite file written by `mobimo kb serve`")->required();
+  exp->add_option("--domain", args->domain, "PDDL domain")->capture_default_str();
+  exp->add_option("--goal", args->goal, "goal of the problem, e.g. '(= (in-room omnirob) garden)'")
+      ->capture_default_str();
+  exp->add_option("--out", args->out, "write to this file instead of stdout");
+  exp->callback([args] { runExport(*args); });
+}
+
+}  // namespace mobimo::cli
+
+#endif  // MOBIMO_HAS_ASSIST

@@ -1,0 +1,366 @@
+// HTTP/JSON API of the knowledge base (cpp-httplib) and its WebSocket change feed.
+#include "mobimo/assist/kb_server.hpp"
+
+#include <httplib.h>
+
+#include <atomic>
+#include <charconv>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+#include "mobimo/assist/kb_websocket.hpp"
+
+namespace mobimo::assist {
+namespace {
+
+using nlohmann::json;
+
+void reply(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump(2) + "\n", "application/json");
+}
+
+void replyError(httplib::Response& res, int status, const std::string& reason) {
+  reply(res, status, {{"error", reason}, {"status", status}});
+}
+
+// Constant-time comparison: the token must not leak through response timing.
+bool sameToken(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  }
+  return diff == 0;
+}
+
+std::optional<std::int64_t> parseInteger(std::string_view s) {
+  std::int64_t value = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return value;
+}
+
+// If-Match: "17", 17, W/"17" or * (any revision).
+std::optional<std::int64_t> expectedRevision(const httplib::Request& req) {
+  if (!req.has_header("If-Match")) return std::nullopt;
+  std::string value = req.get_header_value("If-Match");
+  if (value == "*") return std::nullopt;
+  if (value.rfind("W/", 0) == 0) value.erase(0, 2);
+  if (value.size() >= 2 && value.front() == '"' && value.back() == '"') {
+    value = value.substr(1, value.size() - 2);
+  }
+  const auto revision = parseInteger(value);
+  if (!revision) {
+    throw KbError(KbError::Kind::BadRequest,
+                  "If-Match must be an object revision such as \"17\", got '" +
+                      req.get_header_value("If-Match") + "'");
+  }
+  return revision;
+}
+
+json parseBody(const httplib::Request& req) {
+  if (req.body.empty()) throw KbError(KbError::Kind::BadRequest, "empty body: expected JSON");
+  try {
+    return json::parse(req.body);
+  } catch (const json::parse_error& e) {
+    throw KbError(KbError::Kind::BadRequest, std::string("malformed JSON: ") + e.what());
+  }
+}
+
+std::int64_t queryInteger(const httplib::Request& req, const char* name, std::int64_t fallback) {
+  if (!req.has_param(name)) return fallback;
+  const auto value = parseInteger(req.get_param_value(name));
+  if (!value || *value < 0) {
+    throw KbError(KbError::Kind::BadRequest,
+                  std::string("query parameter '") + name + "' must be a non-negative integer");
+  }
+  return *value;
+}
+
+std::string etag(std::int64_t revision) {
+  return "\"" + std::to_string(revision) + "\"";
+}
+
+}  // namespace
+
+struct KbServer::Impl {
+  KnowledgeBase& kb;
+  KbServerOptions options;
+  httplib::Server http;
+  std::unique_ptr<WebSocketServer> ws;
+  std::thread http_thread;
+  int port = 0;
+  std::atomic<bool> stopping{false};
+  bool started = false;
+  bool stopped = false;
+
+  Impl(KnowledgeBase& knowledge_base, KbServerOptions server_options)
+      : kb(knowledge_base), options(std::move(server_options)) {}
+
+  json changeJson(const KbChange& c) const { return toJson(kb.domain(), c); }
+
+  // Runs `fn`, turning exceptions into error replies.
+  template <typename Fn>
+  void guarded(httplib::Response& res, Fn&& fn) {
+    try {
+      fn();
+    } catch (const KbError& e) {
+      replyError(res, e.status(), e.what());
+    } catch (const PddlError& e) {
+      replyError(res, 400, e.what());
+    } catch (const json::exception& e) {
+      replyError(res, 400, std::string("bad JSON value: ") + e.what());
+    } catch (const std::exception& e) {
+      replyError(res, 500, e.what());
+    }
+  }
+
+  bool authorized(const httplib::Request& req, httplib::Response& res) const {
+    const std::string header = req.get_header_value("Authorization");
+    const std::string prefix = "Bearer ";
+    if (header.rfind(prefix, 0) == 0 && sameToken(header.substr(prefix.size()), options.token)) {
+      return true;
+    }
+    res.set_header("WWW-Authenticate", "Bearer realm=\"mobimo-kb\"");
+    replyError(
+        res, 401,
+        header.empty() ? "writes need 'Authorization: Bearer TOKEN'" : "invalid bearer token");
+    return false;
+  }
+
+  void writeReply(httplib::Response& res, int status, const KbChange& change) {
+    json body = {{"revision", change.revision}, {"change", changeJson(change)}};
+    if (change.state) {
+      body["object"] = toJson(kb.domain(), *change.state);
+      res.set_header("ETag", etag(change.state->revision));
+    }
+    reply(res, status, body);
+  }
+
+  void routes() {
+    http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
+      guarded(res, [&] {
+        reply(res, 200,
+              {{"service", "mobimo knowledge base"},
+               {"domain", kb.domain().name},
+               {"revision", kb.revision()},
+               {"objects", kb.objectCount()},
+               {"websocket_port", ws ? ws->port() : -1},
+               {"subscribers", ws ? ws->subscriberCount() : 0}});
+      });
+    });
+    http.Get("/objects", [this](const httplib::Request& req, httplib::Response& res) {
+      guarded(res, [&] {
+        KbQuery q;
+        q.type = req.get_param_value("type");
+        q.attribute = req.get_param_value("attribute");
+        q.value = req.get_param_value("value");
+        q.mentions = req.get_param_value("mentions");
+        const std::int64_t revision = kb.revision();
+        json objects = json::array();
+        for (const KbObject& o : kb.query(q)) objects.push_back(toJson(kb.domain(), o));
+        reply(res, 200, {{"revision", revision}, {"count", objects.size()}, {"objects", objects}});
+      });
+    });
+    const std::string object_path = R"(/objects/([^/]+))";
+    http.Get(object_path, [this](const httplib::Request& req, httplib::Response& res) {
+      guarded(res, [&] {
+        const auto o = kb.get(req.matches[1]);
+        if (!o)
+          throw KbError(KbError::Kind::NotFound,
+                        "unknown object '" + std::string(req.matches[1]) + "'");
+        res.set_header("ETag", etag(o->revision));
+        reply(res, 200, toJson(kb.domain(), *o));
+      });
+    });
+    http.Post("/objects", [this](const httplib::Request& req, httplib::Response& res) {
+      if (!authorized(req, res)) return;
+      guarded(res, [&] {
+        const KbChange c = kb.add(parseObjectSpec(kb.domain(), parseBody(req)));
+        res.set_header("Location", "/objects/" + c.object);
+        writeReply(res, 201, c);
+      });
+    });
+    http.Put(object_path, [this](const httplib::Request& req, httplib::Response& res) {
+      if (!authorized(req, res)) return;
+      guarded(res, [&] {
+        const auto expected = expectedRevision(req);
+        const KbChange c =
+            kb.replace(parseObjectSpec(kb.domain(), parseBody(req), req.matches[1]), expected);
+        writeReply(res, 200, c);
+      });
+    });
+    http.Patch(object_path, [this](const httplib::Request& req, httplib::Response& res) {
+      if (!authorized(req, res)) return;
+      guarded(res, [&] {
+        const auto expected = expectedRevision(req);
+        const KbChange c =
+            kb.patch(req.matches[1], parsePatch(kb.domain(), parseBody(req)), expected);
+        writeReply(res, 200, c);
+      });
+    });
+    http.Delete(object_path, [this](const httplib::Request& req, httplib::Response& res) {
+      if (!authorized(req, res)) return;
+      guarded(res, [&] {
+        const auto expected = expectedRevision(req);
+        writeReply(res, 200, kb.remove(req.matches[1], expected));
+      });
+    });
+    http.Get("/changes", [this](const httplib::Request& req, httplib::Response& res) {
+      guarded(res, [&] {
+        const std::int64_t since = queryInteger(req, "since", 0);
+        const std::int64_t wait =
+            std::min<std::int64_t>(queryInteger(req, "wait", 0), options.max_wait.count());
+        const std::int64_t limit =
+            std::clamp<std::int64_t>(queryInteger(req, "limit", 1000), 1, 10000);
+        std::int64_t revision = kb.revision();
+        if (since > revision) {
+          throw KbError(KbError::Kind::BadRequest, "since=" + std::to_string(since) +
+                                                       " is ahead of the revision " +
+                                                       std::to_string(revision));
+        }
+        // long poll in slices so that stop() is not held up
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(wait);
+        while (revision <= since && !stopping && std::chrono::steady_clock::now() < deadline) {
+          revision = kb.waitForRevision(since, std::chrono::milliseconds(200));
+        }
+        json changes = json::array();
+        for (const KbChange& c : kb.changesSince(since, static_cast<std::size_t>(limit))) {
+          changes.push_back(changeJson(c));
+        }
+        reply(res, 200, {{"revision", kb.revision()}, {"since", since}, {"changes", changes}});
+      });
+    });
+    http.Get("/problem.pddl", [this](const httplib::Request& req, httplib::Response& res) {
+      guarded(res, [&] {
+        const std::string name = req.has_param("name") ? req.get_param_value("name") : "kb-state";
+        const std::string goal = req.has_param("goal") ? req.get_param_value("goal") : "(and)";
+        const std::string text = kb.toPddl(name, goal);
+        parseProblem(text, kb.domain(), "problem.pddl");  // a bad goal is the client's error
+        res.status = 200;
+        res.set_content(text, "text/plain");
+      });
+    });
+    http.Get("/domain.pddl", [this](const httplib::Request&, httplib::Response& res) {
+      if (options.domain_text.empty()) {
+        replyError(res, 404, "the server was started without the domain text");
+        return;
+      }
+      res.status = 200;
+      res.set_content(options.domain_text, "text/plain");
+    });
+    http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+      if (!res.body.empty()) return;
+      replyError(
+          res, res.status,
+          res.status == 404 ? "no endpoint " + req.method + " " + req.path : "request failed");
+    });
+  }
+};
+
+KbServer::KbServer(KnowledgeBase& kb, KbServerOptions options)
+    : impl_(std::make_unique<Impl>(kb, std::move(options))) {
+  Impl& s = *impl_;
+  if (s.options.token.empty())
+    throw std::invalid_argument("the knowledge base server needs a token");
+  const int threads = std::max(2, s.options.threads);
+  s.http.new_task_queue = [threads] {
+    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+  };
+  s.http.set_keep_alive_timeout(2);
+  s.http.set_payload_max_length(16u << 20);
+  s.routes();
+  const std::string where = s.options.bind_address + ":" + std::to_string(s.options.port);
+  if (s.options.port == 0) {
+    s.port = s.http.bind_to_any_port(s.options.bind_address);
+    if (s.port <= 0) throw std::runtime_error("knowledge base: cannot listen on " + where);
+  } else {
+    if (!s.http.bind_to_port(s.options.bind_address, s.options.port)) {
+      throw std::runtime_error("knowledge base: cannot listen on " + where +
+                               " (port in use or address not local)");
+    }
+    s.port = s.options.port;
+  }
+  if (s.options.ws_port >= 0) {
+    WebSocketServer::Options wo;
+    wo.bind_address = s.options.bind_address;
+    wo.port = s.options.ws_port;
+    s.ws = std::make_unique<WebSocketServer>(wo);
+    WebSocketServer* ws = s.ws.get();
+    ws->onOpen([this, ws](std::uint64_t client, const std::string& target) {
+      // "/changes?since=N" or "/" (live changes only)
+      const std::size_t q = target.find('?');
+      const std::string path = target.substr(0, q);
+      if (path != "/" && path != "/changes") {
+        ws->close(client, 1008, "unknown path '" + path + "' (use /changes?since=REV)");
+        return;
+      }
+      std::int64_t since = std::numeric_limits<std::int64_t>::max();
+      if (q != std::string::npos) {
+        const std::string query = target.substr(q + 1);
+        if (query.rfind("since=", 0) == 0) {
+          const auto value = parseInteger(query.substr(6));
+          if (!value || *value < 0) {
+            ws->close(client, 1008, "since must be a non-negative integer");
+            return;
+          }
+          since = *value;
+        }
+      }
+      const KnowledgeBase& knowledge_base = impl_->kb;
+      knowledge_base.withChangesSince(
+          since, [&](const std::vector<KbChange>& backlog, std::int64_t revision) {
+            ws->send(client, json{{"op", "hello"},
+                                  {"revision", revision},
+                                  {"domain", knowledge_base.domain().name},
+                                  {"backlog", backlog.size()}}
+                                 .dump());
+            for (const KbChange& c : backlog) ws->send(client, impl_->changeJson(c).dump());
+            ws->subscribe(client);
+          });
+    });
+  }
+  // changes reach subscribers in revision order: the listener runs inside the write
+  kb.setChangeListener([this](const KbChange& c) {
+    if (impl_->ws) impl_->ws->broadcast(impl_->changeJson(c).dump());
+  });
+}
+
+KbServer::~KbServer() {
+  stop();
+  impl_->kb.setChangeListener(nullptr);
+}
+
+void KbServer::start() {
+  Impl& s = *impl_;
+  if (s.started) return;
+  s.started = true;
+  if (s.ws) s.ws->start();
+  s.http_thread = std::thread([&s] { s.http.listen_after_bind(); });
+}
+
+void KbServer::stop() {
+  Impl& s = *impl_;
+  if (s.stopped) return;
+  s.stopped = true;
+  s.stopping = true;
+  if (s.started) {
+    // listen_after_bind may not have entered its loop yet; stop() until it returns
+    for (int i = 0; i < 400 && !s.http.is_running(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    s.http.stop();
+    if (s.http_thread.joinable()) s.http_thread.join();
+  }
+  if (s.ws) s.ws->stop();
+}
+
+int KbServer::port() const {
+  return impl_->port;
+}
+int KbServer::wsPort() const {
+  return impl_->ws ? impl_->ws->port() : -1;
+}
+
+}  // namespace mobimo::assist

@@ -2,6 +2,7 @@
 #ifdef MOBIMO_HAS_ASSIST
 
 #include <termios.h>
+#include <time.h>
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
@@ -85,8 +86,29 @@ struct BenchArgs {
   std::uint64_t seed = 1;
   std::string goal = "s5";
   std::string search = "gbfs";
+  int repeat = 5;
   bool json = false;
 };
+
+// process CPU time [ms] (the machine is shared: wall time depends on the load)
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double wallMs() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
 
 int runPlan(const PlanArgs& a) {
   requireFile(a.domain);
@@ -197,6 +219,7 @@ int runGenerate(const GenerateArgs& a) {
 
 int runBench(const BenchArgs& a) {
   requireFile(a.domain);
+  if (a.repeat < 1) throw InputError("--repeat must be at least 1");
   const assist::Domain domain = assist::loadDomain(a.domain);
   nlohmann::json sizes = nlohmann::json::array();
   bool all_solved = true;
@@ -206,44 +229,72 @@ int runBench(const BenchArgs& a) {
     g.seed = a.seed;
     g.goal = assist::parseDomesticGoal(a.goal);
     const std::string text = assist::generateDomesticProblem(g);
-    const auto t0 = std::chrono::steady_clock::now();
-    const assist::Problem problem = assist::parseProblem(text, domain, "generated");
-    assist::PlannerOptions options;
-    options.algorithm = parseSearch(a.search);
-    const assist::PlanResult r = assist::planProblem(domain, problem, options);
-    const double plan_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    // planning the study goal (parsing included), median over min(repeat, 3) runs
+    std::vector<double> plan_cpu;
+    std::vector<double> plan_wall;
+    assist::PlanResult r;
+    for (int rep = 0; rep < std::min(a.repeat, 3); ++rep) {
+      const double c0 = cpuMs();
+      const double w0 = wallMs();
+      const assist::Problem problem = assist::parseProblem(text, domain, "generated");
+      assist::PlannerOptions options;
+      options.algorithm = parseSearch(a.search);
+      r = assist::planProblem(domain, problem, options);
+      plan_cpu.push_back(cpuMs() - c0);
+      plan_wall.push_back(wallMs() - w0);
+    }
     const bool solved = r.status == assist::SearchStatus::Solved;
     all_solved = all_solved && solved;
-    // goal menu: root, then every schema refined by always selecting the first entry
-    const auto m0 = std::chrono::steady_clock::now();
-    assist::GoalAssistant assistant(domain, problem);
-    assist::GoalMenu menu(assistant);
-    const double root_ms = assistant.stats().candidates_ms + menu.lastBuildMs();
-    (void)m0;
-    double refine_ms_max = 0.0;
+    // goal menu: root (relaxed exploration, candidates, root entries) from the state, then every
+    // schema refined by always selecting the first entry; medians over `repeat` runs
+    const assist::Problem problem = assist::parseProblem(text, domain, "generated");
+    std::vector<double> root_cpu;
+    std::vector<double> root_wall;
+    std::vector<double> refine_cpu;
+    std::vector<double> refine_wall;
+    std::vector<double> explore_cpu;
+    assist::AssistantStats stats;
     int refinements = 0;
-    const std::size_t schemas = menu.entries().size();
-    for (std::size_t k = 0; k < schemas; ++k) {
-      menu.reset();
-      for (std::size_t m = 0; m < k; ++m) menu.command(assist::MenuCommand::Down);
-      for (int depth = 0; depth < 20 && (depth == 0 || !menu.finished()); ++depth) {
-        const auto t1 = std::chrono::steady_clock::now();
-        menu.command(assist::MenuCommand::Select);
-        refine_ms_max = std::max(refine_ms_max, std::chrono::duration<double, std::milli>(
-                                                    std::chrono::steady_clock::now() - t1)
-                                                    .count());
-        ++refinements;
+    for (int rep = 0; rep < a.repeat; ++rep) {
+      const double c0 = cpuMs();
+      const double w0 = wallMs();
+      assist::GoalAssistant assistant(domain, problem);
+      assist::GoalMenu menu(assistant);
+      root_cpu.push_back(cpuMs() - c0);
+      root_wall.push_back(wallMs() - w0);
+      stats = assistant.stats();
+      explore_cpu.push_back(stats.explore_ms);
+      double worst_cpu = 0.0;
+      double worst_wall = 0.0;
+      refinements = 0;
+      const std::size_t schemas = menu.entries().size();
+      for (std::size_t k = 0; k < schemas; ++k) {
+        menu.reset();
+        for (std::size_t m = 0; m < k; ++m) menu.command(assist::MenuCommand::Down);
+        for (int depth = 0; depth < 20 && (depth == 0 || !menu.finished()); ++depth) {
+          const double c1 = cpuMs();
+          const double w1 = wallMs();
+          menu.command(assist::MenuCommand::Select);
+          worst_cpu = std::max(worst_cpu, cpuMs() - c1);
+          worst_wall = std::max(worst_wall, wallMs() - w1);
+          ++refinements;
+        }
       }
+      refine_cpu.push_back(worst_cpu);
+      refine_wall.push_back(worst_wall);
     }
     sizes.push_back({{"objects", n},
-                     {"root_ms", root_ms},
-                     {"refine_ms_max", refine_ms_max},
+                     {"root_ms", median(root_cpu)},
+                     {"refine_ms_max", median(refine_cpu)},
+                     {"plan_ms", median(plan_cpu)},
+                     {"root_wall_ms", median(root_wall)},
+                     {"refine_wall_ms_max", median(refine_wall)},
+                     {"plan_wall_ms", median(plan_wall)},
+                     {"explore_ms", median(explore_cpu)},
+                     {"explore_join_steps", stats.join_steps},
+                     {"reachable_atoms", stats.reachable_atoms},
+                     {"goal_candidates", stats.candidates},
                      {"refinements", refinements},
-                     {"explore_ms", assistant.stats().explore_ms},
-                     {"reachable_atoms", assistant.stats().reachable_atoms},
-                     {"goal_candidates", assistant.stats().candidates},
-                     {"plan_ms", plan_ms},
                      {"ground_ms", r.ground_ms},
                      {"search_ms", r.search_ms},
                      {"atoms", r.atoms},
@@ -254,14 +305,20 @@ int runBench(const BenchArgs& a) {
                      {"plan_length", r.plan.size()},
                      {"cost", r.cost}});
     if (!a.json) {
-      std::cout << "objects " << n << ": root_ms " << root_ms << ", refine_ms_max " << refine_ms_max
-                << ", explore_ms " << assistant.stats().explore_ms << ", plan_ms " << plan_ms
-                << " (" << r.atoms << " atoms, " << r.actions << " actions, " << r.plan.size()
-                << " steps)\n";
+      std::cout << "objects " << n << ": root_ms " << median(root_cpu) << ", refine_ms_max "
+                << median(refine_cpu) << ", plan_ms " << median(plan_cpu) << " (CPU, median of "
+                << a.repeat << "; " << stats.reachable_atoms << " relaxed-reachable atoms, "
+                << stats.candidates << " goal candidates, plan " << r.plan.size() << " steps)\n";
     }
   }
-  if (a.json)
-    printJson({{"goal", a.goal}, {"seed", a.seed}, {"search", a.search}, {"sizes", sizes}});
+  if (a.json) {
+    printJson({{"goal", a.goal},
+               {"seed", a.seed},
+               {"search", a.search},
+               {"repeat", a.repeat},
+               {"time", "process CPU ms, median over repeat runs (plan: min(repeat, 3))"},
+               {"sizes", sizes}});
+  }
   return all_solved ? 0 : 1;
 }
 
@@ -419,7 +476,13 @@ void addPddlCommand(CLI::App& app, Context& context) {
 
   auto bench_args = std::make_shared<BenchArgs>();
   CLI::App* bench = assist_app->add_subcommand(
-      "bench", "Plan generated problems of growing size; prints plan_ms per size");
+      "bench",
+      "Time the goal menu and planning on generated problems of growing size.\n"
+      "Per size: root_ms (relaxed exploration + goal candidates + root menu, from a new state),\n"
+      "refine_ms_max (the slowest select while refining every action), plan_ms (parse + plan the\n"
+      "study goal); process CPU ms, medians over --repeat runs. Goals at 1000 objects: root <= "
+      "50,\n"
+      "refine <= 20, plan <= 1000.");
   bench->add_option("--domain", bench_args->domain, "domain file")->capture_default_str();
   bench->add_option("--objects", bench_args->objects, "sizes, comma-separated")
       ->delimiter(',')
@@ -427,7 +490,12 @@ void addPddlCommand(CLI::App& app, Context& context) {
   bench->add_option("--seed", bench_args->seed, "random seed")->capture_default_str();
   bench->add_option("--goal", bench_args->goal, "study task s1..s5")->capture_default_str();
   bench->add_option("--search", bench_args->search, "astar or gbfs")->capture_default_str();
-  bench->add_flag("--json", bench_args->json, "print {sizes:[{objects, plan_ms, ...}]}");
+  bench
+      ->add_option("--repeat", bench_args->repeat,
+                   "runs per size; times are CPU medians (planning: at most 3 runs)")
+      ->capture_default_str();
+  bench->add_flag("--json", bench_args->json,
+                  "print {sizes:[{objects, root_ms, refine_ms_max, plan_ms, ...}]}");
   bench->callback([bench_args, &context] { context.exit_code = runBench(*bench_args); });
 }
 

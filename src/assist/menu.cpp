@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -28,23 +29,27 @@ void GoalMenu::reset() {
   buildRoot();
 }
 
+MenuEntry GoalMenu::schemaEntry(int schema) const {
+  const CandidateSet& cands = assistant_->candidates(schema);
+  MenuEntry e;
+  e.kind = MenuEntry::Kind::Schema;
+  e.label = assistant_->schemas()[static_cast<std::size_t>(schema)].name;
+  e.schema = schema;
+  e.subset.resize(cands.size());
+  for (std::size_t k = 0; k < cands.size(); ++k) e.subset[k] = static_cast<int>(k);
+  Level probe;
+  probe.schema = schema;
+  probe.any.assign(cands.width(), 0);
+  e.fully_specified = completes(probe, e.subset);
+  return e;
+}
+
 void GoalMenu::buildRoot() {
   const auto t0 = std::chrono::steady_clock::now();
   Level root;
   for (std::size_t s = 0; s < assistant_->schemas().size(); ++s) {
-    const auto& cands = assistant_->candidates(static_cast<int>(s));
-    if (cands.empty()) continue;
-    MenuEntry e;
-    e.kind = MenuEntry::Kind::Schema;
-    e.label = assistant_->schemas()[s].name;
-    e.schema = static_cast<int>(s);
-    e.subset.resize(cands.size());
-    for (std::size_t k = 0; k < cands.size(); ++k) e.subset[k] = static_cast<int>(k);
-    Level probe;
-    probe.schema = e.schema;
-    probe.any.assign(assistant_->schemas()[s].parameters.size(), 0);
-    e.fully_specified = completes(probe, e.subset);
-    root.entries.push_back(std::move(e));
+    if (assistant_->candidates(static_cast<int>(s)).empty()) continue;
+    root.entries.push_back(schemaEntry(static_cast<int>(s)));
   }
   levels_.push_back(std::move(root));
   last_build_ms_ =
@@ -52,12 +57,12 @@ void GoalMenu::buildRoot() {
 }
 
 int GoalMenu::nextParam(const Level& level, const std::vector<int>& subset) const {
-  const auto& cands = assistant_->candidates(level.schema);
+  const CandidateSet& cands = assistant_->candidates(level.schema);
   for (std::size_t p = 0; p < level.any.size(); ++p) {
     if (level.any[p] != 0) continue;
-    const int first = cands[static_cast<std::size_t>(subset.front())].args[p];
+    const int first = cands.arg(static_cast<std::size_t>(subset.front()), p);
     for (const int c : subset) {
-      if (cands[static_cast<std::size_t>(c)].args[p] != first) return static_cast<int>(p);
+      if (cands.arg(static_cast<std::size_t>(c), p) != first) return static_cast<int>(p);
     }
   }
   return -1;
@@ -85,67 +90,81 @@ void GoalMenu::push(Level level) {
 
 namespace {
 
+// A way to split the objects of the refined parameter: each object gets one value (a block) or
+// none ("other"); an object with several values makes the feature overlapping (not a partition).
 struct Feature {
-  int predicate = -1;                   // -1: typename, -2: identity
-  int position = 0;                     // the refined object's position in the relation
-  std::map<int, std::set<int>> blocks;  // value -> objects
-  std::set<int> other;
+  int predicate = -1;         // -1: typename, -2: identity
+  int position = 0;           // the refined object's position in the relation
+  std::vector<int> value_of;  // per distinct object (index into `objects`): -1 none
+  bool overlapping = false;
+  std::map<int, double> block_weight;  // value -> candidates
+  double other_weight = 0.0;
   double gain = 0.0;
-  bool overlapping = false;  // an object in several blocks: not a partition
-  std::size_t numBlocks() const { return blocks.size() + (other.empty() ? 0 : 1); }
+  std::size_t numBlocks() const { return block_weight.size() + (other_weight > 0 ? 1 : 0); }
 };
 
 }  // namespace
 
 void GoalMenu::buildRefinement(Level& level) {
-  const auto& cands = assistant_->candidates(level.schema);
+  const CandidateSet& cands = assistant_->candidates(level.schema);
   const auto p = static_cast<std::size_t>(level.param);
-  std::map<int, std::vector<int>> by_object;
-  for (const int c : level.remaining) {
-    by_object[cands[static_cast<std::size_t>(c)].args[p]].push_back(c);
-  }
   const Problem& problem = assistant_->problem();
   const Domain& domain = assistant_->domain();
+  // distinct objects of the parameter and their candidate counts
+  std::vector<int> slot(problem.objects.size(), -1);
+  std::vector<int> objects;
+  std::vector<double> weight;
+  for (const int c : level.remaining) {
+    const int o = cands.arg(static_cast<std::size_t>(c), p);
+    int& s = slot[static_cast<std::size_t>(o)];
+    if (s < 0) {
+      s = static_cast<int>(objects.size());
+      objects.push_back(o);
+      weight.push_back(0.0);
+    }
+    weight[static_cast<std::size_t>(s)] += 1.0;
+  }
+  const std::size_t m = objects.size();
   // features: typename, binary relations of the current state, identity
   Feature type_feature;
-  std::map<std::pair<int, int>, Feature> relations;
+  type_feature.value_of.assign(m, -1);
   Feature identity;
   identity.predicate = -2;
-  for (const auto& [o, list] : by_object) {
+  identity.value_of.assign(m, -1);
+  std::map<std::pair<int, int>, Feature> relations;
+  const auto assign = [](Feature& f, std::size_t k, int value) {
+    if (f.value_of[k] >= 0 && f.value_of[k] != value) f.overlapping = true;
+    f.value_of[k] = value;
+  };
+  for (std::size_t k = 0; k < m; ++k) {
+    const int o = objects[k];
     const auto& types = problem.objects[static_cast<std::size_t>(o)].types;
-    type_feature.blocks[types.empty() ? 0 : types.front()].insert(o);
-    identity.blocks[o].insert(o);
+    type_feature.value_of[k] = types.empty() ? 0 : types.front();
+    identity.value_of[k] = o;
     for (const GroundAtom& a : assistant_->state().atomsOf(o)) {
       if (a.args.size() != 2 || a.args[0] == a.args[1]) continue;
       const int pos = a.args[0] == o ? 0 : 1;
       Feature& f = relations[{a.predicate, pos}];
-      f.predicate = a.predicate;
-      f.position = pos;
-      f.blocks[a.args[static_cast<std::size_t>(1 - pos)]].insert(o);
+      if (f.value_of.empty()) {
+        f.predicate = a.predicate;
+        f.position = pos;
+        f.value_of.assign(m, -1);
+      }
+      assign(f, k, a.args[static_cast<std::size_t>(1 - pos)]);
     }
   }
   const double n = static_cast<double>(level.remaining.size());
-  const auto count = [&](const std::set<int>& objects) {
-    std::size_t k = 0;
-    for (const int o : objects) k += by_object[o].size();
-    return static_cast<double>(k);
-  };
   const auto score = [&](Feature& f) {
-    for (const auto& [o, list] : by_object) {
-      int in = 0;
-      for (const auto& [v, objs] : f.blocks) in += static_cast<int>(objs.count(o));
-      if (in == 0) f.other.insert(o);
-      if (in > 1) f.overlapping = true;
+    for (std::size_t k = 0; k < m; ++k) {
+      if (f.value_of[k] < 0) {
+        f.other_weight += weight[k];
+      } else {
+        f.block_weight[f.value_of[k]] += weight[k];
+      }
     }
     double h = std::log2(n);
-    for (const auto& [v, objs] : f.blocks) {
-      const double nb = count(objs);
-      if (nb > 0) h -= nb / n * std::log2(nb);
-    }
-    if (!f.other.empty()) {
-      const double nb = count(f.other);
-      h -= nb / n * std::log2(nb);
-    }
+    for (const auto& [v, nb] : f.block_weight) h -= nb / n * std::log2(nb);
+    if (f.other_weight > 0) h -= f.other_weight / n * std::log2(f.other_weight);
     f.gain = h;
   };
   std::vector<Feature*> features = {&type_feature};
@@ -162,15 +181,11 @@ void GoalMenu::buildRefinement(Level& level) {
   }
   if (best == nullptr) best = fewest != nullptr ? fewest : &identity;
 
+  // one entry per block (sorted by label), then other and any; subsets in candidate order
   ReferenceIndex& refs = assistant_->references();
-  const auto subsetOf = [&](const std::set<int>& objects) {
-    std::vector<int> s;
-    for (const int o : objects) s.insert(s.end(), by_object[o].begin(), by_object[o].end());
-    std::sort(s.begin(), s.end());
-    return s;
-  };
+  std::map<int, std::size_t> entry_of;  // value -> entry
   std::vector<MenuEntry> entries;
-  for (const auto& [value, objects] : best->blocks) {
+  for (const auto& [value, nb] : best->block_weight) {
     MenuEntry e;
     e.kind = MenuEntry::Kind::Refinement;
     if (best->predicate == -1) {
@@ -182,25 +197,32 @@ void GoalMenu::buildRefinement(Level& level) {
       e.label = best->position == 0 ? pred + " " + refs.describe(value)
                                     : "(" + pred + " " + refs.describe(value) + " it)";
     }
-    e.subset = subsetOf(objects);
-    e.fully_specified = completes(level, e.subset);
+    e.subset.reserve(static_cast<std::size_t>(nb));
+    entry_of[value] = entries.size();
     entries.push_back(std::move(e));
   }
+  MenuEntry other;
+  other.kind = MenuEntry::Kind::Other;
+  other.label = "other";
+  for (const int c : level.remaining) {
+    const int o = cands.arg(static_cast<std::size_t>(c), p);
+    const int value = best->value_of[static_cast<std::size_t>(slot[static_cast<std::size_t>(o)])];
+    (value < 0 ? other : entries[entry_of[value]]).subset.push_back(c);
+  }
+  for (MenuEntry& e : entries) e.fully_specified = completes(level, e.subset);
   std::sort(entries.begin(), entries.end(),
             [](const MenuEntry& a, const MenuEntry& b) { return a.label < b.label; });
-  if (!best->other.empty()) {
-    MenuEntry e;
-    e.kind = MenuEntry::Kind::Other;
-    e.label = "other";
-    e.subset = subsetOf(best->other);
-    e.fully_specified = completes(level, e.subset);
-    entries.push_back(std::move(e));
+  if (!other.subset.empty()) {
+    other.fully_specified = completes(level, other.subset);
+    entries.push_back(std::move(other));
   }
   MenuEntry any;
   any.kind = MenuEntry::Kind::Any;
   any.label = "any";
   any.subset = level.remaining;
-  Level probe = level;
+  Level probe;
+  probe.schema = level.schema;
+  probe.any = level.any;
   probe.any[p] = 1;
   any.fully_specified = completes(probe, any.subset);
   entries.push_back(std::move(any));
@@ -266,7 +288,7 @@ std::vector<GoalCandidate> GoalMenu::result() const {
   const Level& level = levels_.back();
   std::vector<GoalCandidate> out;
   if (level.schema < 0) return out;
-  const auto& cands = assistant_->candidates(level.schema);
+  const CandidateSet& cands = assistant_->candidates(level.schema);
   for (const int c : level.remaining) out.push_back(cands[static_cast<std::size_t>(c)]);
   return out;
 }
@@ -282,11 +304,11 @@ std::string GoalMenu::goalText() const {
   if (level.schema < 0) return "";
   const GoalSchema& s = assistant_->schemas()[static_cast<std::size_t>(level.schema)];
   const Action& a = assistant_->domain().actions[static_cast<std::size_t>(s.action)];
-  const auto& cands = assistant_->candidates(level.schema);
+  const CandidateSet& cands = assistant_->candidates(level.schema);
   std::string text = s.name;
   for (std::size_t p = 0; p < s.parameters.size(); ++p) {
     std::set<int> values;
-    for (const int c : level.remaining) values.insert(cands[static_cast<std::size_t>(c)].args[p]);
+    for (const int c : level.remaining) values.insert(cands.arg(static_cast<std::size_t>(c), p));
     const std::string& var = a.variables[static_cast<std::size_t>(s.parameters[p])].name;
     if (values.size() == 1) {
       const std::string d = assistant_->references().describe(*values.begin());
@@ -343,6 +365,95 @@ std::string GoalMenu::render() const {
     out << (static_cast<int>(k) == level.cursor ? "> " : "  ") << e.label << mark << "\n";
   }
   return out.str();
+}
+
+std::optional<std::vector<MenuCommand>> GoalMenu::descend(const std::vector<std::vector<char>>& ok,
+                                                          int budget) const {
+  const Level& level = levels_.back();
+  if (level.finished) {
+    const auto& mask = ok[static_cast<std::size_t>(level.schema)];
+    const bool all = !level.remaining.empty() &&
+                     std::all_of(level.remaining.begin(), level.remaining.end(),
+                                 [&](int c) { return mask[static_cast<std::size_t>(c)] != 0; });
+    return all ? std::optional<std::vector<MenuCommand>>(std::vector<MenuCommand>{}) : std::nullopt;
+  }
+  const int n = static_cast<int>(level.entries.size());
+  std::optional<std::vector<MenuCommand>> best;
+  for (int k = 0; k < n; ++k) {
+    const MenuEntry& e = level.entries[static_cast<std::size_t>(k)];
+    if (e.kind == MenuEntry::Kind::Back) continue;
+    // results below an entry are subsets of its candidates
+    const auto& mask = ok[static_cast<std::size_t>(level.schema < 0 ? e.schema : level.schema)];
+    if (std::none_of(e.subset.begin(), e.subset.end(),
+                     [&](int c) { return mask[static_cast<std::size_t>(c)] != 0; }))
+      continue;
+    const int down = (k - level.cursor + n) % n;
+    const int up = (level.cursor - k + n) % n;
+    const int moves = std::min(down, up);
+    const int limit = best ? static_cast<int>(best->size()) : budget;
+    if (moves + 1 >= limit) continue;
+    GoalMenu child = *this;
+    std::vector<MenuCommand> seq(static_cast<std::size_t>(moves),
+                                 down <= up ? MenuCommand::Down : MenuCommand::Up);
+    for (const MenuCommand c : seq) child.command(c);
+    child.command(MenuCommand::Select);
+    seq.push_back(MenuCommand::Select);
+    auto rest = child.descend(ok, limit - moves - 1);
+    if (!rest) continue;
+    seq.insert(seq.end(), rest->begin(), rest->end());
+    if (!best || seq.size() < best->size()) best = std::move(seq);
+  }
+  return best;
+}
+
+std::vector<MenuCommand> GoalMenu::shortestCommands(
+    const std::function<bool(const GoalCandidate&)>& acceptable) const {
+  std::vector<std::vector<char>> ok(assistant_->schemas().size());
+  for (std::size_t s = 0; s < ok.size(); ++s) {
+    const CandidateSet& cands = assistant_->candidates(static_cast<int>(s));
+    ok[s].resize(cands.size());
+    for (std::size_t k = 0; k < cands.size(); ++k) ok[s][k] = acceptable(cands[k]) ? 1 : 0;
+  }
+  // go back j levels (one command each), then down the refinement tree
+  std::optional<std::vector<MenuCommand>> best;
+  GoalMenu menu = *this;
+  for (std::size_t j = 0; j < levels_.size(); ++j) {
+    const int limit = best ? static_cast<int>(best->size()) : std::numeric_limits<int>::max();
+    if (static_cast<int>(j) < limit) {
+      if (auto down = menu.descend(ok, limit - static_cast<int>(j))) {
+        std::vector<MenuCommand> seq(j, MenuCommand::Back);
+        seq.insert(seq.end(), down->begin(), down->end());
+        if (!best || seq.size() < best->size()) best = std::move(seq);
+      }
+    }
+    menu.command(MenuCommand::Back);
+  }
+  return best ? *best : std::vector<MenuCommand>{};
+}
+
+int GoalMenu::refresh(const ChangeReport& report) {
+  const auto changed = [&](int schema) {
+    return std::binary_search(report.schemas_changed.begin(), report.schemas_changed.end(), schema);
+  };
+  if (levels_.size() > 1 && changed(levels_.back().schema)) levels_.resize(1);
+  Level& root = levels_.front();
+  std::vector<MenuEntry> entries;
+  int rebuilt = 0;
+  std::size_t old = 0;
+  for (std::size_t s = 0; s < assistant_->schemas().size(); ++s) {
+    const int schema = static_cast<int>(s);
+    const bool had = old < root.entries.size() && root.entries[old].schema == schema;
+    if (!changed(schema)) {
+      if (had) entries.push_back(std::move(root.entries[old]));
+    } else if (!assistant_->candidates(schema).empty()) {
+      entries.push_back(schemaEntry(schema));
+      ++rebuilt;
+    }
+    if (had) ++old;
+  }
+  root.entries = std::move(entries);
+  root.cursor = std::min(root.cursor, std::max(0, static_cast<int>(root.entries.size()) - 1));
+  return rebuilt;
 }
 
 }  // namespace mobimo::assist

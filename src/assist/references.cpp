@@ -1,6 +1,7 @@
 #include "mobimo/assist/references.hpp"
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 namespace mobimo::assist {
@@ -37,6 +38,7 @@ std::vector<GroundAtom> WorldState::atomsOf(int o) const {
   for (const GroundAtom& a : it->second) {
     if (holds(a)) out.push_back(a);
   }
+  std::sort(out.begin(), out.end());  // canonical: independent of the insertion history
   return out;
 }
 
@@ -172,24 +174,78 @@ std::string ReferenceIndex::describe(const Reference& ref) {
 
 int ReferenceIndex::applyChange(const std::vector<GroundAtom>& added,
                                 const std::vector<GroundAtom>& removed) {
-  std::set<int> changed;
+  // the atoms that really changed, filed under every object they mention
+  std::map<int, std::vector<GroundAtom>> changed;
+  const auto file = [&](const GroundAtom& a) {
+    std::set<int> objects(a.args.begin(), a.args.end());
+    for (const int o : objects) changed[o].push_back(a);
+  };
   for (const GroundAtom& a : removed) {
-    if (state_.remove(a)) changed.insert(a.args.begin(), a.args.end());
+    if (state_.remove(a)) file(a);
   }
   for (const GroundAtom& a : added) {
-    if (state_.add(a)) changed.insert(a.args.begin(), a.args.end());
+    if (state_.add(a)) file(a);
   }
   if (changed.empty()) return 0;
+  const auto asFact = [](const GroundAtom& a, int self) {
+    ReferenceFact f{a.predicate, a.args};
+    for (int& x : f.args) {
+      if (x == self) x = Reference::kSelf;
+    }
+    return f;
+  };
   int invalidated = 0;
   for (auto it = cache_.begin(); it != cache_.end();) {
-    const Reference& ref = it->second;
-    bool stale = changed.count(it->first) != 0;
-    if (!stale) {
-      for (const int m : ref.mentioned()) stale = stale || changed.count(m) != 0;
+    const int o = it->first;
+    bool stale = changed.count(o) != 0;  // its own facts changed
+    if (!stale && static_cast<std::size_t>(o) >= domain_.constants.size()) {
+      // another member x of its type changed a fact that o's candidate facts could test on x
+      const int type = mainType(o);
+      std::vector<ReferenceFact> facts;
+      bool facts_ready = false;
+      for (const auto& [x, atoms] : changed) {
+        if (stale) break;
+        if (!problem_.isOfType(domain_, x, type)) continue;
+        if (!facts_ready) {
+          for (const GroundAtom& a : state_.atomsOf(o)) facts.push_back(asFact(a, o));
+          facts_ready = true;
+        }
+        for (const GroundAtom& a : atoms) {
+          if (std::find(facts.begin(), facts.end(), asFact(a, x)) != facts.end()) stale = true;
+        }
+      }
     }
-    if (!stale && ref.kind != Reference::Kind::Individual) {
-      for (const int c : changed) stale = stale || problem_.isOfType(domain_, c, ref.type);
+    if (stale) {
+      it = cache_.erase(it);
+      ++invalidated;
+    } else {
+      ++it;
     }
+  }
+  return invalidated;
+}
+
+int ReferenceIndex::invalidateAll() {
+  const int n = static_cast<int>(cache_.size());
+  cache_.clear();
+  return n;
+}
+
+int ReferenceIndex::setPresent(int o, bool present) {
+  for (std::size_t t = 0; t < by_type_.size(); ++t) {
+    if (!problem_.isOfType(domain_, o, static_cast<int>(t))) continue;
+    auto& list = by_type_[t];
+    const auto pos = std::lower_bound(list.begin(), list.end(), o);
+    const bool member = pos != list.end() && *pos == o;
+    if (present && !member) list.insert(pos, o);
+    if (!present && member) list.erase(pos);
+  }
+  // references of objects of the same main type: uniqueness and distinguishing facts change
+  int invalidated = 0;
+  for (auto it = cache_.begin(); it != cache_.end();) {
+    const bool stale =
+        it->first == o || (static_cast<std::size_t>(it->first) >= domain_.constants.size() &&
+                           problem_.isOfType(domain_, o, mainType(it->first)));
     if (stale) {
       it = cache_.erase(it);
       ++invalidated;

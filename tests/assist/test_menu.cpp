@@ -1,5 +1,7 @@
-// Goal menu: the study tasks S1-S5 in their minimal number of commands (BFS over the menu graph),
-// back/other/any, only feasible entries.
+// Goal menu: the study tasks S1-S5 reachable in their minimal number of commands (an independent
+// breadth-first search over command sequences, using only the public command interface, against
+// the route the menu's own refinement order gives), back/other/any, only feasible entries, refresh
+// after a knowledge-base change.
 #include <gtest/gtest.h>
 
 #include <deque>
@@ -77,32 +79,74 @@ int minimalSteps(GoalMenu start, const std::function<bool(const GoalMenu&)>& tar
 
 struct Task {
   std::string file;
-  int commands = 0;
-  int selects = 0;
+  int commands = 0;  // BFS: up/down/select/back each 1
+  int selects = 0;   // BFS: selects and backs only (the seed's step metric)
 };
 
-Task solve(const std::string& name, GoalAssistant& a, const LiftedModel& model) {
-  GoalMenu menu(a);
-  const auto target = [&](const GoalMenu& m) {
-    const auto r = m.result();
-    return !r.empty() && std::all_of(r.begin(), r.end(),
-                                     [&](const GoalCandidate& c) { return achieves(a, model, c); });
-  };
-  return {name, minimalSteps(menu, target, false), minimalSteps(menu, target, true)};
+// replays `commands` on a copy of `menu`; true when it ends finished with an acceptable result
+bool replayReaches(GoalMenu menu, const std::vector<MenuCommand>& commands,
+                   const std::function<bool(const GoalMenu&)>& target) {
+  for (const MenuCommand c : commands) {
+    if (!menu.command(c)) return false;  // every command of the route must act
+  }
+  return menu.finished() && target(menu);
 }
 
-TEST(GoalMenu, StudyTasksS1toS4) {
+// BFS minimum vs. the menu's shortest route for one target; returns the BFS counts
+Task check(const std::string& name, const GoalMenu& menu, const GoalAssistant& a,
+           const std::function<bool(const GoalCandidate&)>& acceptable) {
+  const auto target = [&](const GoalMenu& m) {
+    const auto r = m.result();
+    return !r.empty() && std::all_of(r.begin(), r.end(), acceptable);
+  };
+  const Task t{name, minimalSteps(menu, target, false), minimalSteps(menu, target, true)};
+  const std::vector<MenuCommand> route = menu.shortestCommands(acceptable);
+  EXPECT_GT(t.commands, 0) << name;
+  EXPECT_EQ(static_cast<int>(route.size()), t.commands) << name;
+  EXPECT_TRUE(replayReaches(menu, route, target)) << name;
+  const auto selects = std::count_if(route.begin(), route.end(), [](MenuCommand c) {
+    return c == MenuCommand::Select || c == MenuCommand::Back;
+  });
+  EXPECT_GE(static_cast<int>(selects), t.selects) << name;
+  EXPECT_LE(t.selects, t.commands) << name;
+  (void)a;
+  return t;
+}
+
+TEST(GoalMenu, StudyTasksS1toS4InTheirMinimalNumberOfCommands) {
   const Domain d = loadDomain(kDir + "domestic.pddl");
-  for (const std::string s : {"s1", "s2", "s3", "s4"}) {
+  // pinned minima (BFS): a change in the refinement order shows up here and in docs/assist.md
+  const std::map<std::string, std::pair<int, int>> expected = {
+      {"s1", {3, 2}}, {"s2", {11, 4}}, {"s3", {9, 3}}, {"s4", {14, 4}}};
+  for (const auto& [s, counts] : expected) {
     const Problem p = loadProblem(kDir + "domestic-" + s + ".pddl", d);
     GoalAssistant a(d, p);
     const LiftedModel model(d, p);
-    const Task t = solve(s, a, model);
+    const GoalMenu menu(a);
+    const Task t = check(s, menu, a, [&](const GoalCandidate& c) { return achieves(a, model, c); });
     std::cout << s << ": " << t.commands << " commands, " << t.selects << " selects\n";
-    EXPECT_GT(t.commands, 0) << s;
-    EXPECT_GT(t.selects, 0) << s;
-    EXPECT_LE(t.selects, t.commands);
+    EXPECT_EQ(t.commands, counts.first) << s;
+    EXPECT_EQ(t.selects, counts.second) << s;
   }
+}
+
+TEST(GoalMenu, ShortestRouteFromInsideTheMenuMayGoBack) {
+  const Domain d = loadDomain(kDir + "domestic.pddl");
+  const Problem p = loadProblem(kDir + "domestic-s1.pddl", d);
+  GoalAssistant a(d, p);
+  const LiftedModel model(d, p);
+  GoalMenu menu(a);
+  // enter the first schema that cannot achieve S1 (not move): the route must leave it
+  int k = 0;
+  while (menu.entries()[static_cast<std::size_t>(k)].label == "move") ++k;
+  for (int m = 0; m < k; ++m) menu.command(MenuCommand::Down);
+  ASSERT_TRUE(menu.command(MenuCommand::Select));
+  const auto acceptable = [&](const GoalCandidate& c) { return achieves(a, model, c); };
+  const Task t = check("s1 from inside", menu, a, acceptable);
+  const auto route = menu.shortestCommands(acceptable);
+  ASSERT_FALSE(route.empty());
+  EXPECT_EQ(route.front(), MenuCommand::Back);
+  EXPECT_GT(t.commands, 1);
 }
 
 TEST(GoalMenu, StudyTaskS5NeedsPourThenGive) {
@@ -118,8 +162,13 @@ TEST(GoalMenu, StudyTaskS5NeedsPourThenGive) {
     return r.size() == 1 && a.schemas()[static_cast<std::size_t>(r[0].schema)].name == "pour" &&
            a.goalAtoms(r[0]).front().args == std::vector<int>{g2, wine};
   };
+  const auto fillsCandidate = [&](const GoalCandidate& c) {
+    return a.schemas()[static_cast<std::size_t>(c.schema)].name == "pour" &&
+           a.goalAtoms(c).front().args == std::vector<int>{g2, wine};
+  };
   const int first = minimalSteps(menu, fills, false);
   ASSERT_GT(first, 0);
+  EXPECT_EQ(check("s5 pour", menu, a, fillsCandidate).commands, first);
   // execute: the state changes (content g2 red-wine); only affected references are rebuilt
   const int content = *d.findPredicate("content");
   for (int o = 0; o < static_cast<int>(p.objects.size()); ++o) a.references().reference(o);
@@ -139,6 +188,15 @@ TEST(GoalMenu, StudyTaskS5NeedsPourThenGive) {
   };
   const int second = minimalSteps(menu2, gives, false);
   ASSERT_GT(second, 0);
+  EXPECT_EQ(check("s5 give", menu2, a,
+                  [&](const GoalCandidate& c) {
+                    return a.schemas()[static_cast<std::size_t>(c.schema)].name == "give" &&
+                           achieves(a, model, c);
+                  })
+                .commands,
+            second);
+  EXPECT_EQ(first, 13);
+  EXPECT_EQ(second, 12);
   std::cout << "s5: " << first << " + " << second << " commands\n";
 }
 
@@ -188,6 +246,49 @@ TEST(GoalMenu, EntriesAreFeasibleAndBackAnyOtherWork) {
   const auto v = menu.view();
   EXPECT_FALSE(menu.command(MenuCommand::Rest));
   EXPECT_EQ(menu.view(), v);
+}
+
+}  // namespace
+}  // namespace mobimo::assist
+
+namespace mobimo::assist {
+namespace {
+
+std::vector<std::pair<std::string, std::size_t>> rootOf(const GoalMenu& m) {
+  std::vector<std::pair<std::string, std::size_t>> out;
+  for (const MenuEntry& e : m.entries()) out.emplace_back(e.label, e.subset.size());
+  return out;
+}
+
+TEST(GoalMenu, RefreshRebuildsOnlyChangedSchemasAndEqualsAFreshMenu) {
+  const Domain d = loadDomain(kDir + "domestic.pddl");
+  const Problem p = loadProblem(kDir + "domestic-s4.pddl", d);
+  GoalAssistant a(d, p);
+  GoalMenu menu(a);
+  // the robot grasps c1: position, arm-empty change; move/approach candidates do not
+  ObjectChange grasp;
+  grasp.name = "c1";
+  grasp.added = {{"position", {"c1", "omnirob"}}};
+  const ChangeReport r1 = a.applyObjectChange(grasp);
+  ObjectChange arm;
+  arm.name = "omnirob";
+  arm.removed = {{"arm-empty", {"omnirob"}}};
+  ChangeReport r2 = a.applyObjectChange(arm);
+  // the menu sees both changes: union of the changed schemas
+  std::vector<int> changed = r1.schemas_changed;
+  changed.insert(changed.end(), r2.schemas_changed.begin(), r2.schemas_changed.end());
+  std::sort(changed.begin(), changed.end());
+  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+  r2.schemas_changed = changed;
+  ASSERT_FALSE(changed.empty());
+  EXPECT_LT(changed.size(), a.schemas().size());  // move and approach are untouched
+  const int rebuilt = menu.refresh(r2);
+  EXPECT_GT(rebuilt, 0);
+  EXPECT_LE(rebuilt, static_cast<int>(changed.size()));
+  const Problem now = a.currentProblem();
+  GoalAssistant fresh(d, now);
+  const GoalMenu fresh_menu(fresh);
+  EXPECT_EQ(rootOf(menu), rootOf(fresh_menu));
 }
 
 }  // namespace

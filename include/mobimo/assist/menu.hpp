@@ -8,6 +8,7 @@
 // remaining object for this parameter) and "back" complete each refinement level. An entry
 // carries a check mark when selecting it fully specifies the goal. Only feasible candidates (see
 // goal_assistant.hpp) ever appear, so every entry leads to a relaxed-reachable goal.
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -61,6 +62,19 @@ class GoalMenu {
   void reset();
   /// Text rendering for terminals (one entry per line, cursor marked with '>').
   std::string render() const;
+
+  /// The shortest command sequence (up, down, select, back; `back` only when the goal is not
+  /// below the current level) from the current state to a finished menu whose result is
+  /// non-empty and contains only candidates `acceptable` accepts, following this menu's
+  /// refinement order; empty when none exists or the menu is already there. For the seed's path
+  /// optimality (steps taken / minimal steps).
+  std::vector<MenuCommand> shortestCommands(
+      const std::function<bool(const GoalCandidate&)>& acceptable) const;
+
+  /// After GoalAssistant::applyChange/applyObjectChange: rebuilds the root entries of the schemas
+  /// the change affected (the others are kept) and returns to the root when the schema being
+  /// refined changed; returns the number of root entries rebuilt.
+  int refresh(const ChangeReport& report);
   /// Milliseconds spent building the current level's entries.
   double lastBuildMs() const { return last_build_ms_; }
 
@@ -78,8 +92,12 @@ class GoalMenu {
   void buildRoot();
   void push(Level level);  // chooses the parameter, builds entries
   void buildRefinement(Level& level);
+  MenuEntry schemaEntry(int schema) const;
   bool completes(const Level& level, const std::vector<int>& subset) const;
   int nextParam(const Level& level, const std::vector<int>& subset) const;
+  // minimal commands from the top level (its cursor) down to an acceptable finished level
+  std::optional<std::vector<MenuCommand>> descend(const std::vector<std::vector<char>>& ok,
+                                                  int budget) const;
 
   GoalAssistant* assistant_;
   MenuOptions options_;

@@ -8,9 +8,10 @@
 //   shelf-left").
 // ReferenceIndex gives every object its shortest unambiguous description in the current state
 // (typename if unique, else the fewest relational facts found greedily, else the name) and keeps
-// them up to date under state changes: applyChange() invalidates only the references that mention a
-// changed object or whose referent type gained or lost a member satisfying facts; they are rebuilt
-// lazily on the next query.
+// them up to date under state changes: applyChange() invalidates only the references whose result
+// can differ (the referent's own facts changed, or another object of its type gained or lost a
+// fact of the form the referent's candidate facts have, or the type gained or lost a member);
+// they are rebuilt lazily on the next query and equal a rebuild from scratch.
 #include <cstdint>
 #include <string>
 #include <unordered_map>
@@ -39,7 +40,7 @@ class WorldState {
   /// All true atoms (unordered).
   std::vector<GroundAtom> atoms() const { return {set_.begin(), set_.end()}; }
   std::size_t size() const { return set_.size(); }
-  /// True atoms that mention object `o` (any argument position).
+  /// True atoms that mention object `o` (any argument position), sorted.
   std::vector<GroundAtom> atomsOf(int o) const;
 
  private:
@@ -65,6 +66,7 @@ struct Reference {
 
   /// Objects other than the referent mentioned by the facts.
   std::vector<int> mentioned() const;
+  bool operator==(const Reference&) const = default;
 };
 
 /// Short unambiguous references for the objects of a problem in a state (lazy, cached).
@@ -84,9 +86,14 @@ class ReferenceIndex {
   std::string describe(const Reference& ref);
   std::string describe(int o) { return describe(reference(o)); }
 
-  /// Apply a state change; returns the number of cached references invalidated (those that
-  /// mention a changed object, whose referent changed, or whose type has a changed member).
+  /// Apply a state change; returns the number of cached references invalidated (see the file
+  /// comment: only those whose rebuild could give a different reference).
   int applyChange(const std::vector<GroundAtom>& added, const std::vector<GroundAtom>& removed);
+  /// Drop every cached reference (the seed's rebuild-all policy); returns how many were cached.
+  int invalidateAll();
+  /// Object `o` (an index of the problem, possibly appended after construction) joins or leaves
+  /// the world: updates the type lists and invalidates references of its types; returns how many.
+  int setPresent(int o, bool present);
   /// Number of references built so far (for tests of incremental rebuilding).
   int builds() const { return builds_; }
   bool cached(int o) const { return cache_.count(o) != 0; }

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "cli.hpp"
+#include "mobimo/assist/domestic_generator.hpp"
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/kb_websocket.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
@@ -50,6 +51,8 @@ struct KbArgs {
   std::string goal = "(and)";
   std::string out;
   bool json = false;
+  bool menu = true;
+  std::vector<int> menu_objects;  // bench: generated problem sizes for the goal-menu runs
 };
 
 std::string loadToken(const KbArgs& args) {
@@ -118,15 +121,20 @@ void runServe(const KbArgs& args, Context& context) {
   options.ws_port = args.ws_port == -2 ? (args.port == 0 ? 0 : args.port + 1) : args.ws_port;
   options.token = token;
   options.domain_text = domain_text;
+  options.menu = args.menu;
   assist::KbServer server(kb, options);
   server.start();
+  if (args.menu && server.menu() == nullptr) {
+    std::cerr << "mobimo kb: serving without the goal menu: " << server.menuError() << std::endl;
+  }
   const nlohmann::json ready = {{"db", args.db},
                                 {"domain", kb.domain().name},
                                 {"bind", args.bind},
                                 {"port", server.port()},
                                 {"ws_port", server.wsPort()},
                                 {"revision", kb.revision()},
-                                {"objects", kb.objectCount()}};
+                                {"objects", kb.objectCount()},
+                                {"menu", server.menu() != nullptr}};
   if (args.json) {
     printJson(ready);  // once ready, so a parent process can read the ports
   }
@@ -151,6 +159,72 @@ nlohmann::json summary(std::vector<double>& values) {
     return values[std::min(values.size() - 1, static_cast<std::size_t>(q * values.size()))];
   };
   return {{"median_ms", at(0.5)}, {"p95_ms", at(0.95)}, {"max_ms", values.back()}};
+}
+
+// A vessel moving between two pieces of furniture on a generated problem of `objects` objects
+// (synchronous=normal, so the commit's fsync does not hide the menu), with and without the goal
+// menu applying each change inside the write.
+nlohmann::json benchMenu(const assist::Domain& domain, const std::filesystem::path& dir,
+                         int objects, int writes) {
+  assist::DomesticGeneratorOptions g;
+  g.objects = objects;
+  const assist::Problem problem =
+      assist::parseProblem(assist::generateDomesticProblem(g), domain, "generated");
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::duration d) {
+    return std::chrono::duration<double, std::milli>(d).count();
+  };
+  nlohmann::json run = {{"objects", objects}, {"writes", writes}};
+  for (const bool menu : {false, true}) {
+    const std::filesystem::path db = dir / ("menu-" + std::to_string(objects) + ".sqlite");
+    std::filesystem::remove(db);
+    assist::KnowledgeBaseOptions o;
+    o.synchronous_full = false;
+    assist::KnowledgeBase kb(domain, db, o);
+    kb.importProblem(problem);
+    std::vector<std::string> furniture;
+    for (const assist::KbObject& f : kb.query({"furniture", "", "", ""})) {
+      if (f.type != "flowerbed") furniture.push_back(f.name);
+    }
+    std::string vessel;
+    for (const assist::KbObject& v : kb.query({"vessel", "position", "", ""})) {
+      for (const assist::KbFact& fact : v.facts) {
+        if (fact.predicate == "position" &&
+            std::find(furniture.begin(), furniture.end(), fact.args.back()) != furniture.end())
+          vessel = v.name;
+      }
+      if (!vessel.empty()) break;
+    }
+    if (vessel.empty() || furniture.size() < 2)
+      throw std::runtime_error("kb bench: no vessel on furniture in the generated problem");
+    assist::KbServerOptions so;
+    so.token = "bench";
+    so.ws_port = -1;
+    so.menu = menu;
+    const auto build_start = Clock::now();
+    assist::KbServer server(kb, so);
+    const double build_ms = ms(Clock::now() - build_start);
+    if (menu && server.menu() == nullptr)
+      throw std::runtime_error("kb bench: no menu: " + server.menuError());
+    std::vector<double> write_ms;
+    std::vector<double> update_ms;
+    for (int i = 0; i < writes; ++i) {
+      assist::KbPatch patch;
+      patch.attributes.emplace_back("position", furniture[static_cast<std::size_t>(i % 2)]);
+      const auto start = Clock::now();
+      kb.patch(vessel, patch);
+      write_ms.push_back(ms(Clock::now() - start));
+      if (menu) update_ms.push_back(server.menu()->lastChangeMs());
+    }
+    if (menu) {
+      run["build_ms"] = build_ms;
+      run["write_with_menu"] = summary(write_ms);
+      run["menu_update"] = summary(update_ms);
+    } else {
+      run["write_without_menu"] = summary(write_ms);
+    }
+  }
+  return run;
 }
 
 // Acknowledged write latency of the knowledge base (commit included) for both synchronous
@@ -207,8 +281,12 @@ void runBench(const KbArgs& args, int writes) {
     subscriber.close();
     server.stop();
   }
+  nlohmann::json menu_runs = nlohmann::json::array();
+  for (const int objects : args.menu_objects)
+    menu_runs.push_back(benchMenu(domain, dir, objects, writes));
   std::filesystem::remove_all(dir);
-  const nlohmann::json result = {{"domain", domain.name}, {"runs", runs}};
+  nlohmann::json result = {{"domain", domain.name}, {"runs", runs}};
+  if (!args.menu_objects.empty()) result["menu"] = menu_runs;
   if (args.json) {
     printJson(result);
   } else {
@@ -217,6 +295,13 @@ void runBench(const KbArgs& args, int writes) {
                 << r["writes_per_s"].get<double>() << " writes/s, write median "
                 << r["write"]["median_ms"].get<double>() << " ms, to subscriber median "
                 << r["write_to_subscriber"]["median_ms"].get<double>() << " ms\n";
+    }
+    for (const auto& r : menu_runs) {
+      std::cout << "menu at " << r["objects"].get<int>() << " objects: built in "
+                << r["build_ms"].get<double>() << " ms; a move with the menu "
+                << r["write_with_menu"]["median_ms"].get<double>() << " ms median (without "
+                << r["write_without_menu"]["median_ms"].get<double>() << " ms), menu update "
+                << r["menu_update"]["median_ms"].get<double>() << " ms median\n";
     }
   }
 }
@@ -258,7 +343,10 @@ void addKbCommand(CLI::App& app, Context& context) {
       "  curl -X PATCH -H 'Authorization: Bearer ...' -d '{\"attributes\":{\"position\":"
       "\"couch-table\"}}' localhost:8710/objects/g2\n"
       "  curl -G --data-urlencode 'goal=(= (in-room omnirob) garden)' "
-      "localhost:8710/problem.pddl");
+      "localhost:8710/problem.pddl\n"
+      "  curl localhost:8710/menu\n"
+      "  curl -X POST -H 'Authorization: Bearer ...' -d '{\"command\":\"down\"}' "
+      "localhost:8710/menu/command");
   serve->add_option("--db", args->db, "SQLite file (created when missing)")->required();
   serve->add_option("--port", args->port, "HTTP port (0: any free port; see --json)")
       ->capture_default_str();
@@ -276,8 +364,11 @@ void addKbCommand(CLI::App& app, Context& context) {
       ->add_option("--synchronous", args->synchronous,
                    "full: a commit survives power loss; normal: survives a killed process")
       ->capture_default_str();
+  serve->add_flag("--menu,!--no-menu", args->menu,
+                  "serve the goal menu (GET /menu, POST /menu/command {\"command\":\"select\"});\n"
+                  "each write updates it before the reply; on by default");
   serve->add_flag("--json", args->json,
-                  "print one JSON object {port, ws_port, revision, objects} once serving");
+                  "print one JSON object {port, ws_port, revision, objects, menu} once serving");
   serve->callback([args, &context] { runServe(*args, context); });
 
   CLI::App* bench = kb->add_subcommand(
@@ -287,10 +378,17 @@ void addKbCommand(CLI::App& app, Context& context) {
   auto writes = std::make_shared<int>(200);
   bench->add_option("--writes", *writes, "writes per setting")->capture_default_str();
   bench->add_option("--domain", args->domain, "PDDL domain")->capture_default_str();
+  bench
+      ->add_option("--menu-objects", args->menu_objects,
+                   "also time a vessel moving between two tables on generated domestic problems\n"
+                   "of these sizes, with and without the goal menu (e.g. 51,200,1000)")
+      ->delimiter(',');
   bench->add_flag(
       "--json", args->json,
       "one JSON object {domain, runs:[{synchronous, writes, writes_per_s, write:{median_ms,"
-      " p95_ms, max_ms}, write_to_subscriber:{...}}]}");
+      " p95_ms, max_ms}, write_to_subscriber:{...}}], menu:[{objects, writes, build_ms,\n"
+      " write_with_menu, write_without_menu, menu_update:{median_ms, ...}}]} (menu with\n"
+      " --menu-objects)");
   bench->callback([args, writes] { runBench(*args, *writes); });
 
   CLI::App* exp = kb->add_subcommand(

@@ -91,6 +91,8 @@ struct KbServer::Impl {
   std::unique_ptr<WebSocketServer> ws;
   std::thread http_thread;
   int port = 0;
+  std::unique_ptr<MenuService> menu;
+  std::string menu_error;
   std::atomic<bool> stopping{false};
   bool started = false;
   bool stopped = false;
@@ -138,7 +140,79 @@ struct KbServer::Impl {
     reply(res, status, body);
   }
 
+  // Replays the changes after the menu's revision (the listener may apply the same ones: the
+  // service ignores a change it has, and holds one that comes early).
+  void catchUpMenu() {
+    for (;;) {
+      const auto changes = kb.changesSince(menu->revision(), 1000);
+      if (changes.empty()) return;
+      for (const KbChange& c : changes) menu->applyKbChange(c);
+      if (menu->stale()) return;
+    }
+  }
+
+  // A stale menu (a change it could not apply) is rebuilt from a snapshot on the next request.
+  void freshMenu() {
+    if (!menu->stale()) return;
+    const KbSnapshot snapshot = snapshotOf(kb);
+    menu->resync(snapshot.problem, snapshot.revision);
+    try {
+      catchUpMenu();
+    } catch (const std::invalid_argument&) {
+      // stale again; the view says why
+    }
+  }
+
+  MenuService& requireMenu() {
+    if (!menu) {
+      throw KbError(KbError::Kind::NotFound,
+                    menu_error.empty() ? "the server was started without the goal menu (--menu)"
+                                       : "the goal menu is not available: " + menu_error);
+    }
+    return *menu;
+  }
+
+  void menuRoutes() {
+    http.Get("/menu", [this](const httplib::Request&, httplib::Response& res) {
+      guarded(res, [&] {
+        MenuService& m = requireMenu();
+        freshMenu();
+        reply(res, 200, m.view());
+      });
+    });
+    http.Get("/menu/candidates", [this](const httplib::Request&, httplib::Response& res) {
+      guarded(res, [&] {
+        MenuService& m = requireMenu();
+        freshMenu();
+        reply(res, 200, {{"kb_revision", m.revision()}, {"candidates", m.candidates()}});
+      });
+    });
+    http.Post("/menu/command", [this](const httplib::Request& req, httplib::Response& res) {
+      if (!authorized(req, res)) return;
+      guarded(res, [&] {
+        MenuService& m = requireMenu();
+        const json body = parseBody(req);
+        if (!body.is_object() || !body.contains("command") || !body["command"].is_string()) {
+          throw KbError(KbError::Kind::BadRequest,
+                        "expected {\"command\": \"up|down|select|back|rest\"}");
+        }
+        for (const auto& [key, value] : body.items()) {
+          if (key != "command") {
+            throw KbError(KbError::Kind::BadRequest, "unknown member '" + key + "'");
+          }
+        }
+        freshMenu();
+        try {
+          reply(res, 200, m.command(body["command"].get<std::string>()));
+        } catch (const std::invalid_argument& e) {
+          throw KbError(KbError::Kind::BadRequest, e.what());
+        }
+      });
+    });
+  }
+
   void routes() {
+    menuRoutes();
     http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
       guarded(res, [&] {
         reply(res, 200,
@@ -147,6 +221,7 @@ struct KbServer::Impl {
                {"revision", kb.revision()},
                {"objects", kb.objectCount()},
                {"websocket_port", ws ? ws->port() : -1},
+               {"menu", menu != nullptr},
                {"subscribers", ws ? ws->subscriberCount() : 0}});
       });
     });
@@ -321,10 +396,33 @@ KbServer::KbServer(KnowledgeBase& kb, KbServerOptions options)
           });
     });
   }
-  // changes reach subscribers in revision order: the listener runs inside the write
+  if (s.options.menu) {
+    try {
+      const KbSnapshot snapshot = snapshotOf(kb);
+      s.menu = std::make_unique<MenuService>(kb.domain(), snapshot.problem, snapshot.revision,
+                                             s.options.menu_options);
+    } catch (const std::exception& e) {
+      s.menu_error = e.what();  // served without the menu
+    }
+  }
+  // changes reach subscribers in revision order: the listener runs inside the write, and the menu
+  // has the change before the write is acknowledged
   kb.setChangeListener([this](const KbChange& c) {
     if (impl_->ws) impl_->ws->broadcast(impl_->changeJson(c).dump());
+    if (impl_->menu) {
+      try {
+        impl_->menu->applyKbChange(c);
+      } catch (const std::exception&) {
+        // the menu is stale now and rebuilt from a snapshot on its next request; the write stands
+      }
+    }
   });
+  if (s.menu) {
+    try {
+      s.catchUpMenu();  // writes between the snapshot and the listener
+    } catch (const std::invalid_argument&) {
+    }
+  }
 }
 
 KbServer::~KbServer() {
@@ -361,6 +459,12 @@ int KbServer::port() const {
 }
 int KbServer::wsPort() const {
   return impl_->ws ? impl_->ws->port() : -1;
+}
+MenuService* KbServer::menu() {
+  return impl_->menu.get();
+}
+std::string KbServer::menuError() const {
+  return impl_->menu_error;
 }
 
 }  // namespace mobimo::assist

@@ -3,14 +3,16 @@
 // WebSocket change feed (kb_websocket.hpp). The API is documented in docs/knowledge_base.md.
 //
 // Reads need no credentials; writes (POST, PUT, PATCH, DELETE) need `Authorization: Bearer
-// TOKEN`. A write is answered only after its transaction committed, and its change reaches the
-// WebSocket subscribers in revision order.
+// TOKEN`, and so do goal-menu commands (they change the menu's state). A write is answered only
+// after its transaction committed, and its change reaches the WebSocket subscribers in revision
+// order.
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
 
 #include "mobimo/assist/knowledge_base.hpp"
+#include "mobimo/assist/menu_service.hpp"
 
 namespace mobimo::assist {
 
@@ -22,6 +24,11 @@ struct KbServerOptions {
   std::string domain_text;  ///< served as GET /domain.pddl (empty: 404)
   int threads = 32;         ///< HTTP worker threads (long polls hold one each)
   std::chrono::seconds max_wait{30};  ///< cap of GET /changes?wait=
+  /// Serve the goal menu (GET /menu, POST /menu/command) kept in sync with every write. When the
+  /// knowledge base's state does not fit the goal assistant the server still serves, and the
+  /// menu endpoints answer 404 with the reason.
+  bool menu = false;
+  MenuServiceOptions menu_options;
 };
 
 class KbServer {
@@ -40,6 +47,10 @@ class KbServer {
   void stop();
   int port() const;
   int wsPort() const;  ///< -1 when disabled
+  /// The goal menu; nullptr when disabled or when it could not be built (see menuError()).
+  MenuService* menu();
+  /// Why the menu is not served (empty when it is, or when it was not asked for).
+  std::string menuError() const;
 
  private:
   struct Impl;

@@ -1,6 +1,7 @@
 // mobimo imitate: real-time whole-body imitation of a recording or a live MXTP stream (seed
 // Chapter 2), one statically stable robot configuration per motion-capture frame.
 #include "cli.hpp"
+#include "imitation_json.hpp"
 
 #ifdef MOBIMO_HAS_IMITATION
 
@@ -39,8 +40,11 @@ struct ImitateOptions {
   double stall_ms = 200.0;
   double blend_s = 2.0;
   double timeout_s = 10.0;
+  int calibrate_frames = 0;
+  bool no_resume_blend = false;
   bool no_postprocess = false;
   bool faithful = false;
+  bool keep_leg_height = false;
   bool json = false;
 };
 
@@ -57,7 +61,9 @@ std::string defaultConfigFor(const std::string& urdf) {
       .string();
 }
 
-nlohmann::json summaryJson(const im::ImitationSummary& s) {
+}  // namespace
+
+nlohmann::json imitationSummaryJson(const im::ImitationSummary& s) {
   return {{"frames", s.frames},
           {"rate_hz", s.rate_hz},
           {"mean_ms", s.mean_ms},
@@ -73,12 +79,28 @@ nlohmann::json summaryJson(const im::ImitationSummary& s) {
           {"ik_iters_max", s.ik_iters_max},
           {"hand_err_cm", s.hand_err_cm},
           {"foot_err_cm", s.foot_err_cm},
+          {"hand_err_reachable_cm", s.hand_err_reachable_cm},
+          {"foot_err_reachable_cm", s.foot_err_reachable_cm},
+          {"hand_unreachable_cm", s.hand_unreachable_cm},
+          {"foot_unreachable_cm", s.foot_unreachable_cm},
           {"unstable_frames", s.unstable_frames},
           {"held_frames", s.held_frames},
           {"min_stability_margin_cm", s.min_stability_margin_cm},
           {"support_changes", s.support_changes},
-          {"single_support_frames", s.single_support_frames}};
+          {"single_support_frames", s.single_support_frames},
+          {"error_definitions",
+           {{"hand_err_cm", "seed: |generated - mapped target|, mean over frames and both hands"},
+            {"foot_err_cm", "seed: |generated - mapped target|, mean over frames and both feet"},
+            {"hand_err_reachable_cm",
+             "|generated - mapped target clamped into the arm's reachable shell|"},
+            {"foot_err_reachable_cm",
+             "|generated - mapped target clamped into the leg's reachable shell|"},
+            {"hand_unreachable_cm",
+             "|mapped - clamped target|: floor of hand_err_cm that no IK can remove"},
+            {"foot_unreachable_cm", "|mapped - clamped target| for the feet"}}}};
 }
+
+namespace {
 
 std::unique_ptr<im::MocapReader> openRecording(const ImitateOptions& o) {
   const std::string ext = std::filesystem::path(o.file).extension().string();
@@ -107,7 +129,7 @@ void finish(const ImitateOptions& o, const std::string& title,
   if (outputs.writer) outputs.writer->close();
   const im::ImitationSummary summary = im::summarize(results, rate);
   if (!o.report.empty()) im::writeImitationReport(o.report, title, results, summary);
-  nlohmann::json out = summaryJson(summary);
+  nlohmann::json out = imitationSummaryJson(summary);
   for (const auto& [key, value] : extra.items()) out[key] = value;
   if (o.json) {
     printJson(out);
@@ -160,6 +182,8 @@ void runLive(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& 
   live.stall_ms = o.stall_ms;
   live.blend_s = o.blend_s;
   live.timeout_s = o.timeout_s;
+  live.calibrate_frames = o.calibrate_frames;
+  live.blend_on_resume = !o.no_resume_blend;
   im::LiveImitationResult result;
   try {
     result = im::runLiveImitation(
@@ -181,7 +205,10 @@ void runLive(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& 
                           {"stalls", result.stalls},
                           {"held_outputs", result.held_outputs},
                           {"blended_outputs", result.blended_outputs},
-                          {"dropped_frames", result.dropped_frames}};
+                          {"dropped_frames", result.dropped_frames},
+                          {"calibration_frames", result.calibration_frames},
+                          {"resumes", result.resumes},
+                          {"resuming_outputs", result.resuming_outputs}};
   finish(o, o.listen, result.frames, result.rate_hz, extra, outputs);
 }
 
@@ -216,11 +243,24 @@ void addImitateCommand(CLI::App& app, Context& context) {
       ->capture_default_str();
   imitate->add_option("--timeout", o->timeout_s, "live: give up after this long without data [s]")
       ->capture_default_str();
+  imitate
+      ->add_option("--calibrate-frames", o->calibrate_frames,
+                   "live, stream without a T-pose: stand in the T-pose while the first N frames "
+                   "arrive; the mean of them is the reference (0: the first frame)")
+      ->capture_default_str();
+  imitate->add_flag("--no-resume-blend", o->no_resume_blend,
+                    "live: after a stall jump to the live pose instead of approaching it from "
+                    "the held/blended pose at the end-effector speed limits");
   imitate->add_flag("--no-postprocess", o->no_postprocess,
                     "skip the post-processing of section 2.5 (for comparison)");
   imitate->add_flag("--faithful", o->faithful,
-                    "the seed's DLS (lambda 0.3) for the 5-D foot IK of the stabilization, "
-                    "instead of Levenberg-Marquardt");
+                    "the seed's variant: DLS (lambda 0.3) for the 5-D foot IK of the "
+                    "stabilization and 30 DLS iterations only for the arms (no "
+                    "Levenberg-Marquardt finish), mapped targets not clamped into the "
+                    "reachable shells");
+  imitate->add_flag("--keep-leg-height", o->keep_leg_height,
+                    "experimental: keep the mapped mean foot height in double support (no "
+                    "crouch over a walk; see docs/imitation.md)");
   imitate->add_flag("--json", o->json, "print one JSON object");
   imitate->callback([o, &context] {
     if (o->file.empty() == o->listen.empty())
@@ -230,8 +270,9 @@ void addImitateCommand(CLI::App& app, Context& context) {
     const std::string config_path = o->config.empty() ? defaultConfigFor(o->robot) : o->config;
     const im::RobotImitationConfig config = im::loadRobotImitationConfig(config_path);
     im::ImitationParams params;
+    if (o->faithful) params = im::ImitationParams::faithful();
     params.postprocess = !o->no_postprocess;
-    params.exact_foot_ik = !o->faithful;
+    params.keep_leg_height = o->keep_leg_height;
     im::ImitationPipeline pipeline(model, semantic, config, params);
     Outputs outputs;
     if (!o->out.empty()) outputs.writer = std::make_unique<im::TrajectoryWriter>(o->out, model);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ctime>
 #include <numeric>
+#include <random>
 #include <string>
 
 namespace mobimo::imitation {
@@ -194,8 +195,62 @@ ImitationPipeline::ImitationPipeline(const core::Model& model,
   q_config_reference_ = joint_values(config.reference, "reference");
   q_reference_ = q_config_reference_;
   q_stance_ = config.stance.empty() ? q_reference_ : joint_values(config.stance, "stance");
+  for (size_t l = 0; l < kLimbCount; ++l) base_frames_[l] = model.frameIndex(config.limbs[l].base);
+  sampleReach();
   q_ = q_reference_;
   q_last_stable_ = q_;
+}
+
+Eigen::Vector3d ImitationPipeline::basePoint(size_t limb) const {
+  return root_pose_inverse_ * core::framePose(model_, data_, base_frames_[limb]).translation;
+}
+
+// The reachable shell of each limb: the shortest and longest distance from its base to its tip
+// over the joint ranges. Seeded uniform samples, then coordinate sweeps from the best sample of
+// each bound over a grid that includes both limits of every joint (extremes sit at limits).
+void ImitationPipeline::sampleReach() {
+  std::mt19937_64 generator(0x7265616368ULL);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  constexpr int kSamples = 1024, kGrid = 33, kSweeps = 3;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model_.nq);
+  const auto reach = [&](size_t l, const Eigen::VectorXd& q) {
+    q_ = q;
+    forward();
+    return (tipPose(l).translation - basePoint(l)).norm();
+  };
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    const core::Chain& chain = chains_[l];
+    const auto n = chain.variables().size();
+    const auto limit = [&](size_t i, double t) {
+      const double lo = chain.lowerLimits()[static_cast<Eigen::Index>(i)];
+      const double hi = chain.upperLimits()[static_cast<Eigen::Index>(i)];
+      return std::isfinite(lo) && std::isfinite(hi) ? lo + (hi - lo) * t : 0.0;
+    };
+    Eigen::VectorXd best_min = model_.clampToLimits(zero), best_max = best_min;
+    double r_min = reach(l, best_min), r_max = r_min;
+    for (int k = 0; k < kSamples; ++k) {
+      Eigen::VectorXd q = zero;
+      for (size_t i = 0; i < n; ++i) q[chain.variables()[i]] = limit(i, unit(generator));
+      const double r = reach(l, q);
+      if (r < r_min) r_min = r, best_min = q;
+      if (r > r_max) r_max = r, best_max = q;
+    }
+    for (int sweep = 0; sweep < kSweeps; ++sweep)
+      for (size_t i = 0; i < n; ++i)
+        for (int g = 0; g < kGrid; ++g) {
+          const double value = limit(i, g / (kGrid - 1.0));
+          Eigen::VectorXd q = best_min;
+          q[chain.variables()[i]] = value;
+          double r = reach(l, q);
+          if (r < r_min) r_min = r, best_min = q;
+          q = best_max;
+          q[chain.variables()[i]] = value;
+          r = reach(l, q);
+          if (r > r_max) r_max = r, best_max = q;
+        }
+    reach_min_[l] = r_min;
+    reach_max_[l] = r_max;
+  }
 }
 
 void ImitationPipeline::forward() {
@@ -285,11 +340,31 @@ void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* f
   for (auto& ws : workspaces_) ws.resetHistory();
   frame_dt_ = metadata.frame_rate > 0.0 ? 1.0 / metadata.frame_rate : 0.0;
   first_frame_ = true;
+  catching_up_ = false;
   robot_support_ = last_stable_support_ = SupportMode::Double;
   robot_offset_ = last_stable_offset_ = stance_offset_;
   swing_down_ = true;
   ground_normal_ = Eigen::Vector3d::UnitZ();
   q_last_stable_ = q_;
+}
+
+void ImitationPipeline::resumeFrom(const Eigen::VectorXd& q) {
+  if (!extractor_) throw ImitationError("imitation pipeline: resumeFrom() before start()");
+  if (q.size() != model_.nq)
+    throw std::invalid_argument("resumeFrom: q has " + std::to_string(q.size()) +
+                                " values, model " + std::to_string(model_.nq));
+  q_ = model_.clampToLimits(q);
+  forward();
+  q_last_stable_ = q_;
+  robot_support_ = last_stable_support_ = SupportMode::Double;
+  robot_offset_ = last_stable_offset_ = comOffset(
+      root_pose_inverse_ * core::centerOfMass(model_, data_), soleCentre(0), soleCentre(1));
+  swing_down_ = true;
+  ground_normal_ = Eigen::Vector3d::UnitZ();
+  for (size_t l = 0; l < kLimbCount; ++l) previous_tips_[l] = tipPose(l).translation;
+  for (auto& ws : workspaces_) ws.resetHistory();
+  first_frame_ = false;
+  catching_up_ = true;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -328,10 +403,14 @@ void ImitationPipeline::postprocessTargets(double dt) {
   // end-effector separation (hands, feet)
   separate(targets_[kL], targets_[kR], params_.hand_separation, Eigen::Vector3d::UnitY());
   separate(targets_[kLL], targets_[kRL], params_.foot_separation, Eigen::Vector3d::UnitY());
-  // speed of non-support end-effectors while the CoM follows a controlled path (single support
-  // or a shift in progress): hands, and the swing foot
-  const bool shifting = robot_support_ != SupportMode::Double ||
-                        robot_offset_ != targetOffset(result_.human_support, result_.human_offset);
+  // speed of non-support end-effectors while the CoM follows a controlled path: in single
+  // support, while the CoM is being moved over a foot for one (human in single support), or
+  // while the offset control is velocity-limited (the CoM lags its target); hands, and the
+  // swing foot. Following the human's double-support offset within the limit is no shift.
+  const double goal = targetOffset(result_.human_support, result_.human_offset);
+  const bool shifting =
+      robot_support_ != SupportMode::Double || result_.human_support != SupportMode::Double ||
+      std::abs(goal - robot_offset_) > offsetVelocityLimit(robot_offset_, params_.offset) * dt;
   if (shifting) {
     targets_[kL] = limitStep(previous_tips_[kL], targets_[kL], params_.hand_speed_limit * dt);
     targets_[kR] = limitStep(previous_tips_[kR], targets_[kR], params_.hand_speed_limit * dt);
@@ -373,8 +452,30 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
     const Eigen::Vector3d com = root_pose_inverse_ * core::centerOfMass(model_, data_);
     const Eigen::Vector3d left = soleCentre(0), right = soleCentre(1);
     if (robot_support_ == SupportMode::Double) {
-      const FootRetarget retarget = retargetDoubleSupport(com, left, right, target);
+      FootRetarget retarget = retargetDoubleSupport(com, left, right, target);
       ground_normal_ = retarget.normal;
+      if (params_.keep_leg_height) {
+        const Eigen::Vector3d& n = retarget.normal;
+        constexpr size_t kLL = static_cast<size_t>(Limb::LeftLeg);
+        constexpr size_t kRL = static_cast<size_t>(Limb::RightLeg);
+        double shift = 0.5 * (targets_[kLL] + targets_[kRL]).dot(n) -
+                       0.5 * (retarget.left + retarget.right).dot(n);
+        // no foot beyond its leg's reach (the tilted 5-D foot task needs some slack)
+        for (const size_t l : {kLL, kRL}) {
+          const Eigen::Vector3d d = (l == kLL ? retarget.left : retarget.right) - basePoint(l);
+          const double reach = reach_max_[l] - params_.leg_reach_margin - 0.01;
+          // |d + s n|^2 <= reach^2  <=>  s^2 + 2 (d.n) s + |d|^2 - reach^2 <= 0
+          const double b = d.dot(n), c = d.squaredNorm() - reach * reach;
+          const double disc = b * b - c;
+          if (disc < 0.0 || c > 0.0) {
+            shift = std::max(shift, 0.0);  // already at the limit: only shorten
+            continue;
+          }
+          shift = std::clamp(shift, -b - std::sqrt(disc), -b + std::sqrt(disc));
+        }
+        retarget.left += shift * n;
+        retarget.right += shift * n;
+      }
       iterations += solveFoot(0, retarget.left, retarget.normal);
       iterations += solveFoot(1, retarget.right, retarget.normal);
       // a foot that cannot reach its target along the normal (leg stretched): the other foot
@@ -471,11 +572,34 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
 
   // mapping (Eqs. 2.3-2.6), post-processing of the targets (2.5), IK (Eqs. 2.7-2.10)
   mapPosture(calibration_, posture_, mapped_);
-  targets_ = mapped_;
-  if (params_.postprocess) {
-    forward();
-    postprocessTargets(dt);
+  forward();
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    // radial clamp into the reachable shell (kept for the metric in both variants)
+    const Eigen::Vector3d base = basePoint(l);
+    const Eigen::Vector3d ray = mapped_[l] - base;
+    const double r = ray.norm();
+    const double lo = reach_min_[l];
+    const double hi = std::max(
+        reach_max_[l] - (isLeg(static_cast<Limb>(l)) ? params_.leg_reach_margin : 0.0), lo);
+    reachable_[l] =
+        r > 1e-9 ? Eigen::Vector3d(base + ray * (std::clamp(r, lo, hi) / r)) : mapped_[l];
+    // distance to the shell itself (without the leg margin): a floor of the seed's error
+    result.unreachable[l] = std::max({0.0, lo - r, r - reach_max_[l]});
   }
+  targets_ = params_.clamp_to_workspace ? reachable_ : mapped_;
+  if (catching_up_) {
+    // after resumeFrom(): every end-effector approaches its target at its speed limit
+    bool caught_up = true;
+    for (size_t l = 0; l < kLimbCount; ++l) {
+      const double limit =
+          (isLeg(static_cast<Limb>(l)) ? params_.foot_speed_limit : params_.hand_speed_limit) * dt;
+      caught_up = caught_up &&
+                  (targets_[l] - previous_tips_[l]).norm() <= limit + params_.catch_up_tolerance;
+      targets_[l] = limitStep(previous_tips_[l], targets_[l], limit);
+    }
+    if (caught_up) catching_up_ = false;
+  }
+  if (params_.postprocess) postprocessTargets(dt);
   int iterations = 0;
   for (size_t l = 0; l < kLimbCount; ++l) {
     const core::Chain& chain = chains_[l];
@@ -483,10 +607,15 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
     const auto n = static_cast<Eigen::Index>(variables.size());
     auto qc = q_chain_.head(n);
     for (Eigen::Index i = 0; i < n; ++i) qc[i] = q_[variables[static_cast<size_t>(i)]];
-    const core::IkResult r =
-        core::solveDls(chain, chain_data_[l], workspaces_[l], core::IkTask::position(targets_[l]),
-                       qc, isLeg(static_cast<Limb>(l)) ? params_.leg_ik : params_.arm_ik);
+    const core::IkTask task = core::IkTask::position(targets_[l]);
+    const bool leg = isLeg(static_cast<Limb>(l));
+    const core::IkResult r = core::solveDls(chain, chain_data_[l], workspaces_[l], task, qc,
+                                            leg ? params_.leg_ik : params_.arm_ik);
     iterations += r.iterations;
+    if (!leg && params_.exact_arm_ik && r.position_error_m > params_.exact_arm_threshold)
+      iterations +=
+          core::solveExact(chain, chain_data_[l], workspaces_[l], task, qc, params_.exact_arm)
+              .iterations;
     for (Eigen::Index i = 0; i < n; ++i) q_[variables[static_cast<size_t>(i)]] = qc[i];
   }
   result.mapping_ms = millisecondsSince(start);
@@ -513,6 +642,7 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
   for (size_t l = 0; l < kLimbCount; ++l) {
     previous_tips_[l] = tipPose(l).translation;
     result.error[l] = (previous_tips_[l] - mapped_[l]).norm();
+    result.reachable_error[l] = (previous_tips_[l] - reachable_[l]).norm();
   }
   result.ik_iterations = iterations;
   result.stabilization_ms = millisecondsSince(stabilization_start);
@@ -532,6 +662,7 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   total.reserve(frames.size());
   cpu.reserve(frames.size());
   double hand = 0.0, foot = 0.0, iters = 0.0;
+  double hand_reachable = 0.0, foot_reachable = 0.0, hand_unreachable = 0.0, foot_unreachable = 0.0;
   s.min_stability_margin_cm = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameResult& f = frames[i];
@@ -541,6 +672,10 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
     s.stabilization_mean_ms += f.stabilization_ms;
     hand += 0.5 * (f.error[0] + f.error[1]);
     foot += 0.5 * (f.error[2] + f.error[3]);
+    hand_reachable += 0.5 * (f.reachable_error[0] + f.reachable_error[1]);
+    foot_reachable += 0.5 * (f.reachable_error[2] + f.reachable_error[3]);
+    hand_unreachable += 0.5 * (f.unreachable[0] + f.unreachable[1]);
+    foot_unreachable += 0.5 * (f.unreachable[2] + f.unreachable[3]);
     iters += f.ik_iterations;
     s.ik_iters_max = std::max(s.ik_iters_max, f.ik_iterations);
     if (!f.stability.stable) ++s.unstable_frames;
@@ -555,6 +690,10 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   s.stabilization_mean_ms /= n;
   s.hand_err_cm = 100.0 * hand / n;
   s.foot_err_cm = 100.0 * foot / n;
+  s.hand_err_reachable_cm = 100.0 * hand_reachable / n;
+  s.foot_err_reachable_cm = 100.0 * foot_reachable / n;
+  s.hand_unreachable_cm = 100.0 * hand_unreachable / n;
+  s.foot_unreachable_cm = 100.0 * foot_unreachable / n;
   s.ik_iters_mean = iters / n;
   std::sort(total.begin(), total.end());
   const auto percentile = [&](double p) {

@@ -4,6 +4,37 @@
 #include <chrono>
 
 namespace mobimo::imitation {
+namespace {
+
+// Mean of calibration frames: positions and centre of mass averaged, orientations by the
+// normalized sum of sign-aligned quaternions (accurate for the small spread of a held pose).
+MocapFrame meanFrame(const std::vector<MocapFrame>& frames) {
+  MocapFrame mean = frames.back();
+  mean.type = "tpose";
+  const double n = static_cast<double>(frames.size());
+  for (size_t s = 0; s < mean.segments.size(); ++s) {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    Eigen::Vector4d quaternion = Eigen::Vector4d::Zero();
+    const Eigen::Vector4d first = frames.front().segments[s].orientation.coeffs();
+    for (const MocapFrame& f : frames) {
+      position += f.segments[s].position;
+      const Eigen::Vector4d c = f.segments[s].orientation.coeffs();
+      quaternion += c.dot(first) < 0.0 ? Eigen::Vector4d(-c) : c;
+    }
+    mean.segments[s].position = position / n;
+    if (quaternion.norm() > 1e-12)
+      mean.segments[s].orientation = Eigen::Quaterniond(quaternion.normalized());
+  }
+  if (std::all_of(frames.begin(), frames.end(),
+                  [](const MocapFrame& f) { return f.center_of_mass.has_value(); })) {
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    for (const MocapFrame& f : frames) com += *f.center_of_mass;
+    mean.center_of_mass = com / n;
+  }
+  return mean;
+}
+
+}  // namespace
 
 LiveImitationResult runLiveImitation(mxtp::Receiver& receiver, ImitationPipeline& pipeline,
                                      const LiveImitationOptions& options,
@@ -17,6 +48,8 @@ LiveImitationResult runLiveImitation(mxtp::Receiver& receiver, ImitationPipeline
   auto last_frame = started;
   MocapFrame frame;
   Eigen::VectorXd held = pipeline.configuration(), blended = held;
+  std::vector<MocapFrame> calibration;
+  calibration.reserve(static_cast<size_t>(std::max(0, options.calibrate_frames)));
   double stall_start = 0.0;  // [s] since the last frame when the stall was detected
   bool stalled = false;
   double min_dt = 0.0;  // [s] smallest frame time step seen (the stream rate when unknown)
@@ -66,25 +99,50 @@ LiveImitationResult runLiveImitation(mxtp::Receiver& receiver, ImitationPipeline
       continue;
     }
     last_frame = Clock::now();
-    stalled = false;  // resume: the pipeline continues from its last stable state
+    const bool resumed = stalled;
+    stalled = false;
     if (!pipeline.started()) {
       MocapMetadata metadata = receiver.metadata();
       if (metadata.body_parts[0] < 0) assignMvnBodyParts(metadata);
       result.rate_hz = metadata.frame_rate;
-      pipeline.start(metadata, &frame);
+      if (metadata.reference() || options.calibrate_frames <= 0) {
+        pipeline.start(metadata, &frame);
+      } else {
+        // the operator holds the T-pose: average the first calibrate_frames frames
+        calibration.push_back(frame);
+        if (emit) {
+          LiveOutput out{frame.time, frame.index, false, 0.0, &pipeline.configuration()};
+          out.calibrating = true;
+          emit(out);
+        }
+        if (static_cast<int>(calibration.size()) < options.calibrate_frames) continue;
+        const MocapFrame mean = meanFrame(calibration);
+        pipeline.start(metadata, &mean);
+        result.calibration_frames = static_cast<int64_t>(calibration.size());
+        continue;
+      }
     }
-    if (!result.frames.empty()) {
-      const double dt = frame.time - result.frames.back().time;
-      if (dt > 1e-6 && (min_dt <= 0.0 || dt < min_dt)) min_dt = dt;
+    double dt = 0.0;  // from the frame times
+    if (resumed && !result.frames.empty()) {
+      ++result.resumes;
+      // continue from what the robot holds; the first step after the gap is one period
+      if (options.blend_on_resume) pipeline.resumeFrom(blended);
+      dt = result.rate_hz > 0.0 ? 1.0 / result.rate_hz : min_dt;
+    } else if (!result.frames.empty()) {
+      const double step = frame.time - result.frames.back().time;
+      if (step > 1e-6 && (min_dt <= 0.0 || step < min_dt)) min_dt = step;
     }
     try {
-      result.frames.push_back(pipeline.process(frame));
+      result.frames.push_back(pipeline.process(frame, dt));
     } catch (const ImitationError& e) {
       ++result.dropped_frames;
       if (result.dropped_messages.size() < 16) result.dropped_messages.emplace_back(e.what());
       continue;
     }
-    if (emit) emit({frame.time, frame.index, false, 0.0, &pipeline.configuration()});
+    LiveOutput out{frame.time, frame.index, false, 0.0, &pipeline.configuration()};
+    out.resuming = pipeline.catchingUp();
+    if (out.resuming) ++result.resuming_outputs;
+    if (emit) emit(out);
   }
   result.stats = receiver.stats();
   if (result.rate_hz <= 0.0) result.rate_hz = receiver.metadata().frame_rate;

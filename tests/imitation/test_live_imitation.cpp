@@ -161,6 +161,201 @@ TEST(LiveImitation, FaultInjectedStreamStaysStableAndStallBlendsToStance) {
   EXPECT_LT(elapsed, 5.0);
 }
 
+// A stall in the middle of the stream, long enough for the blend to reach the stance, then the
+// stream resumes: the robot approaches the live pose from the stance at the end-effector speed
+// limits (every step re-checked for stability, tip steps bounded by the limits), then catches
+// up with the live targets. With blend_on_resume off the first frame after the stall jumps by
+// more than the limit, so the bound is not vacuous.
+struct ResumeRun {
+  std::vector<Eigen::VectorXd> outputs;
+  std::vector<LiveOutput> meta;
+  LiveImitationResult result;
+  std::array<core::Sole, 2> soles{};
+  std::array<Eigen::Vector3d, kLimbCount> final_targets{};
+};
+
+ResumeRun runWithMidStreamStall(const std::string& path, bool blend_on_resume,
+                                const core::Model& model, const core::SemanticDescription& semantic,
+                                const RobotImitationConfig& config) {
+  ImitationPipeline pipeline(model, semantic, config);
+  mxtp::ReceiverOptions ro;
+  ro.host = "127.0.0.1";
+  ro.port = 0;
+  mxtp::Receiver receiver(ro);
+  std::thread sender_thread([&] {
+    MvnxReader reader(path);
+    mxtp::SenderOptions so;
+    so.host = "127.0.0.1";
+    so.port = receiver.port();
+    so.rate_hz = 240.0;
+    mxtp::Sender sender(so);
+    sender.sendMetadata(reader.metadata());
+    std::vector<MocapFrame> frames;
+    MocapFrame f;
+    while (reader.next(f)) frames.push_back(f);
+    for (size_t k = 0; k < frames.size(); ++k) {
+      if (k == 30) std::this_thread::sleep_for(std::chrono::milliseconds(400));  // the stall
+      sender.send(frames[k]);
+    }
+    sender.flush();
+  });
+  LiveImitationOptions options;
+  options.stall_ms = 40.0;
+  options.blend_s = 0.1;    // hold 0.1 s, blend to the stance over 0.1 s
+  options.timeout_s = 0.6;  // longer than the stall
+  options.blend_on_resume = blend_on_resume;
+  ResumeRun run;
+  run.result = runLiveImitation(receiver, pipeline, options, [&](const LiveOutput& out) {
+    run.outputs.push_back(*out.q);
+    run.meta.push_back(out);
+    run.meta.back().q = nullptr;
+  });
+  sender_thread.join();
+  run.soles = pipeline.soles();
+  run.final_targets = pipeline.mappedTargets();
+  return run;
+}
+
+TEST(LiveImitation, ResumeAfterAStallBlendsBackFromTheStance) {
+  MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
+  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
+  const core::SemanticDescription semantic =
+      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
+  const RobotImitationConfig config =
+      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  const ImitationParams params;
+  const double dt = 1.0 / 60.0;  // test_mocap.mvnx rate
+  const auto tips = [&](const Eigen::VectorXd& q) {
+    core::Data data(model);
+    core::forwardKinematics(model, data, q);
+    const core::Transform root = core::framePose(model, data, model.frameIndex("torso")).inverse();
+    std::array<Eigen::Vector3d, kLimbCount> t;
+    for (size_t l = 0; l < kLimbCount; ++l)
+      t[l] = root * core::framePose(model, data, model.frameIndex(config.limbs[l].tip)).translation;
+    return t;
+  };
+  // index of the first frame output after the stall
+  const auto firstResumed = [](const ResumeRun& run) {
+    bool seen_stall = false;
+    for (size_t i = 0; i < run.meta.size(); ++i) {
+      if (run.meta[i].stalled) seen_stall = true;
+      if (seen_stall && !run.meta[i].stalled) return i;
+    }
+    return run.meta.size();
+  };
+
+  const ResumeRun run = runWithMidStreamStall(path, true, model, semantic, config);
+  ASSERT_GE(run.result.stalls, 2);  // the mid-stream stall and the one at the end
+  ASSERT_EQ(run.result.resumes, 1);
+  const size_t resumed = firstResumed(run);
+  ASSERT_LT(resumed, run.outputs.size());
+  // the stall reached the stance before the stream came back
+  ASSERT_EQ(run.meta[resumed - 1].blend, 1.0);
+  EXPECT_TRUE(run.meta[resumed].resuming);
+  EXPECT_GT(run.result.resuming_outputs, 1);
+  core::Data data(model);
+  size_t unstable = 0;
+  size_t frame = 0;
+  for (size_t i = 0; i < run.outputs.size(); ++i) {
+    const SupportMode mode =
+        run.meta[i].stalled ? SupportMode::Double : run.result.frames[frame++].robot_support;
+    core::forwardKinematics(model, data, run.outputs[i]);
+    if (!checkSupportStability(model, data, run.soles, mode, params).stable) ++unstable;
+  }
+  EXPECT_EQ(unstable, 0u);
+  // from the stance the hands move at most at their speed limit per frame while catching up
+  for (size_t i = resumed; i < run.outputs.size() && run.meta[i].resuming; ++i) {
+    const auto before = tips(run.outputs[i - 1]);
+    const auto after = tips(run.outputs[i]);
+    for (size_t l = 0; l < 2; ++l)
+      EXPECT_LE((after[l] - before[l]).norm(), params.hand_speed_limit * dt + 1e-3)
+          << "output " << i << " hand " << l;
+  }
+  // caught up before the end: the last frames track the live targets again
+  size_t last_frame = run.outputs.size();
+  while (last_frame > 0 && run.meta[last_frame - 1].stalled) --last_frame;
+  ASSERT_GT(last_frame, resumed);
+  EXPECT_FALSE(run.meta[last_frame - 1].resuming);
+  EXPECT_LT(run.result.frames.back().reachable_error[1], 0.01);
+
+  // without the resume blend the first frame after the stall jumps past the limit
+  const ResumeRun jump = runWithMidStreamStall(path, false, model, semantic, config);
+  const size_t jumped = firstResumed(jump);
+  ASSERT_LT(jumped, jump.outputs.size());
+  const auto before = tips(jump.outputs[jumped - 1]);
+  const auto after = tips(jump.outputs[jumped]);
+  EXPECT_GT(std::max((after[0] - before[0]).norm(), (after[1] - before[1]).norm()),
+            3.0 * params.hand_speed_limit * dt);
+}
+
+// --calibrate-frames: a stream without a T-pose calibrates on the mean of its first N frames;
+// those frames are not imitated, the robot shows its configured T-pose meanwhile, and the
+// calibrated human reference lies within the spread of the N frames' own postures.
+TEST(LiveImitation, CalibratesOnTheMeanOfTheFirstFrames) {
+  MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
+  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
+  const core::SemanticDescription semantic =
+      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
+  const RobotImitationConfig config =
+      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  ImitationPipeline pipeline(model, semantic, config);
+  const Eigen::VectorXd tpose = pipeline.configuration();
+  mxtp::ReceiverOptions ro;
+  ro.host = "127.0.0.1";
+  ro.port = 0;
+  mxtp::Receiver receiver(ro);
+  constexpr int kCalibration = 8;
+  std::vector<MocapFrame> frames;
+  {
+    MvnxReader reader(path);
+    MocapFrame f;
+    while (reader.next(f)) frames.push_back(f);
+  }
+  std::thread sender_thread([&] {
+    MvnxReader reader(path);
+    mxtp::SenderOptions so;
+    so.host = "127.0.0.1";
+    so.port = receiver.port();
+    so.rate_hz = 240.0;
+    mxtp::Sender sender(so);
+    sender.sendMetadata(reader.metadata());
+    for (const MocapFrame& f : frames) sender.send(f);
+    sender.flush();
+  });
+  LiveImitationOptions options;
+  options.stall_ms = 60.0;
+  options.timeout_s = 0.2;
+  options.calibrate_frames = kCalibration;
+  int calibrating = 0;
+  const LiveImitationResult result =
+      runLiveImitation(receiver, pipeline, options, [&](const LiveOutput& out) {
+        if (!out.calibrating) return;
+        ++calibrating;
+        EXPECT_TRUE(*out.q == tpose);
+      });
+  sender_thread.join();
+  EXPECT_EQ(result.calibration_frames, kCalibration);
+  EXPECT_EQ(calibrating, kCalibration);
+  EXPECT_EQ(result.frames.size(), frames.size() - kCalibration);
+  // the calibration posture within the spread of the calibration frames' postures
+  MocapMetadata metadata = receiver.metadata();
+  if (metadata.body_parts[0] < 0) assignMvnBodyParts(metadata);
+  const bool legs = !metadata.upperBodyOnly();
+  for (size_t l = 0; l < (legs ? kLimbCount : 2); ++l) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    for (int k = 0; k < kCalibration; ++k) {
+      PostureExtractor extractor(metadata, legs);
+      extractor.setReference(frames[static_cast<size_t>(k)]);
+      lo = lo.cwiseMin(extractor.reference().end_effectors[l]);
+      hi = hi.cwiseMax(extractor.reference().end_effectors[l]);
+    }
+    const Eigen::Vector3d p = pipeline.calibration().human_reference[l];
+    EXPECT_TRUE(((p - lo).array() >= -1e-3).all() && ((hi - p).array() >= -1e-3).all())
+        << "limb " << l << ": " << p.transpose() << " outside [" << lo.transpose() << "] - ["
+        << hi.transpose() << "]";
+  }
+}
+
 TEST(LiveImitation, NoDataIsAClearErrorAfterTheTimeout) {
   const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
   const core::SemanticDescription semantic =

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <sstream>
 
 #include "one_leg_balance.hpp"
@@ -104,6 +105,81 @@ TEST(ImitationPipeline, SharedRecordingsAreStableAndAccurate) {
     EXPECT_EQ(run.summary.frames, rec->frames.size());
   }
   if (found == 0) GTEST_SKIP() << "no shared recordings under " << kShared;
+}
+
+// The reachable shell bounds every pose of the robot (seeded random configurations), so the
+// distance of a mapped target outside it is a floor of the seed's error: per frame
+// unreachable <= error <= reachable_error + unreachable (+ the leg margin the clamp keeps). An
+// overestimated inner radius would break the first inequality on frames whose targets lie
+// near the shoulder (the sampled shell is exact to ~10 um).
+TEST(ImitationPipeline, ReachableShellBoundsPosesAndErrors) {
+  const im::ImitationPipeline pipeline(robot().model, robot().semantic, robot().config);
+  const core::Model& model = robot().model;
+  core::Data data(model);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::VectorXd q(model.nq);
+    for (int i = 0; i < model.nq; ++i)
+      q[i] = model.lower_limits[i] + (model.upper_limits[i] - model.lower_limits[i]) * unit(rng);
+    core::forwardKinematics(model, data, q);
+    for (size_t l = 0; l < im::kLimbCount; ++l) {
+      const im::LimbConfig& limb = robot().config.limbs[l];
+      if (!limb.locked.empty() && im::isLeg(static_cast<im::Limb>(l)))
+        q[model.variableIndex(limb.locked.front())] = 0.0;  // the chain's locked joint
+    }
+    core::forwardKinematics(model, data, q);
+    for (size_t l = 0; l < im::kLimbCount; ++l) {
+      const im::LimbConfig& limb = robot().config.limbs[l];
+      const double r = (core::framePose(model, data, model.frameIndex(limb.tip)).translation -
+                        core::framePose(model, data, model.frameIndex(limb.base)).translation)
+                           .norm();
+      EXPECT_GE(r, pipeline.minimumReach()[l] - 1e-6) << limb.tip;
+      EXPECT_LE(r, pipeline.maximumReach()[l] + 1e-6) << limb.tip;
+    }
+  }
+  int found = 0;
+  for (const char* name : {"test_mocap.mvnx", "test_mocap.bvh", "cmu_131_01_walk.bvh"}) {
+    const std::optional<im::MocapRecording> rec = shared(name);
+    if (!rec) continue;
+    ++found;
+    for (const im::ImitationParams& params :
+         {im::ImitationParams{}, im::ImitationParams::faithful()}) {
+      const ImitationRun run = imitate(*rec, params);
+      for (const im::FrameResult& f : run.frames)
+        for (size_t l = 0; l < im::kLimbCount; ++l) {
+          EXPECT_GE(f.error[l], f.unreachable[l] - 2e-5) << name << " frame " << f.index;
+          const double margin = im::isLeg(static_cast<im::Limb>(l)) ? params.leg_reach_margin : 0;
+          EXPECT_LE(f.error[l], f.reachable_error[l] + f.unreachable[l] + margin + 1e-9) << name;
+        }
+    }
+  }
+  if (found == 0) GTEST_SKIP() << "no shared recordings under " << kShared;
+}
+
+// The improvements against the seed's variant on the shared recordings: the arms' LM finish
+// reaches the reachable targets where 30 DLS iterations stop short; keeping the leg height in
+// double support (experimental, off by default) lets fewer frames of the CMU walk fail the
+// independent check.
+TEST(ImitationPipeline, ImprovementsReduceErrorsAndHeldFrames) {
+  const std::optional<im::MocapRecording> mvnx = shared("test_mocap.mvnx");
+  const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
+  if (!mvnx || !walk) GTEST_SKIP() << "shared recordings not available";
+  const ImitationRun improved = imitate(*mvnx);
+  const ImitationRun seed = imitate(*mvnx, im::ImitationParams::faithful());
+  print("test_mocap.mvnx improved", improved.summary);
+  print("test_mocap.mvnx seed", seed.summary);
+  EXPECT_LT(improved.summary.hand_err_cm, seed.summary.hand_err_cm);
+  EXPECT_LT(improved.summary.hand_err_reachable_cm, 0.1);
+  EXPECT_GT(seed.summary.hand_err_reachable_cm, 0.1);
+  im::ImitationParams keeping;
+  keeping.keep_leg_height = true;
+  const ImitationRun kept = imitate(*walk, keeping);
+  const ImitationRun crouched = imitate(*walk);
+  print("cmu walk with keep_leg_height", kept.summary);
+  print("cmu walk", crouched.summary);
+  EXPECT_EQ(kept.summary.unstable_frames, 0u);
+  EXPECT_LT(kept.summary.held_frames, crouched.summary.held_frames);
 }
 
 TEST(ImitationPipeline, OneLegBalanceEntersAndLeavesSingleSupport) {

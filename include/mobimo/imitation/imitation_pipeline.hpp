@@ -47,25 +47,66 @@ struct ImitationParams {
     p.max_restarts = 0;
     return p;
   }();
-  int stabilization_passes = 3;
+  /// Improvement (false = faithful): when the 30 DLS iterations of an arm leave more than
+  /// `exact_arm_threshold` to its target (slow convergence near joint limits, unreachable
+  /// targets), finish with Levenberg-Marquardt from the DLS result; it ends at the nearest
+  /// reachable point where DLS with lambda = 0.3 stops short.
+  bool exact_arm_ik = true;
+  double exact_arm_threshold = 1e-3;  ///< [m]
+  core::ExactIkParams exact_arm = [] {
+    core::ExactIkParams p;
+    p.position_tolerance = 1e-4;
+    p.max_iterations = 30;
+    p.max_restarts = 0;
+    return p;
+  }();
+  /// Improvement (false = faithful): clamp every mapped target radially into its limb's
+  /// reachable shell (distance from the shoulder / hip between the shortest and the longest
+  /// reach over the joint ranges; legs stop `leg_reach_margin` short of the longest reach, which
+  /// keeps the knee off its stretched singularity) before post-processing and IK.
+  /// The errors are still reported against the mapped targets (FrameResult::error) and also
+  /// against the clamped ones (FrameResult::reachable_error) in both variants.
+  bool clamp_to_workspace = true;
+  double leg_reach_margin = 0.005;  ///< [m]
+  /// Experimental (default off = faithful): after the double-support retargeting (which only ever
+  /// moves a foot towards the CoM, i.e. up), both feet shift together along the plane normal so
+  /// that their mean height matches the mapped feet. A common shift along the normal of Eq. 2.12
+  /// leaves the offset and the normal unchanged; without it the retargeting accumulates into a
+  /// crouch over a walk until the knees reach their limits and the feet leave the plane.
+  /// Off by default: it cuts the CMU walk's held frames from 59 to 48, but the MuJoCo replay of
+  /// the one-leg balance falls with it (not yet understood; kinematically every frame passes).
+  bool keep_leg_height = false;
+  int stabilization_passes = 3;  ///< retarget + foot IK rounds (the CoM moves with the legs)
   /// [rad] a human reference limb further than this from the configured robot T-pose limb turns
-  /// the robot reference limb onto it (calibration on non-T-pose references, e.g. BVH rest poses)
-  double reference_tolerance = 0.35;  ///< retarget + foot IK rounds (the CoM moves with the legs)
+  /// the robot reference limb onto it (calibration on non-T-pose references, e.g. BVH rest
+  /// poses: the seed's common reference posture).
+  double reference_tolerance = 0.35;
   OffsetControlParams offset;
   SupportDetectorParams support;
   // post-processing (section 2.5); speeds and distances at robot scale
   bool postprocess = true;
-  double hand_speed_limit = 1.0;    ///< [m/s] non-support hands while the CoM is shifting
-  double foot_speed_limit = 0.5;    ///< [m/s] swing foot
-  double hand_separation = 0.05;    ///< [m] hand targets pushed apart below this distance
-  double foot_separation = 0.08;    ///< [m] sole centres pushed apart below this distance
-  double swing_clearance = 0.0;     ///< [m] lowest swing sole centre height above the ground
-  double touchdown_height = 0.002;  ///< [m] swing foot counts as down below this height
+  double hand_speed_limit = 1.0;      ///< [m/s] non-support hands while the CoM is shifting
+  double foot_speed_limit = 0.5;      ///< [m/s] swing foot
+  double hand_separation = 0.05;      ///< [m] hand targets pushed apart below this distance
+  double foot_separation = 0.08;      ///< [m] sole centres pushed apart below this distance
+  double swing_clearance = 0.0;       ///< [m] lowest swing sole centre height above the ground
+  double touchdown_height = 0.002;    ///< [m] swing foot counts as down below this height
+  double catch_up_tolerance = 0.002;  ///< [m] resumeFrom() ends when every target is this close
   // verification
   double stability_margin = 0.01;           ///< [m] CoM projection inside the polygon by this
   double contact_height_tolerance = 0.003;  ///< [m] support soles within this of one plane
   double contact_tilt_tolerance = 0.07;     ///< [rad] support soles parallel within this
   bool hold_unstable = true;  ///< emit the last stable configuration for a failing frame
+
+  /// The seed's variant: every improvement above off (DLS feet, DLS-only arms, no clamp).
+  static ImitationParams faithful() {
+    ImitationParams p;
+    p.exact_foot_ik = false;
+    p.exact_arm_ik = false;
+    p.clamp_to_workspace = false;
+    p.keep_leg_height = false;
+    return p;
+  }
 };
 
 /// Result of the independent static-stability check of one configuration.
@@ -96,6 +137,12 @@ struct FrameResult {
   double achieved_offset = 0.5;  ///< offset of the generated configuration
   /// |generated - mapped| end-effector position [m] by Limb (the seed's similarity measure).
   std::array<double, kLimbCount> error{};
+  /// |generated - mapped target clamped into the reachable shell| [m] by Limb (the part of the
+  /// error the robot's kinematics do not force).
+  std::array<double, kLimbCount> reachable_error{};
+  /// Distance of the mapped target outside the reachable shell [m] by Limb (without the leg
+  /// margin): no pose of the limb is closer, so error >= unreachable.
+  std::array<double, kLimbCount> unreachable{};
   int ik_iterations = 0;
   double mapping_ms = 0.0;        ///< posture extraction, mapping, post-processing and IK
   double stabilization_ms = 0.0;  ///< stabilization and verification
@@ -120,6 +167,15 @@ class ImitationPipeline {
   void start(const MocapMetadata& metadata, const MocapFrame* fallback_reference = nullptr);
   bool started() const { return extractor_.has_value(); }
 
+  /// Continues from `q` (dim model.nq; a double-support pose the robot holds, e.g. the output
+  /// of a stall blended towards the stance) instead of the pipeline's last state: support
+  /// double, offset that of `q`. Until every end-effector has caught up with its target, the
+  /// targets move from the previous tips at most at `hand_speed_limit` / `foot_speed_limit`, so
+  /// the robot blends back to the live pose through the stabilization instead of jumping.
+  /// Requires start().
+  void resumeFrom(const Eigen::VectorXd& q);
+  bool catchingUp() const { return catching_up_; }
+
   /// One frame; `dt` [s] is the time since the previous frame (<= 0: from the frame rate or the
   /// frame times). Throws ImitationError on a bad frame (NaN, missing segments); the state is
   /// then unchanged.
@@ -132,6 +188,12 @@ class ImitationPipeline {
   const MappingCalibration& calibration() const { return calibration_; }
   /// Robot end-effector targets of the last frame after mapping (chain root frame) [m].
   const std::array<Eigen::Vector3d, kLimbCount>& mappedTargets() const { return mapped_; }
+  /// The mapped targets clamped into the reachable shells (chain root frame) [m].
+  const std::array<Eigen::Vector3d, kLimbCount>& reachableTargets() const { return reachable_; }
+  /// Shortest and longest distance from the limb's base (shoulder / hip) to its tip over the
+  /// joint ranges [m], by Limb (sampled at construction).
+  const std::array<double, kLimbCount>& minimumReach() const { return reach_min_; }
+  const std::array<double, kLimbCount>& maximumReach() const { return reach_max_; }
   const std::array<core::Sole, 2>& soles() const { return soles_; }
   const core::Model& model() const { return model_; }
   const ImitationParams& params() const { return params_; }
@@ -139,6 +201,8 @@ class ImitationPipeline {
 
  private:
   void forward();
+  void sampleReach();
+  Eigen::Vector3d basePoint(size_t limb) const;
   Eigen::Vector3d soleCentre(int side) const;
   core::Transform tipPose(size_t limb) const;
   int solveFoot(int side, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal);
@@ -164,9 +228,12 @@ class ImitationPipeline {
   SupportDetector detector_;
   MappingCalibration calibration_;
   HumanPosture posture_;
-  std::array<Eigen::Vector3d, kLimbCount> mapped_, targets_, previous_tips_;
+  std::array<Eigen::Vector3d, kLimbCount> mapped_, reachable_, targets_, previous_tips_;
+  std::array<int, kLimbCount> base_frames_{};
+  std::array<double, kLimbCount> reach_min_{}, reach_max_{};
   core::Transform root_pose_inverse_;
   bool upper_body_ = false;
+  bool catching_up_ = false;  ///< after resumeFrom(): all targets speed-limited
   double stance_offset_ = 0.5;
   double frame_dt_ = 1.0 / 30.0;
   double last_time_ = 0.0;
@@ -189,9 +256,15 @@ struct ImitationSummary {
   double cpu_mean_ms = 0.0, cpu_p99_ms = 0.0, cpu_max_ms = 0.0;  ///< thread CPU time per frame
   double ik_iters_mean = 0.0;
   int ik_iters_max = 0;
-  double hand_err_cm = 0.0, foot_err_cm = 0.0;  ///< mean over frames and both hands / feet
-  std::size_t unstable_frames = 0;              ///< emitted frames failing the check
-  std::size_t held_frames = 0;                  ///< frames replaced by the last stable pose
+  /// mean over frames and both hands / feet of |generated - mapped| (the seed's definition)
+  double hand_err_cm = 0.0, foot_err_cm = 0.0;
+  /// the same against the mapped targets clamped into the reachable shells
+  double hand_err_reachable_cm = 0.0, foot_err_reachable_cm = 0.0;
+  /// mean distance of the mapped targets outside the reachable shells (a floor of the seed's
+  /// error that no IK can remove)
+  double hand_unreachable_cm = 0.0, foot_unreachable_cm = 0.0;
+  std::size_t unstable_frames = 0;  ///< emitted frames failing the check
+  std::size_t held_frames = 0;      ///< frames replaced by the last stable pose
   double min_stability_margin_cm = 0.0;
   std::size_t support_changes = 0;        ///< robot support-mode changes
   std::size_t single_support_frames = 0;  ///< robot frames in single support

@@ -20,6 +20,14 @@ struct LiveImitationOptions {
   /// same time
   double blend_s = 2.0;
   double timeout_s = 10.0;  ///< [s] give up after this long without data (before or after frames)
+  /// When the stream carries no reference posture: calibrate on the mean of the first N frames
+  /// (the operator holds the T-pose meanwhile; these frames are not imitated and the robot's
+  /// configured T-pose is emitted); 0 calibrates on the first frame.
+  int calibrate_frames = 0;
+  /// After a stall, continue from the pose the robot holds (held or blended towards the stance)
+  /// and approach the live pose at the end-effector speed limits (ImitationPipeline::resumeFrom)
+  /// instead of jumping to it; false jumps.
+  bool blend_on_resume = true;
 };
 
 /// One configuration sent to the robot.
@@ -29,6 +37,8 @@ struct LiveOutput {
   bool stalled = false;        ///< emitted during a stall (held or blended)
   double blend = 0.0;          ///< 0 = last stable pose held, 1 = stance
   const Eigen::VectorXd* q{};  ///< the configuration, dim model.nq
+  bool calibrating = false;    ///< a calibration frame (calibrate_frames): the robot's T-pose
+  bool resuming = false;       ///< after a stall, still catching up with the live pose
 };
 
 struct LiveImitationResult {
@@ -41,6 +51,9 @@ struct LiveImitationResult {
   int64_t dropped_frames = 0;                 ///< frames the pipeline rejected (ImitationError)
   std::vector<std::string> dropped_messages;  ///< their errors (first 16)
   bool timed_out = false;                     ///< ended by timeout_s without data
+  int64_t calibration_frames = 0;             ///< frames averaged for the calibration
+  int64_t resumes = 0;                        ///< stalls the stream recovered from
+  int64_t resuming_outputs = 0;               ///< frames emitted while catching up
 };
 
 /// Runs the live loop on `receiver` (already bound). The pipeline is started on the first frame

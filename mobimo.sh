@@ -11,7 +11,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeig
   libboost-system-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev liburdfdom-headers-dev
   liboctomap-dev libnanoflann-dev libhdf5-dev nlohmann-json3-dev libpugixml-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libcpp-httplib-dev libsqlite3-dev libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
+  libcpp-httplib-dev libsqlite3-dev curl libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
   libmujoco-dev libqhull-dev libedf-dev libtorch-dev clang-format)
 
 usage() {
@@ -90,9 +90,36 @@ case "$cmd" in
     fi
     ;;
   bench)
+    # Every capability's benchmark, each printing one JSON object on stdout (progress on stderr).
+    # MOBIMO_BENCH_QUICK=1 skips the long ones (NAO map build, planner sweep).
     setup; build
-    "$build_dir/bin/mobimo" bench kinematics --robot models/omnirob.urdf --json
-    "$build_dir/bin/mobimo" bench kinematics --robot models/nao.urdf --chain r_sole:r_gripper --json
+    m="$build_dir/bin/mobimo"
+    out="$build_dir/bench"
+    mkdir -p "$out"
+    quick="${MOBIMO_BENCH_QUICK:-0}"
+    b() { echo "== mobimo $*" >&2; "$m" "$@"; }
+    b bench kinematics --robot models/omnirob.urdf --json
+    b bench kinematics --robot models/nao.urdf --chain r_sole:r_gripper --json
+    if [ -d "$here/../shared/data/mocap" ]; then b bench imitation --json; fi
+    b motor bench --json
+    b assist bench --objects 50,200,1000,2000 --seed 1 --json
+    b kb bench --writes 200 --json
+    b reach build --robot models/omnirob.urdf --root lwr_link_0 --tip tcp --mode arm \
+      --step default=0.5 --voxel 0.05 --out "$out/omnirob_rm.h5" --json
+    b reach invert "$out/omnirob_rm.h5" --out "$out/omnirob_irm.h5" --json
+    b reach eval "$out/omnirob_irm.h5" --grasps 200 --seed 1 --json
+    if [ "$quick" != 1 ]; then
+      b reach build --robot models/nao.urdf --root r_sole --tip r_gripper --mode double-support \
+        --step legs=0.2,arms=0.3 --voxel 0.02 --out "$out/nao_rm.h5" --json
+      b reach invert "$out/nao_rm.h5" --out "$out/nao_irm.h5" --json
+      b reach eval "$out/nao_irm.h5" --grasps 200 --seed 1 --json
+      for scene in collision_free liquid_transport cart_pulling; do
+        planners=bi2rrtstar,bi2rrtstar_faithful,ompl:RRTConnect,ompl:RRTstar
+        [ "$scene" = collision_free ] && planners=$planners,ompl:InformedRRTstar,ompl:BITstar
+        b bench plan --scene "scenes/plan/$scene.yaml" --planners "$planners" --runs 10 --time 10 \
+          --out "$out/plan_$scene.log" --report "$out/plan_$scene.html" --json
+      done
+    fi
     ;;
   format)
     find include src apps tests bench docs -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i ;;

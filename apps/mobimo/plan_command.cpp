@@ -19,7 +19,7 @@ struct PlanOptions {
   std::string scene, planner = "bi2rrtstar", out;
   double time_s = 5.0;
   std::uint64_t seed = 1;
-  bool faithful = false, json = false;
+  bool faithful = false, json = false, no_shortcut = false;
 };
 
 nlohmann::json poseJson(const core::Transform& t) {
@@ -40,6 +40,7 @@ int runPlan(const PlanOptions& o) {
   plan::RobotPlanningContext context(scene, popt);
   plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(*variant, !o.faithful);
   params.seed = o.seed;
+  if (o.no_shortcut) params.shortcut = false;
   plan::Bi2RrtStar planner(params);
   planner.setup(context.problem());
   const plan::PlannerStatus status = planner.solve(plan::timeLimit(o.time_s));
@@ -64,6 +65,9 @@ int runPlan(const PlanOptions& o) {
       {"cost", path.empty() ? nlohmann::json(nullptr) : nlohmann::json(stats.best_cost)},
       {"first_solution_s", stats.first_solution_s < 0 ? nlohmann::json(nullptr)
                                                       : nlohmann::json(stats.first_solution_s)},
+      {"tree_cost",
+       std::isfinite(stats.tree_cost) ? nlohmann::json(stats.tree_cost) : nlohmann::json(nullptr)},
+      {"shortcuts", stats.shortcuts},
       {"iterations", stats.iterations},
       {"nodes", stats.nodes},
       {"waypoints", path.size()},
@@ -132,6 +136,8 @@ void addPlanCommand(CLI::App& app, Context& context) {
   cmd->add_option("--seed", options->seed, "random seed");
   cmd->add_option("--out", options->out, "write the path (JSON) here");
   cmd->add_flag("--faithful", options->faithful, "the reference code's choices (no improvements)");
+  cmd->add_flag("--no-shortcut", options->no_shortcut,
+                "improved bi2rrtstar without shortcutting its best path (the tree's own path)");
   cmd->add_flag("--json", options->json, "print one JSON object");
   // SceneError and ProblemError are bad input: main() turns them into exit code 2.
   cmd->callback([options, &context] { context.exit_code = runPlan(*options); });

@@ -11,6 +11,8 @@
 #include <random>
 #include <stdexcept>
 
+#include <time.h>
+
 namespace mobimo::plan {
 
 TerminationCondition timeLimit(double seconds) {
@@ -18,6 +20,12 @@ TerminationCondition timeLimit(double seconds) {
                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                        std::chrono::duration<double>(seconds));
   return [end] { return std::chrono::steady_clock::now() >= end; };
+}
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 const char* toString(PlannerStatus status) {
@@ -82,6 +90,7 @@ Bi2RrtStarParams Bi2RrtStarParams::variant(RrtVariant v, bool improved) {
       break;
     case RrtVariant::Bi2RrtStar:
       p.bidirectional = true, p.informed = true, p.optimize = true;
+      p.shortcut = improved;
       break;
   }
   return p;
@@ -128,6 +137,13 @@ struct Extension {
   std::vector<Eigen::VectorXd> segments;
 };
 
+/// A path being shortened and its prismatic / revolute length.
+struct ShortPath {
+  std::vector<Eigen::VectorXd> q;
+  double p = 0, r = 0;
+  double cost() const { return q.empty() ? std::numeric_limits<double>::infinity() : p + r; }
+};
+
 struct Connection {
   int n0 = -1, n1 = -1;  ///< node in the start tree, node in the goal tree
 };
@@ -150,6 +166,12 @@ struct Bi2RrtStar::Impl {
   std::vector<int> p_dims, r_dims;
   std::vector<int> wrap_dims;
   Eigen::VectorXd goal_unwrapped;
+  /// Shortcut copy of the best path (improved mode), its cost and its prismatic/revolute parts.
+  std::vector<Eigen::VectorXd> short_path;
+  double short_cost = std::numeric_limits<double>::infinity(), short_p = 0, short_r = 0;
+  double reported_cost = std::numeric_limits<double>::infinity();
+  double cpu_time_s = 0;          ///< thread CPU time accumulated over solve() calls
+  ShortPath shortest, candidate;  ///< shortest path so far; newest tree path being shortened
 
   void init(const PlanningProblem& p) {
     problem = p;
@@ -193,6 +215,7 @@ struct Bi2RrtStar::Impl {
     if (!r_dims.empty()) ellipse_r.emplace(part(r_dims, s), part(r_dims, goal_unwrapped));
     best_cost = std::numeric_limits<double>::infinity();
     stats.best_cost = best_cost;
+    stats.tree_cost = best_cost;
   }
 
   int addNode(int t, const Eigen::VectorXd& q, int parent) {
@@ -391,12 +414,170 @@ struct Bi2RrtStar::Impl {
         best_cost = p + r;
         best_p = p;
         best_r = r;
-        stats.cost_history.emplace_back(now, best_cost);
       } else if (static_cast<int>(i) == best) {
         best_cost = p + r, best_p = p, best_r = r;
       }
     }
-    stats.best_cost = best_cost;
+    stats.tree_cost = best_cost;
+    if (params.shortcut && best >= 0 && best_cost < short_cost - 1e-12) adoptTreePath();
+    report(now);
+  }
+
+  /// Record the best cost (tree or shortcut path) when it improved.
+  void report(double now) {
+    const double c = std::min(best_cost, short_cost);
+    if (c < reported_cost - 1e-12) {
+      reported_cost = c;
+      stats.cost_history.emplace_back(now, c);
+    }
+    stats.best_cost = c;
+  }
+
+  /// Prismatic and revolute length of the bound the informed ellipsoids use.
+  std::pair<double, double> informedBound() const {
+    if (short_cost < best_cost) return {short_p, short_r};
+    return {best_p, best_r};
+  }
+
+  // ---- shortcutting (improved) ------------------------------------------------------------
+
+  std::vector<Eigen::VectorXd> treePath() const {
+    std::vector<Eigen::VectorXd> out;
+    if (best < 0) return out;
+    const Connection& c = connections[static_cast<std::size_t>(best)];
+    for (int n = c.n0; n >= 0; n = trees[0].nodes[static_cast<std::size_t>(n)].parent)
+      out.push_back(trees[0].nodes[static_cast<std::size_t>(n)].q);
+    std::reverse(out.begin(), out.end());
+    for (int n = c.n1; n >= 0; n = trees[1].nodes[static_cast<std::size_t>(n)].parent) {
+      const Eigen::VectorXd& q = trees[1].nodes[static_cast<std::size_t>(n)].q;
+      if (problem.space.distance(out.back(), q) > 1e-12) out.push_back(q);
+    }
+    return out;
+  }
+
+  void assign(ShortPath& sp, std::vector<Eigen::VectorXd> path) const {
+    sp.q = std::move(path);
+    sp.p = sp.r = 0;
+    for (std::size_t i = 1; i < sp.q.size(); ++i) {
+      const auto [ep, er] = problem.space.edgeCost(sp.q[i - 1], sp.q[i]);
+      sp.p += ep, sp.r += er;
+    }
+  }
+
+  void publishShortPath() {
+    short_path = shortest.q;
+    short_cost = shortest.cost(), short_p = shortest.p, short_r = shortest.r;
+  }
+
+  /// A new best tree path: shorten a copy of it next to the current shortest path (it may lie
+  /// in a better homotopy class than that one).
+  void adoptTreePath() {
+    assign(candidate, treePath());
+    if (candidate.cost() < shortest.cost()) {
+      shortest = candidate;
+      publishShortPath();
+    }
+  }
+
+  double edgeCostSum(const Eigen::VectorXd& x, const Eigen::VectorXd& y) const {
+    const auto [p, r] = problem.space.edgeCost(x, y);
+    return p + r;
+  }
+
+  std::vector<double> arcLengths(const std::vector<Eigen::VectorXd>& q) const {
+    std::vector<double> arc(q.size(), 0.0);
+    for (std::size_t i = 1; i < q.size(); ++i)
+      arc[i] = arc[i - 1] + problem.space.distance(q[i - 1], q[i]);
+    return arc;
+  }
+
+  /// One random shortcut: two points on the path (uniform in arc length), joined straight when
+  /// that is cheaper and every new edge is valid. True when the path got shorter.
+  bool tryShortcut(ShortPath& sp) {
+    const std::vector<Eigen::VectorXd>& path = sp.q;
+    const std::size_t m = path.size();
+    if (m < 3) return false;
+    const std::vector<double> arc = arcLengths(path);
+    std::uniform_real_distribution<double> u(0.0, arc.back());
+    double s1 = u(rng), s2 = u(rng);
+    if (s1 > s2) std::swap(s1, s2);
+    const auto locate = [&](double s) {
+      const auto i = static_cast<std::size_t>(
+          std::max<long>(0, std::upper_bound(arc.begin(), arc.end(), s) - arc.begin() - 1));
+      return std::min(i, m - 2);
+    };
+    const std::size_t i = locate(s1), j = locate(s2);
+    if (i == j) return false;
+    const auto point = [&](std::size_t k, double s) {
+      const double len = arc[k + 1] - arc[k];
+      const double t = len > 0 ? std::clamp((s - arc[k]) / len, 0.0, 1.0) : 0.0;
+      return problem.space.interpolate(path[k], path[k + 1], t);
+    };
+    const Eigen::VectorXd qa = point(i, s1), qb = point(j, s2);
+    double old_cost = edgeCostSum(qa, path[i + 1]) + edgeCostSum(path[j], qb);
+    for (std::size_t k = i + 1; k < j; ++k) old_cost += edgeCostSum(path[k], path[k + 1]);
+    if (edgeCostSum(qa, qb) >= old_cost - 1e-9) return false;
+    if (!problem.is_valid(qa) || !problem.is_valid(qb) || !edgeValid(qa, qb) ||
+        !edgeValid(path[i], qa) || !edgeValid(qb, path[j + 1]))
+      return false;
+    std::vector<Eigen::VectorXd> out(path.begin(), path.begin() + static_cast<long>(i) + 1);
+    if (problem.space.distance(out.back(), qa) > 1e-9) out.push_back(qa);
+    if (problem.space.distance(qb, path[j + 1]) > 1e-9) out.push_back(qb);
+    out.insert(out.end(), path.begin() + static_cast<long>(j) + 1, path.end());
+    assign(sp, std::move(out));
+    ++stats.shortcuts;
+    return true;
+  }
+
+  /// Partial shortcut (one coordinate): between two waypoints, coordinate d moves linearly in
+  /// arc length while the others keep their values; removes the detours of single joints.
+  bool tryPartialShortcut(ShortPath& sp) {
+    const std::size_t m = sp.q.size();
+    if (m < 3) return false;
+    std::uniform_int_distribution<std::size_t> pick(0, m - 1);
+    std::size_t i = pick(rng), j = pick(rng);
+    if (i > j) std::swap(i, j);
+    if (j < i + 2) return false;
+    std::uniform_int_distribution<int> dim(0, problem.space.dim() - 1);
+    const int d = dim(rng);
+    const std::vector<double> arc = arcLengths(sp.q);
+    const double span = arc[j] - arc[i];
+    if (span <= 0) return false;
+    const double delta = problem.space.difference(sp.q[i], sp.q[j])[d];
+    std::vector<Eigen::VectorXd> out = sp.q;
+    for (std::size_t k = i + 1; k < j; ++k) {
+      out[k][d] = sp.q[i][d] + delta * (arc[k] - arc[i]) / span;
+      problem.space.normalize(out[k]);
+    }
+    double old_cost = 0, new_cost = 0;
+    for (std::size_t k = i; k < j; ++k) {
+      old_cost += edgeCostSum(sp.q[k], sp.q[k + 1]);
+      new_cost += edgeCostSum(out[k], out[k + 1]);
+    }
+    if (new_cost >= old_cost - 1e-9) return false;
+    for (std::size_t k = i + 1; k < j; ++k)
+      if (!problem.space.inBounds(out[k]) || !problem.is_valid(out[k])) return false;
+    for (std::size_t k = i; k < j; ++k)
+      if (!edgeValid(out[k], out[k + 1])) return false;
+    assign(sp, std::move(out));
+    ++stats.shortcuts;
+    return true;
+  }
+
+  void refineShortcut(double now) {
+    if (shortest.q.empty()) return;
+    std::uniform_int_distribution<int> coin(0, 1);
+    for (int k = 0; k < params.shortcut_attempts; ++k) {
+      // alternate between the shortest path and the newest tree path while it is worse
+      ShortPath& sp = !candidate.q.empty() && k % 2 == 1 ? candidate : shortest;
+      if (coin(rng) ? tryShortcut(sp) : tryPartialShortcut(sp)) {
+        if (&sp == &candidate && candidate.cost() < shortest.cost()) shortest = candidate;
+      }
+    }
+    if (shortest.cost() < short_cost - 1e-12) {
+      publishShortPath();
+      report(now);
+    }
   }
 
   void addConnection(int t, int node_t, int node_other) {
@@ -422,15 +603,16 @@ struct Bi2RrtStar::Impl {
     }
     if (best >= 0 && params.informed) {
       const bool uniform = params.improved;
+      const auto [bound_p, bound_r] = informedBound();
       for (int attempt = 0; attempt < 200; ++attempt) {
         Eigen::VectorXd q(problem.space.dim());
         if (ellipse_p) {
-          const Eigen::VectorXd s = ellipse_p->sample(best_p, rng, uniform);
+          const Eigen::VectorXd s = ellipse_p->sample(bound_p, rng, uniform);
           for (std::size_t i = 0; i < p_dims.size(); ++i)
             q[p_dims[i]] = s[static_cast<Eigen::Index>(i)];
         }
         if (ellipse_r) {
-          const Eigen::VectorXd s = ellipse_r->sample(best_r, rng, uniform);
+          const Eigen::VectorXd s = ellipse_r->sample(bound_r, rng, uniform);
           for (std::size_t i = 0; i < r_dims.size(); ++i)
             q[r_dims[i]] = s[static_cast<Eigen::Index>(i)];
         }
@@ -445,6 +627,9 @@ struct Bi2RrtStar::Impl {
 
   void iterate(const std::function<double()>& clock) {
     ++stats.iterations;
+    if (params.shortcut && params.shortcut_period > 0 &&
+        stats.iterations % params.shortcut_period == 0)
+      refineShortcut(clock());
     const Eigen::VectorXd q_rand = sample();
     const bool solved = best >= 0;
     const bool optimize = params.optimize && (params.optimize_before_solution || solved);
@@ -506,7 +691,13 @@ PlannerStatus Bi2RrtStar::solve(const TerminationCondition& stop) {
   const std::function<double()> clock = [&] {
     return base + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  while (!stop()) impl_->iterate(clock);
+  const double cpu0 = threadCpuSeconds(), cpu_base = impl_->cpu_time_s;
+  while (!stop()) {
+    impl_->iterate(clock);
+    if (impl_->best >= 0 && impl_->stats.first_solution_cpu_s < 0)
+      impl_->stats.first_solution_cpu_s = cpu_base + threadCpuSeconds() - cpu0;
+  }
+  impl_->cpu_time_s = cpu_base + threadCpuSeconds() - cpu0;
   impl_->stats.solve_time_s =
       base + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return impl_->best >= 0 ? PlannerStatus::Solved : PlannerStatus::Timeout;
@@ -521,17 +712,9 @@ bool Bi2RrtStar::hasSolution() const {
 }
 
 std::vector<Eigen::VectorXd> Bi2RrtStar::path() const {
-  std::vector<Eigen::VectorXd> out;
-  if (!hasSolution()) return out;
-  const Connection& c = impl_->connections[static_cast<std::size_t>(impl_->best)];
-  for (int n = c.n0; n >= 0; n = impl_->trees[0].nodes[static_cast<std::size_t>(n)].parent)
-    out.push_back(impl_->trees[0].nodes[static_cast<std::size_t>(n)].q);
-  std::reverse(out.begin(), out.end());
-  for (int n = c.n1; n >= 0; n = impl_->trees[1].nodes[static_cast<std::size_t>(n)].parent) {
-    const Eigen::VectorXd& q = impl_->trees[1].nodes[static_cast<std::size_t>(n)].q;
-    if (impl_->problem.space.distance(out.back(), q) > 1e-12) out.push_back(q);
-  }
-  return out;
+  if (!hasSolution()) return {};
+  if (impl_->short_cost < impl_->best_cost) return impl_->short_path;
+  return impl_->treePath();
 }
 
 const PlannerStatistics& Bi2RrtStar::statistics() const {

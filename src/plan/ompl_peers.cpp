@@ -14,6 +14,7 @@
 #include <ompl/base/spaces/constraint/ProjectedStateSpace.h>
 #include <ompl/config.h>
 #include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/rrt/InformedRRTstar.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
@@ -264,14 +265,17 @@ OmplPeerResult solveWithOmpl(RobotPlanningContext& context, OmplPlanner planner,
 
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   pdef->setStartAndGoalStates(start, goal);
-  pdef->setOptimizationObjective(
-      std::make_shared<PrismaticRevoluteLength>(si, cs.prismatic, access));
+  const auto objective = std::make_shared<PrismaticRevoluteLength>(si, cs.prismatic, access);
+  pdef->setOptimizationObjective(objective);
   Clock::time_point t0 = Clock::now();
-  pdef->setIntermediateSolutionCallback(
-      [&result, &t0](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost c) {
-        result.cost_history.emplace_back(std::chrono::duration<double>(Clock::now() - t0).count(),
-                                         c.value());
-      });
+  double cpu0 = 0;
+  pdef->setIntermediateSolutionCallback([&result, &t0, &cpu0](const ob::Planner*,
+                                                              const std::vector<const ob::State*>&,
+                                                              const ob::Cost c) {
+    if (result.cost_history.empty()) result.first_solution_cpu_s = threadCpuSeconds() - cpu0;
+    result.cost_history.emplace_back(std::chrono::duration<double>(Clock::now() - t0).count(),
+                                     c.value());
+  });
 
   ob::PlannerPtr p;
   switch (planner) {
@@ -303,8 +307,10 @@ OmplPeerResult solveWithOmpl(RobotPlanningContext& context, OmplPlanner planner,
   if (auto* q = dynamic_cast<og::RRTstar*>(p.get())) result.range = q->getRange();
 
   t0 = Clock::now();
+  cpu0 = threadCpuSeconds();
   const ob::PlannerStatus status = p->solve(ob::timedPlannerTerminationCondition(options.time_s));
   result.solve_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double solve_cpu_s = threadCpuSeconds() - cpu0;
   {
     ob::PlannerData data(si);
     p->getPlannerData(data);
@@ -341,8 +347,23 @@ OmplPeerResult solveWithOmpl(RobotPlanningContext& context, OmplPlanner planner,
     }
   }
   result.cost = pathCost(cs, result.path);
-  if (result.cost_history.empty())
+  if (options.simplify_s > 0 && !css) {
+    og::PathGeometric copy(*solution->as<og::PathGeometric>());
+    og::PathSimplifier simplifier(si, pdef->getGoal(), objective);
+    const Clock::time_point ts = Clock::now();
+    simplifier.simplify(copy, options.simplify_s);
+    result.simplify_time_s = std::chrono::duration<double>(Clock::now() - ts).count();
+    const std::vector<ob::State*>& simple = copy.getStates();
+    result.simplified_path.push_back(access.vector(simple.front()));
+    for (std::size_t i = 1; i < simple.size(); ++i)
+      appendStraight(cs, access.vector(simple[i - 1]), access.vector(simple[i]),
+                     result.simplified_path);
+    result.simplified_cost = pathCost(cs, result.simplified_path);
+  }
+  if (result.cost_history.empty()) {  // RRTConnect: its one solution ends the solve call
     result.cost_history.emplace_back(result.solve_time_s, result.cost);
+    result.first_solution_cpu_s = solve_cpu_s;
+  }
   result.first_solution_s = result.cost_history.front().first;
   return result;
 }

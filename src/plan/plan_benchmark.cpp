@@ -29,18 +29,140 @@ namespace ob = ompl::base;
 
 /// One run of one planner.
 struct RunRecord {
+  std::string planner;
+  int run = 0, shard = 0;
   std::uint64_t seed = 0;
   ob::PlannerStatus::StatusType status = ob::PlannerStatus::UNKNOWN;
   bool solved = false;  ///< exact solution returned
   bool valid = false;   ///< the returned path passes validatePath
   std::string invalid_reason;
   double first_solution_s = std::numeric_limits<double>::quiet_NaN();
-  double cost = std::numeric_limits<double>::quiet_NaN();  ///< at the budget
+  double first_solution_cpu_s = std::numeric_limits<double>::quiet_NaN();  ///< thread CPU
+  double cost = std::numeric_limits<double>::quiet_NaN();                  ///< at the budget
+  double tree_cost = std::numeric_limits<double>::quiet_NaN();  ///< ours: without shortcuts
+  /// OMPL (plain space): og::PathSimplifier after the budget, if its path passes validatePath
+  double simplified_cost = std::numeric_limits<double>::quiet_NaN();
+  double simplify_time_s = std::numeric_limits<double>::quiet_NaN();
   double time_s = 0;
+  long iterations = 0;
   double max_violation = 0;
   std::size_t nodes = 0, waypoints = 0;
   std::vector<std::pair<double, double>> history;  ///< (time, best cost)
+  nlohmann::json deviation;                        ///< along the path (constrained scenes)
 };
+
+double jsonNumber(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_number()) return std::numeric_limits<double>::quiet_NaN();
+  return j[key].get<double>();
+}
+
+nlohmann::json toJson(const RunRecord& r) {
+  const auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& [t, c] : r.history) history.push_back({t, c});
+  return {{"planner", r.planner},
+          {"run", r.run},
+          {"seed", r.seed},
+          {"shard", r.shard},
+          {"status", static_cast<int>(r.status)},
+          {"solved", r.solved},
+          {"valid", r.valid},
+          {"invalid_reason", r.invalid_reason},
+          {"first_solution_s", num(r.first_solution_s)},
+          {"first_solution_cpu_s", num(r.first_solution_cpu_s)},
+          {"cost", num(r.cost)},
+          {"tree_cost", num(r.tree_cost)},
+          {"simplified_cost", num(r.simplified_cost)},
+          {"simplify_time_s", num(r.simplify_time_s)},
+          {"time_s", r.time_s},
+          {"iterations", r.iterations},
+          {"nodes", r.nodes},
+          {"waypoints", r.waypoints},
+          {"max_violation", r.max_violation},
+          {"history", history},
+          {"deviation", r.deviation}};
+}
+
+RunRecord fromJson(const nlohmann::json& j) {
+  RunRecord r;
+  r.planner = j.at("planner").get<std::string>();
+  r.run = j.at("run").get<int>();
+  r.seed = j.at("seed").get<std::uint64_t>();
+  r.shard = j.value("shard", 0);
+  r.status = static_cast<ob::PlannerStatus::StatusType>(j.at("status").get<int>());
+  r.solved = j.at("solved").get<bool>();
+  r.valid = j.at("valid").get<bool>();
+  r.invalid_reason = j.value("invalid_reason", std::string());
+  r.first_solution_s = jsonNumber(j, "first_solution_s");
+  r.first_solution_cpu_s = jsonNumber(j, "first_solution_cpu_s");
+  r.cost = jsonNumber(j, "cost");
+  r.tree_cost = jsonNumber(j, "tree_cost");
+  r.simplified_cost = jsonNumber(j, "simplified_cost");
+  r.simplify_time_s = jsonNumber(j, "simplify_time_s");
+  r.time_s = j.at("time_s").get<double>();
+  r.iterations = j.value("iterations", 0L);
+  r.nodes = j.value("nodes", std::size_t{0});
+  r.waypoints = j.value("waypoints", std::size_t{0});
+  r.max_violation = j.value("max_violation", 0.0);
+  for (const nlohmann::json& h : j.at("history"))
+    r.history.emplace_back(h.at(0).get<double>(), h.at(1).get<double>());
+  r.deviation = j.value("deviation", nlohmann::json());
+  return r;
+}
+
+/// Displacement of the constrained task coordinates at `samples` points evenly spaced in joint
+/// distance along the (unwrapped) path: {coordinates, s, values: [[dx_i per coordinate]...]}.
+nlohmann::json deviationProfile(RobotPlanningContext& context,
+                                const std::vector<Eigen::VectorXd>& path, int samples) {
+  const auto& c = context.constraint();
+  if (!c || !c->any() || path.size() < 2) return nullptr;
+  static const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  nlohmann::json coords = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i)
+    if (c->t_cc[static_cast<std::size_t>(i)]) coords.push_back(names[i]);
+  std::vector<double> arc(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i)
+    arc[i] = arc[i - 1] + (path[i] - path[i - 1]).norm();
+  nlohmann::json s = nlohmann::json::array(), values = nlohmann::json::array();
+  std::size_t seg = 0;
+  for (int k = 0; k < samples; ++k) {
+    const double f = static_cast<double>(k) / (samples - 1);
+    const double target = f * arc.back();
+    while (seg + 2 < path.size() && arc[seg + 1] < target) ++seg;
+    const double len = arc[seg + 1] - arc[seg];
+    const double t = len > 0 ? std::clamp((target - arc[seg]) / len, 0.0, 1.0) : 0.0;
+    const Eigen::VectorXd q = path[seg] + t * (path[seg + 1] - path[seg]);
+    const core::Vector6d dx = taskDisplacement(c->frame, context.eePose(q));
+    nlohmann::json row = nlohmann::json::array();
+    for (int i = 0; i < 6; ++i)
+      if (c->t_cc[static_cast<std::size_t>(i)]) row.push_back(dx[i]);
+    s.push_back(f);
+    values.push_back(row);
+  }
+  return {{"coordinates", coords}, {"s", s}, {"values", values}};
+}
+
+/// Our planner for a benchmark name: a variant, "_faithful" (seed's choices), "_noshortcut".
+std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
+  std::string base = name;
+  bool faithful = false, no_shortcut = false;
+  const auto strip = [&](const std::string& suffix, bool& flag) {
+    if (base.size() > suffix.size() &&
+        base.compare(base.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      base.resize(base.size() - suffix.size());
+      flag = true;
+    }
+  };
+  strip("_faithful", faithful);
+  strip("_noshortcut", no_shortcut);
+  const auto variant = rrtVariantFromString(base);
+  if (!variant) return std::nullopt;
+  Bi2RrtStarParams p = Bi2RrtStarParams::variant(*variant, !faithful);
+  if (no_shortcut) p.shortcut = false;
+  return p;
+}
 
 struct PlannerRecord {
   std::string name;
@@ -194,10 +316,18 @@ void writeLog(const std::string& path, const scene::Scene& scene,
 }  // namespace
 
 const std::vector<std::string>& benchmarkPlannerNames() {
-  static const std::vector<std::string> names = {
-      "bi2rrtstar",           "birrtstar",   "informed_rrtstar", "rrtstar",
-      "rrt_connect",          "rrt",         "ompl:RRTConnect",  "ompl:RRTstar",
-      "ompl:InformedRRTstar", "ompl:BITstar"};
+  static const std::vector<std::string> names = {"bi2rrtstar",
+                                                 "bi2rrtstar_faithful",
+                                                 "bi2rrtstar_noshortcut",
+                                                 "birrtstar",
+                                                 "informed_rrtstar",
+                                                 "rrtstar",
+                                                 "rrt_connect",
+                                                 "rrt",
+                                                 "ompl:RRTConnect",
+                                                 "ompl:RRTstar",
+                                                 "ompl:InformedRRTstar",
+                                                 "ompl:BITstar"};
   return names;
 }
 
@@ -222,67 +352,98 @@ std::vector<std::string> parsePlannerList(const std::string& list) {
   return out;
 }
 
-nlohmann::json runPlanBenchmark(const scene::Scene& scene, const std::vector<std::string>& planners,
-                                int runs, double time_s, std::uint64_t seed,
-                                const std::string& log_path, const BenchmarkProgress& progress) {
-  if (runs < 1) throw std::invalid_argument("runs must be at least 1");
-  if (!(time_s > 0)) throw std::invalid_argument("time must be positive");
-  for (const std::string& name : planners) parsePlannerList(name);  // validates
-  const std::time_t started = std::time(nullptr);
-  const Clock::time_point t_begin = Clock::now();
+namespace {
 
+void checkOptions(const PlanBenchmarkOptions& o) {
+  if (o.runs < 1) throw std::invalid_argument("runs must be at least 1");
+  if (!(o.time_s > 0)) throw std::invalid_argument("time must be positive");
+  if (o.iterations < 0) throw std::invalid_argument("iterations must not be negative");
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw std::invalid_argument("shard index must be in [0, shard count)");
+  if (o.planners.empty()) throw std::invalid_argument("no planners given");
+  for (const std::string& name : o.planners) parsePlannerList(name);  // validates
+}
+
+RobotPlanningContext makeContext(const scene::Scene& scene, std::uint64_t seed) {
   RobotProblemOptions popt;
   popt.seed = seed;
-  RobotPlanningContext context(scene, popt);  // same roots and collision world for all
+  return RobotPlanningContext(scene, popt);  // same roots and collision world for all
+}
+
+}  // namespace
+
+nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
+                                       const PlanBenchmarkOptions& options) {
+  checkOptions(options);
+  RobotPlanningContext context = makeContext(scene, options.seed);
   const PlanningProblem problem = context.problem();
+  // faithful planners get the faithful retraction (and no angle wrap), on the same roots
+  std::optional<RobotPlanningContext> faithful_context;
+  PlanningProblem faithful_problem;
+  for (const std::string& name : options.planners)
+    if (const auto ours = ourParams(name); ours && !ours->improved && !faithful_context) {
+      faithful_context.emplace(scene, [&] {
+        RobotProblemOptions popt;
+        popt.seed = options.seed;
+        popt.improved = false;
+        return popt;
+      }());
+      faithful_problem = faithful_context->problem();
+      faithful_problem.start = problem.start;
+      faithful_problem.goal = problem.goal;
+    }
   PathValidationOptions vopt;
   vopt.resolution = problem.edge_resolution;
 
-  std::vector<PlannerRecord> records;
-  for (const std::string& name : planners) {
-    PlannerRecord rec;
-    rec.name = name;
-    const auto variant = rrtVariantFromString(name);
-    const auto ompl_planner = omplPlannerFromString(name);
-    if (variant) {
-      const Bi2RrtStarParams params = Bi2RrtStarParams::variant(*variant, true);
-      rec.common["library"] = "mobimo";
-      rec.common["mode"] = "improved";
-      rec.common["step"] = logNumber(params.step);
-      rec.common["goal_bias"] = logNumber(params.goal_bias);
-    } else {
-      rec.common["library"] = "OMPL " + omplVersion();
-    }
-    rec.common["edge_resolution"] = logNumber(problem.edge_resolution);
-    for (int run = 0; run < runs; ++run) {
+  nlohmann::json records = nlohmann::json::array();
+  for (int run = options.shard_index; run < options.runs; run += options.shard_count) {
+    for (const std::string& name : options.planners) {
+      const auto ours = ourParams(name);
+      const auto ompl_planner = omplPlannerFromString(name);
       RunRecord r;
-      r.seed = seed + static_cast<std::uint64_t>(run);
+      r.planner = name;
+      r.run = run;
+      r.shard = options.shard_index;
+      r.seed = options.seed + static_cast<std::uint64_t>(run);
       std::vector<Eigen::VectorXd> path;
       try {
-        if (variant) {
-          Bi2RrtStarParams params = Bi2RrtStarParams::variant(*variant, true);
+        if (ours) {
+          Bi2RrtStarParams params = *ours;
           params.seed = r.seed;
           Bi2RrtStar planner(params);
-          planner.setup(problem);
+          planner.setup(params.improved ? problem : faithful_problem);
+          TerminationCondition stop = timeLimit(options.time_s);
+          if (options.iterations > 0)
+            stop = [left = options.iterations]() mutable { return left-- <= 0; };
           const Clock::time_point t0 = Clock::now();
-          const PlannerStatus status = planner.solve(timeLimit(time_s));
+          const PlannerStatus status = planner.solve(stop);
           r.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
           const PlannerStatistics& stats = planner.statistics();
           r.status = omplStatus(status);
           r.solved = status == PlannerStatus::Solved;
           r.nodes = stats.nodes;
+          r.iterations = stats.iterations;
           r.history = stats.cost_history;
           if (r.solved) {
             r.first_solution_s = stats.first_solution_s;
+            r.first_solution_cpu_s = stats.first_solution_cpu_s;
             r.cost = stats.best_cost;
+            r.tree_cost = stats.tree_cost;
             path = planner.path();
             unwrap(context.space(), path);
           }
         } else {
           OmplPeerOptions oopt;
-          oopt.time_s = time_s;
+          oopt.time_s = options.time_s;
           oopt.seed = static_cast<std::uint32_t>(r.seed);
+          oopt.simplify_s = 1.0;
           const OmplPeerResult o = solveWithOmpl(context, *ompl_planner, oopt);
+          if (!o.simplified_path.empty()) {
+            const PathValidation v = validatePath(context.model(), context.world(), scene.ee_link,
+                                                  context.constraint(), o.simplified_path, vopt);
+            if (v.valid) r.simplified_cost = o.simplified_cost;
+            r.simplify_time_s = o.simplify_time_s;
+          }
           r.time_s = o.solve_time_s;
           r.status = omplStatus(o.status);
           r.solved = o.status == PlannerStatus::Solved;
@@ -290,12 +451,10 @@ nlohmann::json runPlanBenchmark(const scene::Scene& scene, const std::vector<std
           r.history = o.cost_history;
           if (r.solved) {
             r.first_solution_s = o.first_solution_s;
+            r.first_solution_cpu_s = o.first_solution_cpu_s;
             r.cost = o.cost;
+            r.tree_cost = o.cost;
             path = o.path;
-          }
-          if (run == 0) {
-            rec.common["space"] = o.projected ? "ProjectedStateSpace" : "RealVectorStateSpace";
-            if (o.range > 0) rec.common["range"] = logNumber(o.range);
           }
         }
       } catch (const std::exception& e) {
@@ -309,58 +468,154 @@ nlohmann::json runPlanBenchmark(const scene::Scene& scene, const std::vector<std
         r.invalid_reason = v.reason;
         r.max_violation = v.max_constraint_violation;
         r.waypoints = path.size();
+        r.deviation = deviationProfile(context, path, 51);
       }
-      if (progress) {
+      if (options.progress) {
         std::ostringstream line;
-        line << scene.name << " " << name << " run " << run + 1 << "/" << runs << ": "
+        line << scene.name << " " << name << " run " << run + 1 << "/" << options.runs << ": "
              << ob::PlannerStatus(r.status).asString();
         if (r.solved)
           line << ", first " << r.first_solution_s << " s, cost " << r.cost
                << (r.valid ? "" : ", INVALID (" + r.invalid_reason + ")");
-        progress(line.str());
+        options.progress(line.str());
       }
-      rec.runs.push_back(std::move(r));
+      nlohmann::json record = toJson(r);
+      if (options.on_record) options.on_record(record);
+      records.push_back(std::move(record));
     }
-    records.push_back(std::move(rec));
   }
-  const double total_s = std::chrono::duration<double>(Clock::now() - t_begin).count();
+  return records;
+}
 
-  nlohmann::json result = {
-      {"scene", scene.name}, {"runs", runs}, {"time_s", time_s}, {"seed", seed}, {"log", log_path}};
+nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
+                                      const PlanBenchmarkOptions& options,
+                                      const nlohmann::json& records,
+                                      const PlanBenchmarkOutputs& outputs) {
+  checkOptions(options);
+  // per planner, runs ordered by index (one record per run index; a repeated index keeps the
+  // first record)
+  std::vector<PlannerRecord> planners;
+  for (const std::string& name : options.planners) {
+    PlannerRecord rec;
+    rec.name = name;
+    std::map<int, RunRecord> by_run;
+    for (const nlohmann::json& j : records)
+      if (j.at("planner").get<std::string>() == name) {
+        RunRecord r = fromJson(j);
+        by_run.emplace(r.run, std::move(r));
+      }
+    for (auto& [run, r] : by_run) rec.runs.push_back(std::move(r));
+    if (const auto ours = ourParams(name)) {
+      rec.common["library"] = "mobimo";
+      rec.common["mode"] = ours->improved ? "improved" : "faithful";
+      rec.common["shortcut"] = ours->shortcut ? "1" : "0";
+      rec.common["step"] = logNumber(ours->step);
+      rec.common["goal_bias"] = logNumber(ours->goal_bias);
+      if (options.iterations > 0) rec.common["iterations"] = std::to_string(options.iterations);
+    } else {
+      rec.common["library"] = "OMPL " + omplVersion();
+      const bool projected =
+          scene.constraint.has_value() && (name == "ompl:RRTConnect" || name == "ompl:RRTstar");
+      rec.common["space"] = projected ? "ProjectedStateSpace" : "RealVectorStateSpace";
+    }
+    planners.push_back(std::move(rec));
+  }
+
+  int shards = options.shard_count;  // merged records name the shard that planned them
+  for (const nlohmann::json& j : records) shards = std::max(shards, j.value("shard", 0) + 1);
+  nlohmann::json result = {{"scene", scene.name},      {"runs", options.runs},
+                           {"time_s", options.time_s}, {"seed", options.seed},
+                           {"log", outputs.log_path},  {"shards", shards}};
+  if (options.iterations > 0) result["iterations"] = options.iterations;
+  if (scene.constraint) {
+    static const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+    nlohmann::json coords = nlohmann::json::array(), lower = coords, upper = coords;
+    for (std::size_t i = 0; i < 6; ++i)
+      if (scene.constraint->t_cc[i]) {
+        coords.push_back(names[i]);
+        lower.push_back(scene.constraint->bounds[i][0]);
+        upper.push_back(scene.constraint->bounds[i][1]);
+      }
+    result["constraint"] = {{"coordinates", coords}, {"lower", lower}, {"upper", upper}};
+  }
+  if (!outputs.report_path.empty()) result["report"] = outputs.report_path;
   nlohmann::json list = nlohmann::json::array();
-  for (const PlannerRecord& rec : records) {
-    std::vector<double> first, cost;
+  for (const PlannerRecord& rec : planners) {
+    std::vector<double> first, first_cpu, cost, tree_cost, simplified;
     int invalid = 0, successes = 0;
     for (const RunRecord& r : rec.runs) {
       if (r.solved && !r.valid) ++invalid;
       if (!(r.solved && r.valid)) continue;
       ++successes;
       first.push_back(r.first_solution_s);
+      if (std::isfinite(r.first_solution_cpu_s)) first_cpu.push_back(r.first_solution_cpu_s);
       cost.push_back(r.cost);
+      if (std::isfinite(r.tree_cost)) tree_cost.push_back(r.tree_cost);
+      if (std::isfinite(r.simplified_cost)) simplified.push_back(r.simplified_cost);
     }
-    nlohmann::json entry = {{"name", rec.name},
-                            {"success_rate", static_cast<double>(successes) / runs},
-                            {"first_solution_s_median", numberOrNull(median(first))},
-                            {"cost_at_budget_median", numberOrNull(median(cost))},
-                            {"invalid_paths", invalid},
-                            {"successes", successes}};
+    const int done = static_cast<int>(rec.runs.size());
+    nlohmann::json entry = {
+        {"name", rec.name},
+        {"success_rate", done > 0 ? static_cast<double>(successes) / done : 0.0},
+        {"first_solution_s_median", numberOrNull(median(first))},
+        {"first_solution_cpu_s_median", numberOrNull(median(first_cpu))},
+        {"cost_at_budget_median", numberOrNull(median(cost))},
+        {"tree_cost_at_budget_median", numberOrNull(median(tree_cost))},
+        {"simplified_cost_median", numberOrNull(median(simplified))},
+        {"invalid_paths", invalid},
+        {"successes", successes},
+        {"runs_done", done}};
     if (rec.common.count("space")) entry["space"] = rec.common.at("space");
+    if (rec.common.count("mode")) entry["mode"] = rec.common.at("mode");
     list.push_back(entry);
   }
   result["planners"] = list;
 
-  if (!log_path.empty()) {
+  if (!outputs.log_path.empty()) {
+    const PlanningProblem problem = makeContext(scene, options.seed).problem();
     std::ostringstream setup;
     setup << "mobimo plan benchmark\nscene " << scene.name << " (" << scene.source << ")\n"
           << "robot " << scene.robot_path << ", end effector " << scene.ee_link << "\n"
           << "cost: prismatic + revolute path length; edge checks every " << problem.edge_resolution
           << " of joint distance; validity: joint limits, "
-          << "collision world" << (context.constraint() ? ", task bounds" : "") << "\n"
+          << "collision world" << (scene.constraint ? ", task bounds" : "") << "\n"
           << "every returned path re-checked by mobimo::plan::validatePath\n"
-          << "seed of run i = " << seed << " + i (OMPL: ompl::RNG::setSeed before each run)\n";
-    writeLog(log_path, scene, records, runs, time_s, seed, started, total_s, setup.str());
+          << "seed of run i = " << options.seed
+          << " + i (OMPL: ompl::RNG::setSeed before each run)\n"
+          << "runs sharded over " << options.shard_count << " process(es): run i on shard i mod "
+          << options.shard_count << "\n";
+    int runs_done = 0;
+    for (const PlannerRecord& p : planners)
+      runs_done = std::max(runs_done, static_cast<int>(p.runs.size()));
+    writeLog(outputs.log_path, scene, planners, runs_done, options.time_s, options.seed,
+             outputs.started != 0 ? outputs.started : std::time(nullptr), outputs.total_s,
+             setup.str());
+  }
+  if (!outputs.report_path.empty()) {
+    std::ofstream out(outputs.report_path);
+    if (!out) throw std::invalid_argument(outputs.report_path + ": cannot write the report");
+    out << planBenchmarkReportHtml(result, records);
   }
   return result;
+}
+
+nlohmann::json runPlanBenchmark(const scene::Scene& scene, const std::vector<std::string>& planners,
+                                int runs, double time_s, std::uint64_t seed,
+                                const std::string& log_path, const BenchmarkProgress& progress) {
+  PlanBenchmarkOptions options;
+  options.planners = planners;
+  options.runs = runs;
+  options.time_s = time_s;
+  options.seed = seed;
+  options.progress = progress;
+  checkOptions(options);
+  PlanBenchmarkOutputs outputs;
+  outputs.log_path = log_path;
+  outputs.started = std::time(nullptr);
+  const Clock::time_point t0 = Clock::now();
+  const nlohmann::json records = runPlanBenchmarkRecords(scene, options);
+  outputs.total_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return summarizePlanBenchmark(scene, options, records, outputs);
 }
 
 }  // namespace mobimo::plan

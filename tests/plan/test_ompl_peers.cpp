@@ -83,7 +83,29 @@ TEST(OmplPeers, EveryPeerSolvesCollisionFreeScene) {
     // the objective OMPL optimized is the cost we report (up to wrap subdivision)
     EXPECT_NEAR(r.cost_history.back().second, r.cost, 1e-6 * r.cost) << plan::toString(p);
     EXPECT_GT(r.nodes, 1u);
+    EXPECT_GE(r.first_solution_cpu_s, 0.0);
+    EXPECT_TRUE(r.simplified_path.empty());  // only on request
   }
+}
+
+TEST(OmplPeers, SimplifiedSolutionIsValidAndNoLonger) {
+  const scene::Scene s = loadPlanScene("collision_free");
+  plan::RobotPlanningContext context(s);
+  plan::OmplPeerOptions options;
+  options.time_s = 0.5;
+  options.seed = 4;
+  options.simplify_s = 0.5;
+  const plan::OmplPeerResult r =
+      plan::solveWithOmpl(context, plan::OmplPlanner::RrtConnect, options);
+  ASSERT_EQ(r.status, plan::PlannerStatus::Solved);
+  ASSERT_GE(r.simplified_path.size(), 2u);
+  EXPECT_LT((r.simplified_path.front() - context.start()).norm(), 1e-9);
+  EXPECT_LT((r.simplified_path.back() - context.goal()).norm(), 1e-9);
+  const plan::PathValidation v = validate(context, r.simplified_path);
+  EXPECT_TRUE(v.valid) << v.reason;
+  EXPECT_NEAR(r.simplified_cost, plan::pathCost(context.space(), r.simplified_path), 1e-9);
+  EXPECT_LE(r.simplified_cost, r.cost + 1e-9);
+  EXPECT_GT(r.simplify_time_s, 0.0);
 }
 
 TEST(OmplPeers, ConstrainedPeersNeverReturnInvalidPaths) {

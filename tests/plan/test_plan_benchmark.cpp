@@ -35,7 +35,8 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 
 TEST(PlanBenchmark, PlannerListParsing) {
   EXPECT_EQ(plan::parsePlannerList("bi2rrtstar, ompl:RRTstar").size(), 2u);
-  EXPECT_EQ(plan::parsePlannerList("all").size(), 10u);
+  EXPECT_EQ(plan::parsePlannerList("all").size(), 12u);
+  EXPECT_EQ(plan::parsePlannerList("bi2rrtstar_faithful,bi2rrtstar_noshortcut").size(), 2u);
   EXPECT_THROW(plan::parsePlannerList("bi2rrtstar,prm"), std::invalid_argument);
   EXPECT_THROW(plan::parsePlannerList(""), std::invalid_argument);
 }
@@ -152,4 +153,111 @@ TEST(PlanBenchmark, JsonAndOmplLogFormat) {
   }
   EXPECT_FALSE(static_cast<bool>(std::getline(in, line)));
   std::remove(log.c_str());
+}
+
+namespace {
+
+/// Summary without wall times and process bookkeeping.
+nlohmann::json withoutTimes(nlohmann::json j) {
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& k = it.key();
+      if (k.rfind("first_solution", 0) == 0 || k == "shards" || k == "time_s" || k == "history" ||
+          k == "shard")
+        continue;
+      out[k] = withoutTimes(it.value());
+    }
+    return out;
+  }
+  if (j.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& v : j) out.push_back(withoutTimes(v));
+    return out;
+  }
+  return j;
+}
+
+}  // namespace
+
+TEST(PlanBenchmark, ShardsMergeToTheSingleProcessResult) {
+  // Iteration budgets make our runs deterministic: shards 0 and 1 of 2 together must give the
+  // records and the summary of one process.
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  const scene::Scene s = scene::loadScene(repo + "/scenes/plan/collision_free.yaml", repo);
+  plan::PlanBenchmarkOptions o;
+  o.planners = {"bi2rrtstar", "rrt_connect"};
+  o.runs = 3;
+  o.iterations = 100;
+  o.seed = 7;
+  const nlohmann::json single = plan::runPlanBenchmarkRecords(s, o);
+  ASSERT_EQ(single.size(), 6u);
+  nlohmann::json merged = nlohmann::json::array();
+  for (int shard = 1; shard >= 0; --shard) {  // any order
+    plan::PlanBenchmarkOptions so = o;
+    so.shard_index = shard;
+    so.shard_count = 2;
+    int calls = 0;
+    so.on_record = [&](const nlohmann::json&) { ++calls; };
+    for (const nlohmann::json& r : plan::runPlanBenchmarkRecords(s, so)) {
+      EXPECT_EQ(r["run"].get<int>() % 2, shard);
+      EXPECT_EQ(r["seed"].get<int>(), 7 + r["run"].get<int>());
+      merged.push_back(r);
+    }
+    EXPECT_EQ(calls, shard == 0 ? 4 : 2);
+  }
+  const nlohmann::json a = plan::summarizePlanBenchmark(s, o, single);
+  const nlohmann::json b = plan::summarizePlanBenchmark(s, o, merged);
+  EXPECT_EQ(b["shards"], 2);
+  EXPECT_EQ(withoutTimes(a), withoutTimes(b));
+  for (const nlohmann::json& p : b["planners"]) {
+    EXPECT_EQ(p["runs_done"], 3);
+    EXPECT_EQ(p["invalid_paths"], 0);
+  }
+  // a partial record set (an interrupted benchmark) reports what it has
+  const nlohmann::json partial =
+      plan::summarizePlanBenchmark(s, o, nlohmann::json::array({single[0], single[1]}));
+  EXPECT_EQ(partial["planners"][0]["runs_done"], 1);
+  plan::PlanBenchmarkOptions bad = o;
+  bad.shard_index = 2;
+  bad.shard_count = 2;
+  EXPECT_THROW(plan::runPlanBenchmarkRecords(s, bad), std::invalid_argument);
+}
+
+TEST(PlanBenchmark, ReportShowsTheFiguresOfTheRecords) {
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  const scene::Scene s = scene::loadScene(repo + "/scenes/plan/liquid_transport.yaml", repo);
+  plan::PlanBenchmarkOptions o;
+  o.planners = {"bi2rrtstar", "bi2rrtstar_faithful"};
+  o.runs = 2;
+  o.iterations = 300;
+  const nlohmann::json records = plan::runPlanBenchmarkRecords(s, o);
+  const nlohmann::json summary = plan::summarizePlanBenchmark(s, o, records);
+  ASSERT_TRUE(summary.contains("constraint"));
+  EXPECT_EQ(summary["constraint"]["coordinates"], nlohmann::json({"roll", "yaw"}));
+  // deviation profiles: 51 samples of the constrained coordinates, inside the bounds (the
+  // paths passed the validator, whose tolerance is 1e-3)
+  for (const nlohmann::json& r : records) {
+    if (!r["valid"].get<bool>()) continue;
+    const nlohmann::json& d = r["deviation"];
+    ASSERT_EQ(d["s"].size(), 51u);
+    EXPECT_DOUBLE_EQ(d["s"].front().get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(d["s"].back().get<double>(), 1.0);
+    for (const nlohmann::json& row : d["values"])
+      for (std::size_t c = 0; c < 2; ++c) {
+        EXPECT_GE(row[c].get<double>(), summary["constraint"]["lower"][c].get<double>() - 1e-3);
+        EXPECT_LE(row[c].get<double>(), summary["constraint"]["upper"][c].get<double>() + 1e-3);
+      }
+  }
+  const std::string html = plan::planBenchmarkReportHtml(summary, records);
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  std::size_t svgs = 0;
+  for (std::size_t p = 0; (p = html.find("<svg", p)) != std::string::npos; ++p) ++svgs;
+  EXPECT_EQ(svgs, 3u + 2u);  // Fig. 5.5 rows 2-4, Fig. 5.6 per constrained coordinate
+  for (const char* title : {"Success vs desired cost", "Time to reach a cost",
+                            "Success vs planning time", "Deviation of roll", "Deviation of yaw"})
+    EXPECT_NE(html.find(title), std::string::npos) << title;
+  for (const std::string& name : o.planners)
+    EXPECT_NE(html.find("<td>" + name + "</td>"), std::string::npos) << name;
 }

@@ -126,6 +126,30 @@ TEST(PlannerHarness, SolveIsResumableAndAnytime) {
   }
 }
 
+TEST(PlannerHarness, ShortcutsApproachTheWallOptimum) {
+  // Optimum around the wall (x in (4.5, 5.5), gap below y = 2): (1,5) -> (4.5,2) -> (5.5,2) ->
+  // (9,5), length 2 hypot(3.5, 3) + 1.
+  const double optimum = 2 * std::hypot(3.5, 3.0) + 1.0;
+  plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar);
+  ASSERT_TRUE(params.shortcut);
+  EXPECT_FALSE(plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar, false).shortcut);
+  params.seed = 5;
+  plan::Bi2RrtStar planner(params);
+  const plan::PlanningProblem problem = wallProblem();
+  planner.setup(problem);
+  ASSERT_EQ(planner.solve(plan::timeLimit(0.3)), plan::PlannerStatus::Solved);
+  const plan::PlannerStatistics& stats = planner.statistics();
+  const auto path = planner.path();
+  EXPECT_EQ(plan::firstInvalidSegment(problem, path, 0.005), -1);
+  EXPECT_NEAR(plan::pathCost(problem.space, path), stats.best_cost, 1e-9);
+  EXPECT_GT(stats.shortcuts, 0);
+  EXPECT_LE(stats.best_cost, stats.tree_cost + 1e-12);
+  EXPECT_GE(stats.best_cost, optimum - 1e-6);  // nothing beats the analytic optimum
+  EXPECT_LT(stats.best_cost, optimum * 1.02);
+  ASSERT_FALSE(stats.cost_history.empty());
+  EXPECT_NEAR(stats.cost_history.back().second, stats.best_cost, 1e-12);
+}
+
 TEST(PlannerHarness, EveryVariantSolvesCollisionFreeScene) {
   const std::string repo = MOBIMO_SOURCE_DIR;
   const scene::Scene s = scene::loadScene(repo + "/scenes/plan/collision_free.yaml", repo);

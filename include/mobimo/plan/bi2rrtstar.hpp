@@ -10,6 +10,8 @@
 //
 // Cost: prismatic plus revolute path length. Nearest neighbours: linear scan (faithful) or a k-d
 // tree (nanoflann) with the k_RRT* rule (improved).
+// Improved BI²RRT* also shortcuts its best path within the budget (Bi2RrtStarParams::shortcut);
+// the faithful variant (Bi2RrtStarParams::variant(v, false)) is the seed's Alg. 7-9 unchanged.
 #include <mobimo/plan/planning_problem.hpp>
 
 #include <chrono>
@@ -26,6 +28,8 @@ namespace mobimo::plan {
 using TerminationCondition = std::function<bool()>;
 /// Stop after `seconds` of wall time counted from this call.
 TerminationCondition timeLimit(double seconds);
+/// CPU time consumed by the calling thread [s] (CLOCK_THREAD_CPUTIME_ID).
+double threadCpuSeconds();
 
 enum class PlannerStatus {
   Solved,        ///< a path exists (exact: it joins start and goal)
@@ -56,6 +60,12 @@ struct Bi2RrtStarParams {
   int max_near = 20;              ///< faithful: at most this many near nodes (reference: 20)
   double goal_bias = 0.05;        ///< unidirectional: probability of sampling the goal
   int max_extension_steps = 200;  ///< cap on steps of one extendTree call
+  /// Improved BI²RRT*: keep a shortcut copy of the best tree path (random straight-line
+  /// shortcuts between points on it, every edge re-checked) and let its cost bound the informed
+  /// ellipsoids. The tree's own best path stays available as `PlannerStatistics::tree_cost`.
+  bool shortcut = false;
+  int shortcut_attempts = 4;  ///< random shortcut attempts per `shortcut_period` iterations
+  int shortcut_period = 4;    ///< iterations between rounds of shortcut attempts
   std::uint64_t seed = 1;
 
   static Bi2RrtStarParams variant(RrtVariant v, bool improved = true);
@@ -66,8 +76,13 @@ struct PlannerStatistics {
   long iterations = 0;
   std::size_t nodes = 0;         ///< in both trees
   double first_solution_s = -1;  ///< -1 before the first solution
+  /// CPU time of the solving thread until the first solution [s] (-1 before): unlike the wall
+  /// time it does not count the time other processes held the core.
+  double first_solution_cpu_s = -1;
   long first_solution_iteration = -1;
-  double best_cost = 0;     ///< +inf before the first solution
+  double best_cost = 0;     ///< +inf before the first solution (shortcut path if cheaper)
+  double tree_cost = 0;     ///< cost of the best path in the trees alone (+inf before)
+  long shortcuts = 0;       ///< accepted shortcuts
   double solve_time_s = 0;  ///< accumulated over solve() calls
   /// (time [s], cost) each time the best cost improved.
   std::vector<std::pair<double, double>> cost_history;

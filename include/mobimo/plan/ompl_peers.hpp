@@ -19,6 +19,7 @@
 #include <mobimo/plan/robot_problem.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -39,6 +40,9 @@ struct OmplPeerOptions {
   /// Use ProjectedStateSpace on constrained scenes (RRTConnect, RRTstar only). False: plain
   /// space with the task bounds in the validity check (what InformedRRTstar / BITstar always do).
   bool projected = true;
+  /// > 0: after the run, also simplify the solution with og::PathSimplifier for this long
+  /// (outside the budget; plain space only) and report it next to the raw solution.
+  double simplify_s = 0.0;
 };
 
 struct OmplPeerResult {
@@ -48,11 +52,17 @@ struct OmplPeerResult {
   /// subdivided so that straight-line interpolation (also the short way round a wrapping joint)
   /// is the motion OMPL validated; on the projected space the geodesic states are included.
   std::vector<Eigen::VectorXd> path;
-  double cost = 0;               ///< our pathCost of `path`; +inf without a solution
-  double first_solution_s = -1;  ///< -1 without a solution
-  double solve_time_s = 0;       ///< wall time of the solve call
-  std::size_t nodes = 0;         ///< vertices of the planner data after the run
-  double range = 0;              ///< range the planner used (0 for BITstar)
+  double cost = 0;  ///< our pathCost of `path`; +inf without a solution
+  /// With OmplPeerOptions::simplify_s: og::PathSimplifier::simplify of the solution (same
+  /// subdivision as `path`), its cost and the wall time it took; empty / +inf otherwise.
+  std::vector<Eigen::VectorXd> simplified_path;
+  double simplified_cost = std::numeric_limits<double>::infinity();
+  double simplify_time_s = 0;
+  double first_solution_s = -1;      ///< -1 without a solution
+  double first_solution_cpu_s = -1;  ///< thread CPU time until then [s]; -1 without a solution
+  double solve_time_s = 0;           ///< wall time of the solve call
+  std::size_t nodes = 0;             ///< vertices of the planner data after the run
+  double range = 0;                  ///< range the planner used (0 for BITstar)
   /// (time since the start of solve [s], cost) at each improvement reported by the planner
   /// (RRTConnect: its one solution).
   std::vector<std::pair<double, double>> cost_history;

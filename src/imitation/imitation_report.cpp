@@ -1,3 +1,4 @@
+#include <mobimo/core/xml_escape.hpp>
 #include <mobimo/imitation/imitation_report.hpp>
 
 #include <algorithm>
@@ -11,26 +12,7 @@ namespace mobimo::imitation {
 namespace {
 
 std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
+  return core::escapeXml(text);
 }
 
 std::string number(double value, int digits = 3) {

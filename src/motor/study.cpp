@@ -1,4 +1,5 @@
 // Group statistics of learned joint weights and the HTML report.
+#include <mobimo/core/xml_escape.hpp>
 #include <mobimo/motor/study.hpp>
 
 #include <algorithm>
@@ -104,18 +105,7 @@ std::string number(double v, int precision = 3) {
 }
 
 std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
+  return core::escapeXml(s);
 }
 
 // Fig. 3.5: mean +- SD of every joint weight, one bar per group

@@ -1,5 +1,6 @@
 // HTML report of a planner benchmark (seed Figs. 5.5 and 5.6): inline SVG written here, no
 // script, no external file, so the page reads in any browser (and offline).
+#include <mobimo/core/xml_escape.hpp>
 #include <mobimo/plan/plan_benchmark.hpp>
 
 #include <algorithm>
@@ -17,26 +18,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
+  return core::escapeXml(s);
 }
 
 std::string fmt(double v, int precision = 3) {

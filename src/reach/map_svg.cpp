@@ -1,3 +1,4 @@
+#include <mobimo/core/xml_escape.hpp>
 #include <mobimo/reach/map_svg.hpp>
 #include <mobimo/reach/reach_robot.hpp>
 
@@ -52,20 +53,7 @@ struct Panel {
 };
 
 std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
+  return core::escapeXml(text);
 }
 
 std::string num(double v, int digits = 2) {

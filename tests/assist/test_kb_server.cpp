@@ -13,10 +13,12 @@
 #include <filesystem>
 #include <future>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "kb_test_support.hpp"
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/kb_websocket.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
@@ -27,22 +29,16 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const fs::path kDomainFile = fs::path(MOBIMO_SOURCE_DIR) / "scenes/assist/domestic.pddl";
-const fs::path kS5File = fs::path(MOBIMO_SOURCE_DIR) / "scenes/assist/domestic-s5.pddl";
+using kb_test::kDomainFile;
+using kb_test::kS5File;
 constexpr const char* kToken = "test-token-6";
 
 class KbServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("mobimo-kbs-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    Domain domain = loadDomain(kDomainFile);
-    const Problem problem = loadProblem(kS5File, domain);
-    kb_ = std::make_unique<KnowledgeBase>(std::move(domain), dir_ / "kb.sqlite");
-    kb_->importProblem(problem);
+    scratch_.emplace("mobimo-kbs");
+    dir_ = scratch_->path();
+    kb_ = kb_test::openS5KnowledgeBase(dir_);
     KbServerOptions options;
     options.token = kToken;
     server_ = std::make_unique<KbServer>(*kb_, options);
@@ -51,7 +47,7 @@ class KbServerTest : public ::testing::Test {
   void TearDown() override {
     server_.reset();
     kb_.reset();
-    fs::remove_all(dir_);
+    scratch_.reset();
   }
 
   httplib::Client client() const {
@@ -61,6 +57,7 @@ class KbServerTest : public ::testing::Test {
   }
   static httplib::Headers auth() { return {{"Authorization", std::string("Bearer ") + kToken}}; }
 
+  std::optional<kb_test::ScratchDir> scratch_;
   fs::path dir_;
   std::unique_ptr<KnowledgeBase> kb_;
   std::unique_ptr<KbServer> server_;

@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <string>
 
+#include "kb_test_support.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
 #include "mobimo/assist/pddl.hpp"
 #include "mobimo/assist/plan_validator.hpp"
@@ -21,22 +23,19 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const fs::path kDomainFile = fs::path(MOBIMO_SOURCE_DIR) / "scenes/assist/domestic.pddl";
-const fs::path kS5File = fs::path(MOBIMO_SOURCE_DIR) / "scenes/assist/domestic-s5.pddl";
+using kb_test::kDomainFile;
+using kb_test::kS5File;
 
 // A fresh database path per test, removed afterwards.
 class KnowledgeBaseTest : public ::testing::Test {
  protected:
   void SetUp() override {
     domain_ = loadDomain(kDomainFile);
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("mobimo-kb-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    scratch_.emplace("mobimo-kb");
+    dir_ = scratch_->path();
     db_ = dir_ / "kb.sqlite";
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override { scratch_.reset(); }
 
   // Rows of a query on a second, independent connection.
   std::vector<std::vector<std::string>> rows(const std::string& sql) const {
@@ -83,6 +82,7 @@ class KnowledgeBaseTest : public ::testing::Test {
   }
 
   Domain domain_;
+  std::optional<kb_test::ScratchDir> scratch_;
   fs::path dir_;
   fs::path db_;
 };

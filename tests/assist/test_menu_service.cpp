@@ -11,10 +11,12 @@
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "kb_test_support.hpp"
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
 #include "mobimo/assist/menu_service.hpp"
@@ -26,26 +28,20 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const fs::path kDomainFile = fs::path(MOBIMO_SOURCE_DIR) / "scenes/assist/domestic.pddl";
-const fs::path kS5File = fs::path(MOBIMO_SOURCE_DIR) / "scenes/assist/domestic-s5.pddl";
+using kb_test::kDomainFile;
+using kb_test::kS5File;
 constexpr const char* kToken = "menu-token";
 
 class MenuServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("mobimo-menu-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    Domain domain = loadDomain(kDomainFile);
-    const Problem problem = loadProblem(kS5File, domain);
-    kb_ = std::make_unique<KnowledgeBase>(std::move(domain), dir_ / "kb.sqlite");
-    kb_->importProblem(problem);
+    scratch_.emplace("mobimo-menu");
+    dir_ = scratch_->path();
+    kb_ = kb_test::openS5KnowledgeBase(dir_);
   }
   void TearDown() override {
     kb_.reset();
-    fs::remove_all(dir_);
+    scratch_.reset();
   }
   // what a GUI shows, without the bookkeeping members and the cursor (a GUI back at the root
   // keeps the cursor on the entry it left; a fresh menu starts at 0)
@@ -79,6 +75,7 @@ class MenuServiceTest : public ::testing::Test {
     EXPECT_EQ(rootOf(view), rootOf(truth->view())) << what;
   }
 
+  std::optional<kb_test::ScratchDir> scratch_;
   fs::path dir_;
   std::unique_ptr<KnowledgeBase> kb_;
 };

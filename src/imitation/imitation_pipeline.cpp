@@ -344,6 +344,7 @@ void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* f
   robot_support_ = last_stable_support_ = SupportMode::Double;
   robot_offset_ = last_stable_offset_ = stance_offset_;
   swing_down_ = true;
+  swing_height_ = 0.0;
   ground_normal_ = Eigen::Vector3d::UnitZ();
   q_last_stable_ = q_;
 }
@@ -360,6 +361,7 @@ void ImitationPipeline::resumeFrom(const Eigen::VectorXd& q) {
   robot_offset_ = last_stable_offset_ = comOffset(
       root_pose_inverse_ * core::centerOfMass(model_, data_), soleCentre(0), soleCentre(1));
   swing_down_ = true;
+  swing_height_ = 0.0;
   ground_normal_ = Eigen::Vector3d::UnitZ();
   for (size_t l = 0; l < kLimbCount; ++l) previous_tips_[l] = tipPose(l).translation;
   for (auto& ws : workspaces_) ws.resetHistory();
@@ -497,11 +499,17 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
         // swing foot: above the ground; lowered flat onto it when the human has touched down
         const double height = (swing - support).dot(normal);
         const bool touchdown = result.human_support != robot_support_;
+        // lowest height this frame: the foot descends from where it was in the previous frame at
+        // the foot speed limit, near the ground (gentle touch-down) at the touch-down speed
+        const double descent =
+            params_.gentle_touchdown && swing_height_ <= params_.touchdown_slow_height
+                ? params_.touchdown_speed * dt
+                : params_.foot_speed_limit * dt;
+        const double lowest = std::max(0.0, swing_height_ - descent);
         if (touchdown) {
-          // lower the swing foot flat onto the ground at the foot speed limit, from where it was
-          // in the previous frame (the mapping keeps pulling it towards the human's foot)
-          if (pass == 0)
-            touchdown_height_ = std::max(0.0, swing_height_ - params_.foot_speed_limit * dt);
+          // lower the swing foot flat onto the ground, from where it was in the previous frame
+          // (the mapping keeps pulling it towards the human's foot)
+          if (pass == 0) touchdown_height_ = lowest;
           const double lowered = std::min(height, touchdown_height_);
           iterations += solveFoot(w, swing - (height - lowered) * normal, normal);
           // where the swing leg cannot reach the ground, the support leg bends by the rest
@@ -512,8 +520,10 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
             iterations += solveFoot(s, support + rest * normal, normal);
             continue;
           }
-        } else if (height < params_.swing_clearance) {
-          iterations += solveFoot(w, swing + (params_.swing_clearance - height) * normal, normal);
+        } else {
+          const double floor =
+              std::max(params_.swing_clearance, params_.gentle_touchdown ? lowest : 0.0);
+          if (height < floor) iterations += solveFoot(w, swing + (floor - height) * normal, normal);
         }
       }
       iterations += solveFoot(s, support, normal);
@@ -525,6 +535,7 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
   result.achieved_offset = comOffset(com, left, right);
   if (robot_support_ == SupportMode::Double) {
     swing_down_ = true;
+    swing_height_ = 0.0;  // a new single support lifts the foot from the ground
   } else {
     const int s = robot_support_ == SupportMode::Left ? 0 : 1;
     const size_t swing_limb =

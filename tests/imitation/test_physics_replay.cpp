@@ -3,7 +3,9 @@
 // slightly larger; a floor plane; a free joint on the torso; position servos on every joint) is
 // driven along the trajectory ImitationPipeline produces, and must not fall: the torso height
 // stays within 3 cm of its initial value and the torso tilt under 15 degrees. Recordings: the
-// shared test_mocap.mvnx (skipped when absent) and the synthetic one-leg balance.
+// shared test_mocap.mvnx (skipped when absent) and the synthetic one-leg balance. Servos: plain
+// stiff position servos clamped to the URDF effort limits (the NAO's), and as a second case soft
+// servos with a static-torque feed-forward.
 #include <mobimo/core/kinematics.hpp>
 #include <mobimo/core/model.hpp>
 #include <mobimo/imitation/imitation_pipeline.hpp>
@@ -95,17 +97,31 @@ std::string quat(const Eigen::Matrix3d& r) {
   return s.str();
 }
 
+/// Plain position servos as on the NAO: no feed-forward, the torque clamped to each joint's URDF
+/// effort limit (3.0-3.3 N m legs). Stiffness: the single-support hip needs ~2.4 N m (measured:
+/// kp 20 sags 0.12 rad), ~80% of its effort limit; kp 200 reaches the full effort limit at
+/// 0.015 rad (0.9 deg) of error, a stiff geared servo, and still cannot exceed the motor's torque.
+/// docs/imitation.md lists the sweep (kp 20-1000, damping 0.1-2).
 struct ServoParams {
-  double kp_leg = 20.0, kp_other = 10.0;  ///< [N m/rad]
-  double damping = 0.3;                   ///< [N m s/rad]
-  double armature = 0.01;                 ///< [kg m^2] reflected rotor inertia (geared servos)
-  double sole_margin = 0.01;              ///< [m] sole boxes larger than the FSR rectangles
-  double timestep = 0.001;                ///< [s]
+  double kp_leg = 200.0, kp_other = 100.0;  ///< [N m/rad]
+  double damping = 0.3;                     ///< [N m s/rad]
+  double armature = 0.01;                   ///< [kg m^2] reflected rotor inertia (geared servos)
+  double sole_margin = 0.01;                ///< [m] sole boxes larger than the FSR rectangles
+  double timestep = 0.001;                  ///< [s]
+  bool effort_limited = true;               ///< servo torque within the URDF effort limit
   /// feed-forward of the static joint torques (gravity minus what contacts carry, from the last
-  /// step), as a stiff geared servo holds its pose; without it kp <= 50 lets the stance hip
-  /// sag ~0.12 rad in single support and the early touch-down of the swing foot tips the robot
-  bool gravity_compensation = true;
+  /// step); not what the NAO does, kept as a second case with soft servos (softServos())
+  bool gravity_compensation = false;
 };
+/// Soft servos (kp 20 / 10, unlimited torque) with the static-torque feed-forward.
+ServoParams softServosWithFeedForward() {
+  ServoParams p;
+  p.kp_leg = 20.0;
+  p.kp_other = 10.0;
+  p.effort_limited = false;
+  p.gravity_compensation = true;
+  return p;
+}
 
 /// MJCF of `model` with the root body placed at `world_root` (free joint).
 std::string buildMjcf(const core::Model& model, const std::array<core::Sole, 2>& soles,
@@ -174,7 +190,11 @@ std::string buildMjcf(const core::Model& model, const std::array<core::Sole, 2>&
                      name.find("Knee") != std::string::npos ||
                      name.find("Ankle") != std::string::npos;
     xml << "    <position name=\"" << name << "\" joint=\"" << name << "\" kp=\""
-        << (leg ? p.kp_leg : p.kp_other) << "\"/>\n";
+        << (leg ? p.kp_leg : p.kp_other) << "\"";
+    const double effort = model.effort_limits[model.bodies[b].variable];
+    if (p.effort_limited && effort > 0.0)
+      xml << " forcelimited=\"true\" forcerange=\"" << -effort << ' ' << effort << "\"";
+    xml << "/>\n";
   }
   xml << "  </actuator>\n</mujoco>\n";
   return xml.str();
@@ -308,6 +328,8 @@ TEST(PhysicsReplay, SharedRecordingDoesNotFall) {
   const Trajectory t = imitate(loadMocapFile(path));
   ASSERT_GT(t.q.size(), 100u);
   expectUpright(replay(t, "test_mocap.mvnx"), "test_mocap.mvnx");
+  expectUpright(replay(t, "test_mocap.mvnx-ff", softServosWithFeedForward()),
+                "test_mocap.mvnx (soft servos, feed-forward)");
 }
 
 TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
@@ -316,6 +338,66 @@ TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
       static_cast<size_t>(std::count(t.support.begin(), t.support.end(), SupportMode::Left));
   ASSERT_GE(single, 70u);  // the replay includes a long single-support phase
   expectUpright(replay(t, "one-leg-balance"), "one-leg-balance");
+}
+
+// The experimental gentle touch-down (ImitationParams::gentle_touchdown) with the same servos.
+TEST(PhysicsReplay, OneLegBalanceWithGentleTouchdownDoesNotFall) {
+  ImitationParams params;
+  params.gentle_touchdown = true;
+  const Trajectory t = imitate(test::oneLegBalance(), params);
+  expectUpright(replay(t, "one-leg-balance-gentle"), "one-leg-balance (gentle touch-down)");
+}
+
+TEST(PhysicsReplay, OneLegBalanceDoesNotFallWithSoftServosAndFeedForward) {
+  const Trajectory t = imitate(test::oneLegBalance());
+  expectUpright(replay(t, "one-leg-balance-ff", softServosWithFeedForward()),
+                "one-leg-balance (soft servos, feed-forward)");
+}
+
+// The gentle touch-down, checked on the kinematic trajectory (FK of the emitted configurations):
+// below touchdown_slow_height the swing sole descends at most at touchdown_speed.
+TEST(PhysicsReplay, OneLegBalanceSwingFootSlowsNearTheGround) {
+  ImitationParams params;
+  params.gentle_touchdown = true;
+  const Trajectory t = imitate(test::oneLegBalance(), params);
+  const core::Model& model = robot().model;
+  core::Data data(model);
+  const auto swingHeight = [&](size_t k) {
+    core::forwardKinematics(model, data, t.q[k]);
+    const core::Transform left = core::framePose(model, data, t.soles[0].frame);
+    const core::Transform right = core::framePose(model, data, t.soles[1].frame);
+    return (right.translation - left.translation).dot(left.rotation.col(2));
+  };
+  const double step = params.touchdown_speed / t.rate;
+  int slowed_steps = 0;
+  double max_height = 0.0;
+  for (size_t k = 1; k < t.q.size(); ++k) {
+    if (t.support[k] != SupportMode::Left || t.support[k - 1] != SupportMode::Left) continue;
+    const double before = swingHeight(k - 1), now = swingHeight(k);
+    max_height = std::max(max_height, now);
+    if (before <= params.touchdown_slow_height && now < before - 1e-6) {
+      EXPECT_LE(before - now, step + 2e-4) << "frame " << k;  // IK tolerance 0.1 mm
+      ++slowed_steps;
+    }
+  }
+  EXPECT_GT(max_height, params.touchdown_slow_height);  // the foot was lifted above the band
+  EXPECT_GE(slowed_steps, 3);  // and came down through it in several slowed steps
+  // without it the foot is lowered at the foot speed limit: at least one step is faster
+  const Trajectory fast = imitate(test::oneLegBalance());
+  double fastest = 0.0;
+  for (size_t k = 1; k < fast.q.size(); ++k) {
+    if (fast.support[k] != SupportMode::Left || fast.support[k - 1] != SupportMode::Left) continue;
+    core::forwardKinematics(model, data, fast.q[k - 1]);
+    const auto h = [&] {
+      const core::Transform left = core::framePose(model, data, fast.soles[0].frame);
+      const core::Transform right = core::framePose(model, data, fast.soles[1].frame);
+      return (right.translation - left.translation).dot(left.rotation.col(2));
+    };
+    const double before = h();
+    core::forwardKinematics(model, data, fast.q[k]);
+    if (before <= params.touchdown_slow_height) fastest = std::max(fastest, before - h());
+  }
+  EXPECT_GT(fastest, 2.0 * step);
 }
 
 }  // namespace

@@ -85,13 +85,21 @@ struct ImitationParams {
   SupportDetectorParams support;
   // post-processing (section 2.5); speeds and distances at robot scale
   bool postprocess = true;
-  double hand_speed_limit = 1.0;      ///< [m/s] non-support hands while the CoM is shifting
-  double foot_speed_limit = 0.5;      ///< [m/s] swing foot
-  double hand_separation = 0.05;      ///< [m] hand targets pushed apart below this distance
-  double foot_separation = 0.08;      ///< [m] sole centres pushed apart below this distance
-  double swing_clearance = 0.0;       ///< [m] lowest swing sole centre height above the ground
-  double touchdown_height = 0.002;    ///< [m] swing foot counts as down below this height
-  double catch_up_tolerance = 0.002;  ///< [m] resumeFrom() ends when every target is this close
+  double hand_speed_limit = 1.0;    ///< [m/s] non-support hands while the CoM is shifting
+  double foot_speed_limit = 0.5;    ///< [m/s] swing foot
+  double hand_separation = 0.05;    ///< [m] hand targets pushed apart below this distance
+  double foot_separation = 0.08;    ///< [m] sole centres pushed apart below this distance
+  double swing_clearance = 0.0;     ///< [m] lowest swing sole centre height above the ground
+  double touchdown_height = 0.002;  ///< [m] swing foot counts as down below this height
+  /// Experimental (default off = faithful): the swing foot descends at most at `touchdown_speed`
+  /// once it is within `touchdown_slow_height` of the ground (while following the human and while
+  /// being lowered on touch-down). Servos sag under load, so the real foot meets the ground before
+  /// the planned one. Off by default: the later touch-down leaves 19 held frames (soles not
+  /// coplanar) in the double support after the synthetic one-leg balance (0 without it).
+  bool gentle_touchdown = false;
+  double touchdown_slow_height = 0.03;  ///< [m]
+  double touchdown_speed = 0.1;         ///< [m/s]
+  double catch_up_tolerance = 0.002;    ///< [m] resumeFrom() ends when every target is this close
   // verification
   double stability_margin = 0.01;           ///< [m] CoM projection inside the polygon by this
   double contact_height_tolerance = 0.003;  ///< [m] support soles within this of one plane
@@ -105,6 +113,7 @@ struct ImitationParams {
     p.exact_arm_ik = false;
     p.clamp_to_workspace = false;
     p.keep_leg_height = false;
+    p.gentle_touchdown = false;
     return p;
   }
 };

@@ -149,7 +149,10 @@ void addBenchPlanCommand(CLI::App& app, Context& context) {
                   "comma-separated: bi2rrtstar (improved, with shortcuts), bi2rrtstar_faithful "
                   "(seed Alg. 7-9 as the reference code), bi2rrtstar_noshortcut, birrtstar, "
                   "informed_rrtstar, rrtstar, rrt_connect, rrt, ompl:RRTConnect, ompl:RRTstar, "
-                  "ompl:InformedRRTstar, ompl:BITstar, or all");
+                  "ompl:InformedRRTstar, ompl:BITstar, or all; ablations of ours: suffix "
+                  "_shortstep (improved without the long first-solution step and the bisection "
+                  "edge check), _nobp (no best-parent retry before the first solution), "
+                  "_fs<step> last (that first-solution step, e.g. bi2rrtstar_fs3)");
   cmd->add_option("--runs", options->runs, "runs per planner (seed of run i = seed + i)");
   cmd->add_option("--time", options->time_s, "time budget per run [s]");
   cmd->add_option("--iterations", options->iterations,

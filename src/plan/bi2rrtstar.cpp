@@ -93,6 +93,11 @@ Bi2RrtStarParams Bi2RrtStarParams::variant(RrtVariant v, bool improved) {
       p.shortcut = improved;
       break;
   }
+  if (improved) {
+    p.bisection_edge_check = true;
+    // tuned on scenes/plan/collision_free.yaml (docs/plan.md, first solution)
+    if (p.bidirectional) p.first_solution_step = 2.0;
+  }
   return p;
 }
 
@@ -172,6 +177,7 @@ struct Bi2RrtStar::Impl {
   double reported_cost = std::numeric_limits<double>::infinity();
   double cpu_time_s = 0;          ///< thread CPU time accumulated over solve() calls
   ShortPath shortest, candidate;  ///< shortest path so far; newest tree path being shortened
+  std::vector<std::pair<int, int>> bisection_queue;  ///< edgeValid's work list (reused)
 
   void init(const PlanningProblem& p) {
     problem = p;
@@ -311,13 +317,45 @@ struct Bi2RrtStar::Impl {
 
   // ---- local planning ---------------------------------------------------------------------
 
+  /// The problem's validity check, counted.
+  bool valid(const Eigen::VectorXd& q) {
+    ++stats.validity_checks;
+    return problem.is_valid(q);
+  }
+
+  /// Interior points s / steps, s = 1 .. steps - 1, of every edge are checked (the end points
+  /// are the caller's); in bisection order when asked, else from the start.
   bool edgeValid(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
     const double d = problem.space.distance(from, to);
     const int steps = static_cast<int>(std::ceil(d / problem.edge_resolution));
-    for (int s = 1; s < steps; ++s)
-      if (!problem.is_valid(problem.space.interpolate(from, to, static_cast<double>(s) / steps)))
-        return false;
+    const auto valid_at = [&](int s) {
+      return valid(problem.space.interpolate(from, to, static_cast<double>(s) / steps));
+    };
+    if (!params.bisection_edge_check) {
+      for (int s = 1; s < steps; ++s)
+        if (!valid_at(s)) return false;
+      return true;
+    }
+    // breadth-first over the open intervals (lo, hi): each interior index exactly once
+    bisection_queue.clear();
+    bisection_queue.emplace_back(0, steps);
+    for (std::size_t head = 0; head < bisection_queue.size(); ++head) {
+      const auto [lo, hi] = bisection_queue[head];
+      if (hi - lo < 2) continue;
+      const int mid = lo + (hi - lo) / 2;
+      if (!valid_at(mid)) return false;
+      bisection_queue.emplace_back(lo, mid);
+      bisection_queue.emplace_back(mid, hi);
+    }
     return true;
+  }
+
+  /// Extension step now: the long first-solution step until a path exists (improved,
+  /// unconstrained), the normal step afterwards.
+  double currentStep() const {
+    if (best < 0 && params.first_solution_step > 0 && !problem.constrained())
+      return params.first_solution_step;
+    return params.step;
   }
 
   /// Algorithm 9.
@@ -326,15 +364,16 @@ struct Bi2RrtStar::Impl {
     ext.parent = from;
     Eigen::VectorXd q_nn =
         trees[static_cast<std::size_t>(t)].nodes[static_cast<std::size_t>(from)].q;
+    const double step_length = currentStep();
     for (int step = 0; step < params.max_extension_steps; ++step) {
       const double d = problem.space.distance(q_nn, target);
       if (d < 1e-12) {
         ext.state = ExtState::Reached;
         break;
       }
-      const bool at_target = d <= params.step;
+      const bool at_target = d <= step_length;
       Eigen::VectorXd q_new =
-          at_target ? target : problem.space.interpolate(q_nn, target, params.step / d);
+          at_target ? target : problem.space.interpolate(q_nn, target, step_length / d);
       if (problem.constrained() && (params.improved || !at_target)) {
         if (!problem.project(q_new)) break;
         problem.space.normalize(q_new);
@@ -344,7 +383,7 @@ struct Bi2RrtStar::Impl {
       if (problem.space.distance(q_new, q_nn) < 1e-9) break;
       const double d_new = problem.space.distance(q_new, target);
       if (d_new >= d) break;
-      if (!problem.is_valid(q_new) || !edgeValid(q_nn, q_new)) break;
+      if (!valid(q_new) || !edgeValid(q_nn, q_new)) break;
       ext.segments.push_back(q_new);
       ext.state = ExtState::Progress;
       q_nn = q_new;
@@ -409,6 +448,7 @@ struct Bi2RrtStar::Impl {
         if (best < 0) {
           stats.first_solution_s = now;
           stats.first_solution_iteration = stats.iterations;
+          stats.first_solution_checks = stats.validity_checks;
         }
         best = static_cast<int>(i);
         best_cost = p + r;
@@ -517,8 +557,8 @@ struct Bi2RrtStar::Impl {
     double old_cost = edgeCostSum(qa, path[i + 1]) + edgeCostSum(path[j], qb);
     for (std::size_t k = i + 1; k < j; ++k) old_cost += edgeCostSum(path[k], path[k + 1]);
     if (edgeCostSum(qa, qb) >= old_cost - 1e-9) return false;
-    if (!problem.is_valid(qa) || !problem.is_valid(qb) || !edgeValid(qa, qb) ||
-        !edgeValid(path[i], qa) || !edgeValid(qb, path[j + 1]))
+    if (!valid(qa) || !valid(qb) || !edgeValid(qa, qb) || !edgeValid(path[i], qa) ||
+        !edgeValid(qb, path[j + 1]))
       return false;
     std::vector<Eigen::VectorXd> out(path.begin(), path.begin() + static_cast<long>(i) + 1);
     if (problem.space.distance(out.back(), qa) > 1e-9) out.push_back(qa);
@@ -556,7 +596,7 @@ struct Bi2RrtStar::Impl {
     }
     if (new_cost >= old_cost - 1e-9) return false;
     for (std::size_t k = i + 1; k < j; ++k)
-      if (!problem.space.inBounds(out[k]) || !problem.is_valid(out[k])) return false;
+      if (!problem.space.inBounds(out[k]) || !valid(out[k])) return false;
     for (std::size_t k = i; k < j; ++k)
       if (!edgeValid(out[k], out[k + 1])) return false;
     assign(sp, std::move(out));
@@ -637,7 +677,9 @@ struct Bi2RrtStar::Impl {
     std::vector<int> near;
     const bool skip_nn = params.improved && optimize;  // the near set contains the nearest node
     if (!skip_nn) chosen = extend(a, nearest(a, q_rand), q_rand);
-    if (params.optimize && (optimize || chosen.state == ExtState::Failed)) {
+    const bool best_parent_on_failure = solved || params.best_parent_before_solution;
+    if (params.optimize &&
+        (optimize || (chosen.state == ExtState::Failed && best_parent_on_failure))) {
       near = nearNodes(a, q_rand);
       for (int n : near) {  // bestParentSearch: cheapest near node that makes progress
         Extension e = extend(a, n, q_rand);

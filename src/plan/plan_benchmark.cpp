@@ -38,7 +38,9 @@ struct RunRecord {
   std::string invalid_reason;
   double first_solution_s = std::numeric_limits<double>::quiet_NaN();
   double first_solution_cpu_s = std::numeric_limits<double>::quiet_NaN();  ///< thread CPU
-  double cost = std::numeric_limits<double>::quiet_NaN();                  ///< at the budget
+  /// ours: validity checks until the first solution (NaN: OMPL or none)
+  double first_solution_checks = std::numeric_limits<double>::quiet_NaN();
+  double cost = std::numeric_limits<double>::quiet_NaN();       ///< at the budget
   double tree_cost = std::numeric_limits<double>::quiet_NaN();  ///< ours: without shortcuts
   /// OMPL (plain space): og::PathSimplifier after the budget, if its path passes validatePath
   double simplified_cost = std::numeric_limits<double>::quiet_NaN();
@@ -72,6 +74,7 @@ nlohmann::json toJson(const RunRecord& r) {
           {"invalid_reason", r.invalid_reason},
           {"first_solution_s", num(r.first_solution_s)},
           {"first_solution_cpu_s", num(r.first_solution_cpu_s)},
+          {"first_solution_checks", num(r.first_solution_checks)},
           {"cost", num(r.cost)},
           {"tree_cost", num(r.tree_cost)},
           {"simplified_cost", num(r.simplified_cost)},
@@ -97,6 +100,8 @@ RunRecord fromJson(const nlohmann::json& j) {
   r.invalid_reason = j.value("invalid_reason", std::string());
   r.first_solution_s = jsonNumber(j, "first_solution_s");
   r.first_solution_cpu_s = jsonNumber(j, "first_solution_cpu_s");
+  if (j.contains("first_solution_checks"))
+    r.first_solution_checks = jsonNumber(j, "first_solution_checks");
   r.cost = jsonNumber(j, "cost");
   r.tree_cost = jsonNumber(j, "tree_cost");
   r.simplified_cost = jsonNumber(j, "simplified_cost");
@@ -144,10 +149,25 @@ nlohmann::json deviationProfile(RobotPlanningContext& context,
   return {{"coordinates", coords}, {"s", s}, {"values", values}};
 }
 
-/// Our planner for a benchmark name: a variant, "_faithful" (seed's choices), "_noshortcut".
+/// Our planner for a benchmark name: a variant, "_faithful" (seed's choices), "_noshortcut",
+/// "_shortstep" (improved without the long first-solution step and the bisection edge check,
+/// i.e. the improved mode before they existed), "_fs<step>" (that first-solution step).
 std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
   std::string base = name;
-  bool faithful = false, no_shortcut = false;
+  bool faithful = false, no_shortcut = false, short_step = false, no_best_parent = false;
+  std::optional<double> first_step;
+  if (const auto at = base.rfind("_fs"); at != std::string::npos && at + 3 < base.size()) {
+    try {
+      std::size_t used = 0;
+      const double v = std::stod(base.substr(at + 3), &used);
+      if (at + 3 + used == base.size() && v >= 0) {
+        first_step = v;
+        base.resize(at);
+      }
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  }
   const auto strip = [&](const std::string& suffix, bool& flag) {
     if (base.size() > suffix.size() &&
         base.compare(base.size() - suffix.size(), suffix.size(), suffix) == 0) {
@@ -157,10 +177,15 @@ std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
   };
   strip("_faithful", faithful);
   strip("_noshortcut", no_shortcut);
+  strip("_nobp", no_best_parent);
+  strip("_shortstep", short_step);
   const auto variant = rrtVariantFromString(base);
   if (!variant) return std::nullopt;
   Bi2RrtStarParams p = Bi2RrtStarParams::variant(*variant, !faithful);
   if (no_shortcut) p.shortcut = false;
+  if (short_step) p.first_solution_step = 0, p.bisection_edge_check = false;
+  if (first_step) p.first_solution_step = *first_step;
+  if (no_best_parent) p.best_parent_before_solution = false;
   return p;
 }
 
@@ -341,10 +366,12 @@ std::vector<std::string> parsePlannerList(const std::string& list) {
     name.erase(name.find_last_not_of(" \t") + 1);
     if (name.empty()) continue;
     const auto& known = benchmarkPlannerNames();
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
+    // besides the listed names: our variants with the ablation suffixes of ourParams
+    if (std::find(known.begin(), known.end(), name) == known.end() && !ourParams(name)) {
       std::string all;
       for (const std::string& k : known) all += (all.empty() ? "" : ", ") + k;
-      throw std::invalid_argument("unknown planner '" + name + "' (" + all + ", or all)");
+      throw std::invalid_argument("unknown planner '" + name + "' (" + all +
+                                  ", a variant with _shortstep or _fs<step>, or all)");
     }
     out.push_back(name);
   }
@@ -427,6 +454,7 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
           if (r.solved) {
             r.first_solution_s = stats.first_solution_s;
             r.first_solution_cpu_s = stats.first_solution_cpu_s;
+            r.first_solution_checks = static_cast<double>(stats.first_solution_checks);
             r.cost = stats.best_cost;
             r.tree_cost = stats.tree_cost;
             path = planner.path();
@@ -510,6 +538,8 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
       rec.common["mode"] = ours->improved ? "improved" : "faithful";
       rec.common["shortcut"] = ours->shortcut ? "1" : "0";
       rec.common["step"] = logNumber(ours->step);
+      rec.common["first solution step"] = logNumber(ours->first_solution_step);
+      rec.common["bisection edge check"] = ours->bisection_edge_check ? "1" : "0";
       rec.common["goal_bias"] = logNumber(ours->goal_bias);
       if (options.iterations > 0) rec.common["iterations"] = std::to_string(options.iterations);
     } else {
@@ -541,7 +571,7 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
   if (!outputs.report_path.empty()) result["report"] = outputs.report_path;
   nlohmann::json list = nlohmann::json::array();
   for (const PlannerRecord& rec : planners) {
-    std::vector<double> first, first_cpu, cost, tree_cost, simplified;
+    std::vector<double> first, first_cpu, first_checks, cost, tree_cost, simplified;
     int invalid = 0, successes = 0;
     for (const RunRecord& r : rec.runs) {
       if (r.solved && !r.valid) ++invalid;
@@ -549,6 +579,7 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
       ++successes;
       first.push_back(r.first_solution_s);
       if (std::isfinite(r.first_solution_cpu_s)) first_cpu.push_back(r.first_solution_cpu_s);
+      if (std::isfinite(r.first_solution_checks)) first_checks.push_back(r.first_solution_checks);
       cost.push_back(r.cost);
       if (std::isfinite(r.tree_cost)) tree_cost.push_back(r.tree_cost);
       if (std::isfinite(r.simplified_cost)) simplified.push_back(r.simplified_cost);
@@ -565,6 +596,7 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
         {"invalid_paths", invalid},
         {"successes", successes},
         {"runs_done", done}};
+    if (!first_checks.empty()) entry["first_solution_checks_median"] = median(first_checks);
     if (rec.common.count("space")) entry["space"] = rec.common.at("space");
     if (rec.common.count("mode")) entry["mode"] = rec.common.at("mode");
     list.push_back(entry);

@@ -38,6 +38,13 @@ TEST(PlanBenchmark, PlannerListParsing) {
   EXPECT_EQ(plan::parsePlannerList("all").size(), 12u);
   EXPECT_EQ(plan::parsePlannerList("bi2rrtstar_faithful,bi2rrtstar_noshortcut").size(), 2u);
   EXPECT_THROW(plan::parsePlannerList("bi2rrtstar,prm"), std::invalid_argument);
+  // ablation suffixes of ours (_fs<step> last)
+  EXPECT_EQ(
+      plan::parsePlannerList("bi2rrtstar_shortstep,bi2rrtstar_nobp_fs3,rrt_connect_fs0.5").size(),
+      3u);
+  for (const char* bad : {"bi2rrtstar_fs", "bi2rrtstar_fs3x", "bi2rrtstar_fs-1",
+                          "bi2rrtstar_fs3_nobp", "ompl:RRTConnect_fs2"})
+    EXPECT_THROW(plan::parsePlannerList(bad), std::invalid_argument) << bad;
   EXPECT_THROW(plan::parsePlannerList(""), std::invalid_argument);
 }
 

@@ -184,3 +184,79 @@ TEST(PlannerHarness, ConstrainedSceneGivesValidPaths) {
   EXPECT_TRUE(val.valid) << val.reason;
   EXPECT_LE(val.max_constraint_violation, 1e-3);
 }
+
+namespace {
+
+struct CountedRun {
+  std::vector<Eigen::VectorXd> path;
+  plan::PlannerStatistics stats;
+  long counted_checks = 0;  ///< is_valid calls counted outside the planner
+};
+
+CountedRun runCounted(plan::PlanningProblem problem, const plan::Bi2RrtStarParams& params,
+                      long iterations) {
+  CountedRun out;
+  const auto inner = problem.is_valid;
+  problem.is_valid = [&out, inner](const Eigen::VectorXd& q) {
+    ++out.counted_checks;
+    return inner(q);
+  };
+  plan::Bi2RrtStar planner(params);
+  planner.setup(problem);
+  out.counted_checks = 0;  // the roots are checked in setup
+  planner.solve([left = iterations]() mutable { return left-- <= 0; });
+  out.path = planner.path();
+  out.stats = planner.statistics();
+  return out;
+}
+
+}  // namespace
+
+TEST(PlannerHarness, BisectionEdgeOrderChangesNoDecision) {
+  // Bisection order checks the same points as the linear order, so every edge gets the same
+  // verdict and the run (same seed) builds the same trees and path; only the number of checks
+  // on rejected edges differs. The planner's own check count must match an outside count.
+  for (const plan::PlanningProblem& problem : {wallProblem(), angleProblem()}) {
+    plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar);
+    ASSERT_TRUE(params.bisection_edge_check);
+    params.seed = 3;
+    const CountedRun bisect = runCounted(problem, params, 300);
+    params.bisection_edge_check = false;
+    const CountedRun linear = runCounted(problem, params, 300);
+    ASSERT_FALSE(bisect.path.empty());
+    ASSERT_EQ(bisect.path.size(), linear.path.size());
+    for (std::size_t i = 0; i < bisect.path.size(); ++i)
+      EXPECT_LT((bisect.path[i] - linear.path[i]).norm(), 1e-12) << i;
+    EXPECT_EQ(bisect.stats.nodes, linear.stats.nodes);
+    EXPECT_EQ(bisect.stats.shortcuts, linear.stats.shortcuts);
+    EXPECT_EQ(bisect.stats.validity_checks, bisect.counted_checks);
+    EXPECT_EQ(linear.stats.validity_checks, linear.counted_checks);
+    EXPECT_GT(bisect.stats.first_solution_checks, 0);
+    EXPECT_LE(bisect.stats.first_solution_checks, bisect.stats.validity_checks);
+  }
+}
+
+TEST(PlannerHarness, LongFirstSolutionStepKeepsPathsValid) {
+  // Steps far longer than the obstacles (the wall is 1 wide, the gap 2 high): every edge is
+  // still checked at the problem's resolution, so the path passes the harness check. (Not a
+  // finer one: shortcuts converge to the wall's corners, which any discrete check can graze.)
+  for (double first_step : {2.0, 20.0}) {
+    plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar);
+    params.first_solution_step = first_step;
+    params.seed = 7;
+    const plan::PlanningProblem problem = wallProblem();
+    plan::Bi2RrtStar planner(params);
+    planner.setup(problem);
+    ASSERT_EQ(planner.solve(plan::timeLimit(0.2)), plan::PlannerStatus::Solved) << first_step;
+    EXPECT_EQ(plan::firstInvalidSegment(problem, planner.path(), 0.005), -1) << first_step;
+    EXPECT_GE(planner.statistics().best_cost, 2 * std::hypot(3.5, 3.0) + 1.0 - 1e-6);
+  }
+  // constrained problems keep the normal step (the projection of a long step drifts)
+  plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar);
+  params.first_solution_step = 20.0;
+  const plan::PlanningProblem band = bandProblem();
+  plan::Bi2RrtStar planner(params);
+  planner.setup(band);
+  ASSERT_EQ(planner.solve(plan::timeLimit(0.2)), plan::PlannerStatus::Solved);
+  EXPECT_EQ(plan::firstInvalidSegment(band, planner.path(), 0.005), -1);
+}

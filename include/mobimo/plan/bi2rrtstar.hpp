@@ -60,6 +60,17 @@ struct Bi2RrtStarParams {
   int max_near = 20;              ///< faithful: at most this many near nodes (reference: 20)
   double goal_bias = 0.05;        ///< unidirectional: probability of sampling the goal
   int max_extension_steps = 200;  ///< cap on steps of one extendTree call
+  /// Improved, unconstrained problems: extension / connect step until the first solution
+  /// (RRT-Connect style long greedy steps find a path with fewer nodes and checks); `step`
+  /// afterwards, for the optimization. 0: always `step`. Constrained problems keep `step`
+  /// (the retraction of a long step drifts off the straight edge).
+  double first_solution_step = 0;
+  /// Check edges in bisection order (midpoints recursively) instead of from the start: same
+  /// points, same result, but a colliding edge is usually rejected after a few checks.
+  bool bisection_edge_check = false;
+  /// Before the first solution, retry a failed nearest-node extension from the near nodes
+  /// (Alg. 7 line 10, the best-parent search). False: RRT-Connect style, sample again.
+  bool best_parent_before_solution = true;
   /// Improved BI²RRT*: keep a shortcut copy of the best tree path (random straight-line
   /// shortcuts between points on it, every edge re-checked) and let its cost bound the informed
   /// ellipsoids. The tree's own best path stays available as `PlannerStatistics::tree_cost`.
@@ -80,10 +91,12 @@ struct PlannerStatistics {
   /// time it does not count the time other processes held the core.
   double first_solution_cpu_s = -1;
   long first_solution_iteration = -1;
-  double best_cost = 0;     ///< +inf before the first solution (shortcut path if cheaper)
-  double tree_cost = 0;     ///< cost of the best path in the trees alone (+inf before)
-  long shortcuts = 0;       ///< accepted shortcuts
-  double solve_time_s = 0;  ///< accumulated over solve() calls
+  double best_cost = 0;             ///< +inf before the first solution (shortcut path if cheaper)
+  double tree_cost = 0;             ///< cost of the best path in the trees alone (+inf before)
+  long shortcuts = 0;               ///< accepted shortcuts
+  long validity_checks = 0;         ///< calls of the problem's is_valid (roots excluded)
+  long first_solution_checks = -1;  ///< validity_checks at the first solution (-1 before)
+  double solve_time_s = 0;          ///< accumulated over solve() calls
   /// (time [s], cost) each time the best cost improved.
   std::vector<std::pair<double, double>> cost_history;
 };

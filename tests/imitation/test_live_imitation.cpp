@@ -12,7 +12,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdint>
 #include <thread>
+#include <vector>
 
 #include "mocap_test_support.hpp"
 
@@ -20,6 +22,29 @@ namespace mobimo::imitation {
 namespace {
 
 const std::string kSource = MOBIMO_SOURCE_DIR;
+
+/// A receiver on a free loopback port.
+mxtp::ReceiverOptions loopbackReceiver() {
+  mxtp::ReceiverOptions options;
+  options.host = "127.0.0.1";
+  options.port = 0;  // ephemeral
+  return options;
+}
+
+/// A sender to `port` on loopback at 240 Hz (faster than the recording: bounded test time).
+mxtp::SenderOptions loopbackSender(std::uint16_t port) {
+  mxtp::SenderOptions options;
+  options.host = "127.0.0.1";
+  options.port = port;
+  options.rate_hz = 240.0;
+  return options;
+}
+
+std::vector<MocapFrame> readAllFrames(MvnxReader& reader) {
+  std::vector<MocapFrame> frames;
+  for (MocapFrame f; reader.next(f);) frames.push_back(f);
+  return frames;
+}
 
 TEST(LiveImitation, FaultInjectedStreamStaysStableAndStallBlendsToStance) {
   MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
@@ -30,10 +55,7 @@ TEST(LiveImitation, FaultInjectedStreamStaysStableAndStallBlendsToStance) {
       loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
   ImitationPipeline pipeline(model, semantic, config);
 
-  mxtp::ReceiverOptions ro;
-  ro.host = "127.0.0.1";
-  ro.port = 0;  // ephemeral
-  mxtp::Receiver receiver(ro);
+  mxtp::Receiver receiver(loopbackReceiver());
 
   mxtp::FaultInjection faults;
   faults.loss = 0.2;
@@ -44,15 +66,9 @@ TEST(LiveImitation, FaultInjectedStreamStaysStableAndStallBlendsToStance) {
   mxtp::SenderStats sent;
   std::thread sender_thread([&] {
     MvnxReader reader(path);
-    mxtp::SenderOptions so;
-    so.host = "127.0.0.1";
-    so.port = receiver.port();
-    so.rate_hz = 240.0;
-    mxtp::Sender sender(so);
+    mxtp::Sender sender(loopbackSender(receiver.port()));
     sender.sendMetadata(reader.metadata());
-    std::vector<MocapFrame> frames;
-    MocapFrame f;
-    while (reader.next(f)) frames.push_back(f);
+    const std::vector<MocapFrame> frames = readAllFrames(reader);
     // first and last samples clean: loss before the first or after the last sample is invisible
     for (size_t k = 0; k < frames.size(); ++k) {
       sender.setFaults(k == 0 || k + 1 == frames.size() ? mxtp::FaultInjection{} : faults);
@@ -178,21 +194,12 @@ ResumeRun runWithMidStreamStall(const std::string& path, bool blend_on_resume,
                                 const core::Model& model, const core::SemanticDescription& semantic,
                                 const RobotImitationConfig& config) {
   ImitationPipeline pipeline(model, semantic, config);
-  mxtp::ReceiverOptions ro;
-  ro.host = "127.0.0.1";
-  ro.port = 0;
-  mxtp::Receiver receiver(ro);
+  mxtp::Receiver receiver(loopbackReceiver());
   std::thread sender_thread([&] {
     MvnxReader reader(path);
-    mxtp::SenderOptions so;
-    so.host = "127.0.0.1";
-    so.port = receiver.port();
-    so.rate_hz = 240.0;
-    mxtp::Sender sender(so);
+    mxtp::Sender sender(loopbackSender(receiver.port()));
     sender.sendMetadata(reader.metadata());
-    std::vector<MocapFrame> frames;
-    MocapFrame f;
-    while (reader.next(f)) frames.push_back(f);
+    const std::vector<MocapFrame> frames = readAllFrames(reader);
     for (size_t k = 0; k < frames.size(); ++k) {
       if (k == 30) std::this_thread::sleep_for(std::chrono::milliseconds(400));  // the stall
       sender.send(frames[k]);
@@ -300,24 +307,15 @@ TEST(LiveImitation, CalibratesOnTheMeanOfTheFirstFrames) {
       loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
   ImitationPipeline pipeline(model, semantic, config);
   const Eigen::VectorXd tpose = pipeline.configuration();
-  mxtp::ReceiverOptions ro;
-  ro.host = "127.0.0.1";
-  ro.port = 0;
-  mxtp::Receiver receiver(ro);
+  mxtp::Receiver receiver(loopbackReceiver());
   constexpr int kCalibration = 8;
-  std::vector<MocapFrame> frames;
-  {
+  const std::vector<MocapFrame> frames = [&] {
     MvnxReader reader(path);
-    MocapFrame f;
-    while (reader.next(f)) frames.push_back(f);
-  }
+    return readAllFrames(reader);
+  }();
   std::thread sender_thread([&] {
     MvnxReader reader(path);
-    mxtp::SenderOptions so;
-    so.host = "127.0.0.1";
-    so.port = receiver.port();
-    so.rate_hz = 240.0;
-    mxtp::Sender sender(so);
+    mxtp::Sender sender(loopbackSender(receiver.port()));
     sender.sendMetadata(reader.metadata());
     for (const MocapFrame& f : frames) sender.send(f);
     sender.flush();

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 
 namespace mobimo::collision {
@@ -35,10 +36,16 @@ struct Item {
   int entity = 0;
   int body = -1;          ///< -1: static, `local` is the world pose
   core::Transform local;  ///< shape pose in the body frame (or world when static)
+  /// world pose; for moving items valid only when world_epoch equals the world's pose epoch
   fcl::Transform3d world = fcl::Transform3d::Identity();
-  Eigen::Vector3d center_local = Eigen::Vector3d::Zero();
-  Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
+  std::uint64_t world_epoch = 0;
+  Eigen::Vector3d center_local = Eigen::Vector3d::Zero();  ///< bounding sphere, shape frame
+  Eigen::Vector3d center_body = Eigen::Vector3d::Zero();   ///< bounding sphere, body frame
+  Eigen::Vector3d center_world = Eigen::Vector3d::Zero();  ///< always current after update
   double radius = 0.0;
+  /// static items only: world AABB of the shape (padded), for the sphere-box broad phase
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d box_max = Eigen::Vector3d::Zero();
   detail::Primitive primitive = detail::Primitive::Other;
 };
 
@@ -47,6 +54,41 @@ struct IndexPair {
 };
 
 using NamePair = std::pair<std::string, std::string>;
+
+/// Padding of the broad-phase bounds: FCL's GJK/MPR tolerance is 1e-6, so a pair farther apart
+/// than the bounds by less than this could still be reported in contact; never skip those.
+constexpr double kBroadPhasePadding = 1e-5;
+
+/// Half extents of the world AABB of a primitive centred at the origin of its frame with world
+/// rotation `r`; false for geometry without a closed form (meshes, OctoMaps).
+bool primitiveHalfExtents(const fcl::CollisionGeometryd& geometry, detail::Primitive primitive,
+                          const Eigen::Matrix3d& r, Eigen::Vector3d& half) {
+  switch (primitive) {
+    case detail::Primitive::Sphere:
+      half.setConstant(static_cast<const fcl::Sphered&>(geometry).radius);
+      return true;
+    case detail::Primitive::Box:
+      half.noalias() = r.cwiseAbs() * (0.5 * static_cast<const fcl::Boxd&>(geometry).side);
+      return true;
+    case detail::Primitive::Cylinder: {
+      const auto& c = static_cast<const fcl::Cylinderd&>(geometry);
+      for (int i = 0; i < 3; ++i) {
+        const double axis = r(i, 2);
+        half[i] =
+            c.radius * std::sqrt(std::max(0.0, 1.0 - axis * axis)) + 0.5 * c.lz * std::abs(axis);
+      }
+      return true;
+    }
+    case detail::Primitive::Capsule: {
+      const auto& c = static_cast<const fcl::Capsuled&>(geometry);
+      half = (c.radius + 0.5 * c.lz * r.col(2).array().abs()).matrix();
+      return true;
+    }
+    case detail::Primitive::Other:
+      return false;
+  }
+  return false;
+}
 
 NamePair ordered(std::string_view a, std::string_view b) {
   return a < b ? NamePair{std::string(a), std::string(b)}
@@ -69,6 +111,11 @@ struct CollisionWorld::Impl {
   std::vector<int> first_item;                                 ///< dim entities
   std::vector<IndexPair> self_pairs, env_pairs;                ///< item pairs
   std::vector<IndexPair> self_entity_pairs, env_entity_pairs;  ///< entity pairs
+
+  /// counts update() calls; a moving item's `world` is current when its epoch matches
+  std::uint64_t pose_epoch = 1;
+  /// false: every checked pair goes to the narrow phase with all world poses updated eagerly
+  bool broad_phase = true;
 
   // scratch reused by the queries
   detail::NarrowPhase narrow_phase;
@@ -129,14 +176,49 @@ struct CollisionWorld::Impl {
   void setItemWorld(Item& item, const core::Transform& pose) {
     item.world.linear().noalias() = pose.rotation * item.local.rotation;
     item.world.translation().noalias() = pose.rotation * item.local.translation + pose.translation;
-    item.center_world.noalias() =
-        item.world.linear() * item.center_local + item.world.translation();
+    item.world_epoch = pose_epoch;
   }
 
+  static void setItemCenter(Item& item, const core::Transform& pose) {
+    item.center_world.noalias() = pose.rotation * item.center_body + pose.translation;
+  }
+
+  /// static item: world pose from `local`, and its world AABB (exact box of the primitive, else
+  /// the box of the bounding sphere), padded
+  void setStaticItem(Item& item) {
+    setItemWorld(item, core::Transform::identity());
+    item.center_world.noalias() =
+        item.world.linear() * item.center_local + item.world.translation();
+    Eigen::Vector3d half;
+    Eigen::Vector3d mid = item.world.translation();
+    if (!primitiveHalfExtents(*item.geometry, item.primitive, item.world.linear(), half)) {
+      half.setConstant(std::max(0.0, item.radius));
+      mid = item.center_world;
+    }
+    item.box_min = mid.array() - half.array() - kBroadPhasePadding;
+    item.box_max = mid.array() + half.array() + kBroadPhasePadding;
+  }
+
+  /// the full world pose of moving items is only needed by the narrow phase: compute it there
+  void ensureWorld(Item& item) {
+    if (item.body >= 0 && item.world_epoch != pose_epoch) {
+      setItemWorld(item, body_poses[static_cast<std::size_t>(item.body)]);
+    }
+  }
+
+  void ensureAllWorld() {
+    for (std::size_t i = 0; i < num_dynamic_items; ++i) ensureWorld(items[i]);
+  }
+
+  /// after new body poses: bounding-sphere centres now, full poses lazily (eagerly without the
+  /// broad phase)
   void updateDynamic() {
+    ++pose_epoch;
     for (std::size_t i = 0; i < num_dynamic_items; ++i) {
       Item& item = items[i];
-      setItemWorld(item, body_poses[static_cast<std::size_t>(item.body)]);
+      const core::Transform& pose = body_poses[static_cast<std::size_t>(item.body)];
+      setItemCenter(item, pose);
+      if (!broad_phase) setItemWorld(item, pose);
     }
   }
 
@@ -155,9 +237,10 @@ struct CollisionWorld::Impl {
           item.body = entity.body;
           item.local = entity.body >= 0 ? frames[entity.frame].placement * shape.pose : shape.pose;
           item.center_local = shape.geometry.center;
+          item.center_body = item.local.rotation * item.center_local + item.local.translation;
           item.radius = shape.geometry.radius;
           item.primitive = detail::primitiveOf(*item.geometry);
-          if (entity.body < 0) setItemWorld(item, core::Transform::identity());
+          if (entity.body < 0) setStaticItem(item);
           items.push_back(item);
         }
       }
@@ -197,16 +280,30 @@ struct CollisionWorld::Impl {
     }
   }
 
-  /// bounding-sphere pre-test, then FCL's narrow phase
-  bool collide(const Item& a, const Item& b) {
-    const double rs = a.radius + b.radius;
+  /// false when the pair certainly does not intersect: bounding spheres apart, or (static `b`)
+  /// the sphere of `a` apart from the world AABB of `b`
+  static bool broadPhaseOverlap(const Item& a, const Item& b) {
+    const double rs = a.radius + b.radius + kBroadPhasePadding;
     if (!(rs >= 0.0) || (a.center_world - b.center_world).squaredNorm() > rs * rs) return false;
+    if (b.body >= 0) return true;
+    const Eigen::Vector3d outside =
+        (a.center_world - b.box_max).cwiseMax(b.box_min - a.center_world).cwiseMax(0.0);
+    return outside.squaredNorm() <= a.radius * a.radius;
+  }
+
+  /// broad phase, then FCL's narrow phase on the (lazily posed) pair
+  bool collide(Item& a, Item& b) {
+    if (broad_phase && !broadPhaseOverlap(a, b)) return false;
+    ensureWorld(a);
+    ensureWorld(b);
     return narrow_phase.collide(a.geometry, a.primitive, a.world, b.geometry, b.primitive, b.world);
   }
 
   bool anyCollision(const std::vector<IndexPair>& pairs) {
     for (const IndexPair& p : pairs) {
-      if (collide(items[p.a], items[p.b])) return true;
+      if (collide(items[static_cast<std::size_t>(p.a)], items[static_cast<std::size_t>(p.b)])) {
+        return true;
+      }
     }
     return false;
   }
@@ -215,8 +312,8 @@ struct CollisionWorld::Impl {
                         std::vector<CollisionPair>& out) {
     int last_a = -1, last_b = -1;  // item pairs of one entity pair are consecutive
     for (const IndexPair& p : pairs) {
-      const Item& a = items[p.a];
-      const Item& b = items[p.b];
+      Item& a = items[static_cast<std::size_t>(p.a)];
+      Item& b = items[static_cast<std::size_t>(p.b)];
       if (a.entity == last_a && b.entity == last_b) continue;
       if (collide(a, b)) {
         out.push_back({entities[a.entity].name, entities[b.entity].name, environment});
@@ -369,7 +466,7 @@ void CollisionWorld::setObjectPose(std::string_view name, const core::Transform&
     entity.shapes[i].pose = pose * entity.shapes[i].relative;
     Item& item = w.items[static_cast<std::size_t>(w.first_item[e]) + i];
     item.local = entity.shapes[i].pose;
-    w.setItemWorld(item, core::Transform::identity());
+    w.setStaticItem(item);
   }
 }
 
@@ -455,10 +552,22 @@ bool CollisionWorld::isCollisionAllowed(std::string_view first, std::string_view
   return w.allowed(first, w.bodyOf(first), second, w.bodyOf(second));
 }
 
+void CollisionWorld::setBroadPhase(bool enabled) {
+  Impl& w = *impl_;
+  w.broad_phase = enabled;
+  w.ensureAllWorld();  // centres and poses current whichever mode follows
+}
+
+bool CollisionWorld::broadPhase() const {
+  return impl_->broad_phase;
+}
+
 bool CollisionWorld::inCollision(CheckScope scope) {
   Impl& w = *impl_;
-  if (scope != CheckScope::Environment && w.anyCollision(w.self_pairs)) return true;
-  return scope != CheckScope::Self && w.anyCollision(w.env_pairs);
+  // environment first: its pairs are mostly rejected by the cheap sphere-box test, and in
+  // planning scenes more configurations hit an obstacle than the robot itself
+  if (scope != CheckScope::Self && w.anyCollision(w.env_pairs)) return true;
+  return scope != CheckScope::Environment && w.anyCollision(w.self_pairs);
 }
 
 std::vector<CollisionPair> CollisionWorld::collidingPairs(CheckScope scope) {
@@ -474,6 +583,7 @@ DistanceResult CollisionWorld::minimumDistance(CheckScope scope) {
   DistanceResult best;
   int a = -1, b = -1;
   bool env = false;
+  w.ensureAllWorld();
   if (scope != CheckScope::Environment) w.closest(w.self_pairs, false, best, a, b, env);
   if (scope != CheckScope::Self) w.closest(w.env_pairs, true, best, a, b, env);
   if (a >= 0) {
@@ -519,7 +629,13 @@ std::vector<core::Transform> CollisionWorld::shapePoses(std::string_view name) c
   if (e < 0) return out;
   for (std::size_t i = 0; i < w.entities[e].shapes.size(); ++i) {
     const Item& item = w.items[static_cast<std::size_t>(w.first_item[e]) + i];
-    out.push_back({item.world.linear(), item.world.translation()});
+    if (item.body < 0) {
+      out.push_back({item.world.linear(), item.world.translation()});
+    } else {  // the same products as setItemWorld, which may not have run since the update
+      const core::Transform& pose = w.body_poses[static_cast<std::size_t>(item.body)];
+      out.push_back({pose.rotation * item.local.rotation,
+                     pose.rotation * item.local.translation + pose.translation});
+    }
   }
   return out;
 }

@@ -795,4 +795,184 @@ TEST_P(CollisionRobotModels, UpdateAndSelfCheckAllocateNothingAndTiming) {
 
 INSTANTIATE_TEST_SUITE_P(Models, CollisionRobotModels, ::testing::Values("omnirob", "nao"));
 
+// ---- broad phase against the narrow-phase-only path ---------------------------------------------
+
+struct SceneBox {
+  const char* name;
+  Eigen::Vector3d size, xyz;
+  double yaw = 0.0;
+};
+
+/// The obstacles of scenes/plan/collision_free.yaml (collision has no scene reader).
+void addCollisionFreeScene(CollisionWorld& world) {
+  const SceneBox boxes[] = {
+      {"wall_left", {0.2, 1.75, 2.0}, {2.5, 1.625, 1.0}},
+      {"wall_right", {0.2, 1.75, 2.0}, {2.5, -1.625, 1.0}},
+      {"crate", {0.6, 0.6, 0.5}, {3.8, -1.2, 0.25}, 0.4},
+      {"table", {0.8, 0.6, 0.75}, {5.6, 1.35, 0.375}},
+  };
+  for (const SceneBox& b : boxes) {
+    world.addObject(b.name, collision::Box{b.size},
+                    core::transformFromXyzRpy(b.xyz, Eigen::Vector3d(0, 0, b.yaw)));
+  }
+  world.addObject("pillar_a", collision::Cylinder{0.15, 2.0},
+                  core::transformFromXyzRpy({1.2, -0.9, 1.0}, Eigen::Vector3d::Zero()));
+  world.addObject("pillar_b", collision::Cylinder{0.15, 2.0},
+                  core::transformFromXyzRpy({4.0, 1.0, 1.0}, Eigen::Vector3d::Zero()));
+  world.addObject("ball", collision::Sphere{0.3},
+                  core::transformFromXyzRpy({1.0, 1.6, 0.3}, Eigen::Vector3d::Zero()));
+}
+
+/// The obstacles and the held glass of scenes/plan/liquid_transport.yaml.
+void addLiquidTransportScene(CollisionWorld& world) {
+  const SceneBox boxes[] = {
+      {"shelf_bottom", {0.4, 0.42, 0.02}, {0.42, 1.14, 0.83}},
+      {"shelf_top", {0.4, 0.42, 0.02}, {0.42, 1.14, 1.07}},
+      {"shelf_side_a", {0.02, 0.42, 0.26}, {0.23, 1.14, 0.95}},
+      {"shelf_side_b", {0.02, 0.42, 0.26}, {0.61, 1.14, 0.95}},
+      {"shelf_back", {0.4, 0.02, 0.26}, {0.42, 1.36, 0.95}},
+      {"joist", {0.2, 4.0, 0.2}, {1.8, 0.5, 1.38}},
+      {"gate_left", {0.3, 1.5, 2.0}, {3.5, 1.75, 1.0}},
+      {"gate_right", {0.3, 1.5, 2.0}, {3.5, -1.25, 1.0}},
+      {"gate_lintel", {0.3, 1.5, 0.6}, {3.5, 0.25, 1.7}},
+  };
+  for (const SceneBox& b : boxes) {
+    world.addObject(b.name, collision::Box{b.size},
+                    core::transformFromXyzRpy(b.xyz, Eigen::Vector3d(0, 0, b.yaw)));
+  }
+  world.attachObject("glass", "tcp", collision::Cylinder{0.04, 0.12},
+                     core::transformFromXyzRpy({0, 0, 0.05}, {1.5707963, 0, 0}));
+}
+
+struct VerdictCounts {
+  int self = 0, environment = 0, trials = 0;
+};
+
+/// Same verdicts (all three scopes) and colliding pairs with and without the broad phase at
+/// `trials` configurations from `sample`.
+template <class Sample>
+VerdictCounts expectBroadPhaseMatchesNarrowPhase(const core::Model& model, CollisionWorld& broad,
+                                                 int trials, Sample sample,
+                                                 const std::string& what) {
+  CollisionWorld narrow = broad;
+  narrow.setBroadPhase(false);
+  EXPECT_TRUE(broad.broadPhase());
+  EXPECT_FALSE(narrow.broadPhase());
+  core::Data data(model);
+  VerdictCounts counts;
+  for (int trial = 0; trial < trials; ++trial) {
+    core::forwardKinematics(model, data, sample());
+    broad.update(data);
+    narrow.update(data);
+    const std::string where = what + " trial " + std::to_string(trial);
+    // each scope on its own first (the lazy poses start stale), then All
+    const bool self = narrow.inSelfCollision();
+    EXPECT_EQ(broad.inSelfCollision(), self) << where;
+    const bool env = narrow.inEnvironmentCollision();
+    broad.update(data);
+    EXPECT_EQ(broad.inEnvironmentCollision(), env) << where;
+    broad.update(data);
+    EXPECT_EQ(broad.inCollision(), self || env) << where;
+    EXPECT_EQ(toSet(broad.collidingPairs()), toSet(narrow.collidingPairs())) << where;
+    counts.self += self;
+    counts.environment += env;
+    ++counts.trials;
+  }
+  std::cerr << what << ": " << counts.self << " self, " << counts.environment
+            << " environment collisions in " << counts.trials << " configurations\n";
+  return counts;
+}
+
+TEST(CollisionWorldBroadPhase, OmniRobInThePlanningScenesSameVerdictAsNarrowPhaseOnly) {
+  const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/omnirob.urdf";
+  ASSERT_TRUE(fs::exists(urdf)) << urdf << " is part of the repository";
+  const core::Model model = core::buildModelFromUrdfFile(urdf);
+  ASSERT_GE(model.nq, 3);  // planar base x, y, yaw first
+  for (const bool liquid : {false, true}) {
+    CollisionWorld world = CollisionWorld::fromUrdfFile(model, urdf);
+    if (liquid) {
+      addLiquidTransportScene(world);
+    } else {
+      addCollisionFreeScene(world);
+    }
+    std::mt19937_64 rng(liquid ? 77 : 76);
+    // base anywhere in the scene bounds, or (every other sample) close to an obstacle so that
+    // many pairs pass the broad phase and sit near contact
+    const std::vector<std::string> objects = world.objectNames();
+    const auto sample = [&] {
+      Eigen::VectorXd q = peer::randomConfiguration(model, rng);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      if (u(rng) < 0.5) {
+        q[0] = -1.5 + 8.5 * u(rng);
+        q[1] = -2.5 + 5.0 * u(rng);
+      } else {
+        const auto poses =
+            world.shapePoses(objects[static_cast<std::size_t>(rng() % objects.size())]);
+        q[0] = poses.front().translation.x() + 2.0 * u(rng) - 1.0;
+        q[1] = poses.front().translation.y() + 2.0 * u(rng) - 1.0;
+      }
+      return q;
+    };
+    const VerdictCounts counts = expectBroadPhaseMatchesNarrowPhase(
+        model, world, 4000, sample, liquid ? "omnirob liquid_transport" : "omnirob collision_free");
+    // both outcomes are well represented, else the comparison would prove little
+    EXPECT_GT(counts.environment, counts.trials / 10);
+    EXPECT_LT(counts.environment, counts.trials * 9 / 10);
+    EXPECT_GT(counts.self, 0);
+  }
+}
+
+TEST(CollisionWorldBroadPhase, NaoSelfCollisionSameVerdictAsNarrowPhaseOnly) {
+  const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/nao.urdf";
+  ASSERT_TRUE(fs::exists(urdf)) << urdf << " is part of the repository";
+  const core::Model model = core::buildModelFromUrdfFile(urdf);
+  CollisionWorld world = CollisionWorld::fromUrdfFile(model, urdf);
+  std::mt19937_64 rng(31);
+  // full joint ranges, and configurations near the neutral one (mostly free, close contacts)
+  const Eigen::VectorXd neutral = model.neutralConfiguration();
+  int trial = 0;
+  const auto sample = [&] {
+    const Eigen::VectorXd q = peer::randomConfiguration(model, rng);
+    if (++trial % 2 == 0) return q;
+    const Eigen::VectorXd near = neutral + 0.3 * (q - neutral);
+    return near;
+  };
+  const VerdictCounts counts =
+      expectBroadPhaseMatchesNarrowPhase(model, world, 4000, sample, "nao self");
+  EXPECT_GT(counts.self, counts.trials / 10);
+  EXPECT_LT(counts.self, counts.trials * 9 / 10);
+  EXPECT_EQ(counts.environment, 0);
+}
+
+TEST(CollisionWorldBroadPhase, ShapePosesAndDistancesAreCurrentWithLazyPoses) {
+  const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/omnirob.urdf";
+  const core::Model model = core::buildModelFromUrdfFile(urdf);
+  core::Data data(model);
+  CollisionWorld broad = CollisionWorld::fromUrdfFile(model, urdf);
+  addCollisionFreeScene(broad);
+  CollisionWorld narrow = broad;
+  narrow.setBroadPhase(false);
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::VectorXd q = peer::randomConfiguration(model, rng);
+    q[0] = 1.5 * static_cast<double>(trial % 5);
+    core::forwardKinematics(model, data, q);
+    broad.update(data);
+    narrow.update(data);
+    (void)broad.inCollision();  // poses only partly computed now
+    for (const std::string& link : broad.linkNames()) {
+      const auto a = broad.shapePoses(link);
+      const auto b = narrow.shapePoses(link);
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].rotation, b[i].rotation) << link;
+        EXPECT_EQ(a[i].translation, b[i].translation) << link;
+      }
+    }
+    const auto da = broad.minimumDistance();
+    const auto db = narrow.minimumDistance();
+    EXPECT_DOUBLE_EQ(da.distance, db.distance) << "trial " << trial;
+  }
+}
+
 }  // namespace

@@ -128,9 +128,11 @@ class CollisionWorld {
   // ---- queries (after update; allocate nothing unless stated) -----------------------------
 
   /// True when any checked pair in `scope` intersects (the answer of fcl::collide with a default
-  /// request). Stops at the first contact. A bounding-sphere test runs before the narrow phase.
-  /// Allocates nothing for primitive pairs (spheres, boxes, cylinders, capsules); pairs with a
-  /// mesh or an OctoMap go through fcl::collide, which may allocate.
+  /// request). Stops at the first contact. With the broad phase on (default), a pair reaches the
+  /// narrow phase only when the bounding spheres overlap and, for environment objects, the link's
+  /// sphere touches the object's cached world AABB; full shape poses are computed only for such
+  /// pairs. Allocates nothing for primitive pairs (spheres, boxes, cylinders, capsules); pairs
+  /// with a mesh or an OctoMap go through fcl::collide, which may allocate.
   bool inCollision(CheckScope scope = CheckScope::All);
   bool inSelfCollision() { return inCollision(CheckScope::Self); }
   bool inEnvironmentCollision() { return inCollision(CheckScope::Environment); }
@@ -141,6 +143,12 @@ class CollisionWorld {
   /// Smallest distance over the checked pairs in `scope`, with the pair (fcl::distance per pair,
   /// pairs whose bounding spheres are farther than the best so far skipped; allocates).
   DistanceResult minimumDistance(CheckScope scope = CheckScope::All);
+
+  /// Switch the broad phase of the queries (on by default). Off: every checked pair goes to the
+  /// narrow phase and update() computes every shape pose, the reference path; the verdicts are
+  /// the same either way (the bounds are padded beyond FCL's tolerance).
+  void setBroadPhase(bool enabled);
+  bool broadPhase() const;
 
   // ---- introspection ----------------------------------------------------------------------
 

@@ -40,6 +40,19 @@ mxtp::SenderOptions loopbackSender(std::uint16_t port) {
   return options;
 }
 
+/// The robot side of every live test: the NAO model, its SRDF and its imitation config.
+struct NaoImitation {
+  core::Model model;
+  core::SemanticDescription semantic;
+  RobotImitationConfig config;
+};
+
+NaoImitation loadNaoImitation() {
+  return {core::buildModelFromUrdfFile(kSource + "/models/nao.urdf"),
+          core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf"),
+          loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml")};
+}
+
 std::vector<MocapFrame> readAllFrames(MvnxReader& reader) {
   std::vector<MocapFrame> frames;
   for (MocapFrame f; reader.next(f);) frames.push_back(f);
@@ -48,11 +61,8 @@ std::vector<MocapFrame> readAllFrames(MvnxReader& reader) {
 
 TEST(LiveImitation, FaultInjectedStreamStaysStableAndStallBlendsToStance) {
   MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
-  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  const core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  const RobotImitationConfig config =
-      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  const NaoImitation nao = loadNaoImitation();
+  const auto& [model, semantic, config] = nao;
   ImitationPipeline pipeline(model, semantic, config);
 
   mxtp::Receiver receiver(loopbackReceiver());
@@ -225,11 +235,8 @@ ResumeRun runWithMidStreamStall(const std::string& path, bool blend_on_resume,
 
 TEST(LiveImitation, ResumeAfterAStallBlendsBackFromTheStance) {
   MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
-  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  const core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  const RobotImitationConfig config =
-      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  const NaoImitation nao = loadNaoImitation();
+  const auto& [model, semantic, config] = nao;
   const ImitationParams params;
   const double dt = 1.0 / 60.0;  // test_mocap.mvnx rate
   const auto tips = [&](const Eigen::VectorXd& q) {
@@ -300,11 +307,8 @@ TEST(LiveImitation, ResumeAfterAStallBlendsBackFromTheStance) {
 // calibrated human reference lies within the spread of the N frames' own postures.
 TEST(LiveImitation, CalibratesOnTheMeanOfTheFirstFrames) {
   MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.mvnx");
-  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  const core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  const RobotImitationConfig config =
-      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  const NaoImitation nao = loadNaoImitation();
+  const auto& [model, semantic, config] = nao;
   ImitationPipeline pipeline(model, semantic, config);
   const Eigen::VectorXd tpose = pipeline.configuration();
   mxtp::Receiver receiver(loopbackReceiver());
@@ -355,11 +359,8 @@ TEST(LiveImitation, CalibratesOnTheMeanOfTheFirstFrames) {
 }
 
 TEST(LiveImitation, NoDataIsAClearErrorAfterTheTimeout) {
-  const core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  const core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  const RobotImitationConfig config =
-      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+  const NaoImitation nao = loadNaoImitation();
+  const auto& [model, semantic, config] = nao;
   ImitationPipeline pipeline(model, semantic, config);
   mxtp::ReceiverOptions ro;
   ro.port = 0;

@@ -41,7 +41,9 @@ struct Item {
   std::uint64_t world_epoch = 0;
   Eigen::Vector3d center_local = Eigen::Vector3d::Zero();  ///< bounding sphere, shape frame
   Eigen::Vector3d center_body = Eigen::Vector3d::Zero();   ///< bounding sphere, body frame
-  Eigen::Vector3d center_world = Eigen::Vector3d::Zero();  ///< always current after update
+  /// moving items: valid only when center_epoch equals the world's pose epoch (ensureCenter)
+  Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
+  std::uint64_t center_epoch = 0;
   double radius = 0.0;
   /// static items only: world AABB of the shape (padded), for the sphere-box broad phase
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero();
@@ -51,6 +53,27 @@ struct Item {
 
 struct IndexPair {
   int a = 0, b = 0;
+};
+
+/// A body's joint as the motion bounds see it.
+struct BodyJoint {
+  int parent = -1;    ///< -1 for the root body
+  int variable = -1;  ///< -1: no joint (root)
+  double multiplier = 1.0;
+  bool prismatic = false;
+  /// [m] bound of the distance of the body's origin from its parent's origin over the joint
+  /// range: |placement translation| plus the prismatic travel
+  double offset_bound = 0.0;
+  int depth = 0;  ///< 0 for the root body
+};
+
+/// Stand-in for unbounded prismatic travel in the motion bounds (never culls, stays finite).
+constexpr double kUnboundedTravel = 1e9;
+
+/// One level of nested motion restrictions: ranges of `restricted` (indices into env_pairs,
+/// then into self_pairs).
+struct RestrictionLevel {
+  std::size_t env_begin = 0, env_end = 0, self_begin = 0, self_end = 0;
 };
 
 using NamePair = std::pair<std::string, std::string>;
@@ -90,6 +113,100 @@ bool primitiveHalfExtents(const fcl::CollisionGeometryd& geometry, detail::Primi
   return false;
 }
 
+/// max over the shape of n . x (world), for a unit n; the bounding sphere's for geometry without
+/// a closed form. `world` must be current.
+double supportValue(const fcl::CollisionGeometryd& geometry, detail::Primitive primitive,
+                    const fcl::Transform3d& world, const Eigen::Vector3d& center_world,
+                    double radius, const Eigen::Vector3d& n) {
+  const double at = n.dot(world.translation());
+  switch (primitive) {
+    case detail::Primitive::Sphere:
+      return at + static_cast<const fcl::Sphered&>(geometry).radius;
+    case detail::Primitive::Box: {
+      const Eigen::Vector3d local = world.linear().transpose() * n;
+      return at +
+             0.5 *
+                 static_cast<const fcl::Boxd&>(geometry).side.cwiseProduct(local.cwiseAbs()).sum();
+    }
+    case detail::Primitive::Cylinder: {
+      const auto& c = static_cast<const fcl::Cylinderd&>(geometry);
+      const double axial = n.dot(world.linear().col(2));
+      return at + 0.5 * c.lz * std::abs(axial) +
+             c.radius * std::sqrt(std::max(0.0, 1.0 - axial * axial));
+    }
+    case detail::Primitive::Capsule: {
+      const auto& c = static_cast<const fcl::Capsuled&>(geometry);
+      return at + 0.5 * c.lz * std::abs(n.dot(world.linear().col(2))) + c.radius;
+    }
+    case detail::Primitive::Other:
+      break;
+  }
+  return n.dot(center_world) + radius;
+}
+
+/// The segment a shape is thickest around, in the world: the axis of a cylinder or capsule,
+/// the longest edge direction through a box's centre, else the centre (a point).
+void coreSegment(const fcl::CollisionGeometryd& geometry, detail::Primitive primitive,
+                 const fcl::Transform3d& world, const Eigen::Vector3d& center_world,
+                 Eigen::Vector3d& p, Eigen::Vector3d& q) {
+  Eigen::Vector3d half_axis = Eigen::Vector3d::Zero();
+  switch (primitive) {
+    case detail::Primitive::Cylinder:
+      half_axis = 0.5 * static_cast<const fcl::Cylinderd&>(geometry).lz * world.linear().col(2);
+      break;
+    case detail::Primitive::Capsule:
+      half_axis = 0.5 * static_cast<const fcl::Capsuled&>(geometry).lz * world.linear().col(2);
+      break;
+    case detail::Primitive::Box: {
+      const Eigen::Vector3d& side = static_cast<const fcl::Boxd&>(geometry).side;
+      Eigen::Index longest = 0;
+      side.maxCoeff(&longest);
+      half_axis = 0.5 * side[longest] * world.linear().col(longest);
+      break;
+    }
+    case detail::Primitive::Sphere:
+      break;
+    case detail::Primitive::Other:
+      p = q = center_world;
+      return;
+  }
+  p = world.translation() - half_axis;
+  q = world.translation() + half_axis;
+}
+
+/// Closest points of the segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision
+/// Detection, 5.1.9): c1 on the first, c2 on the second.
+void closestPointsOfSegments(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                             const Eigen::Vector3d& p2, const Eigen::Vector3d& q2,
+                             Eigen::Vector3d& c1, Eigen::Vector3d& c2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  constexpr double eps = 1e-18;
+  double s = 0.0, t = 0.0;
+  if (a <= eps && e <= eps) {
+  } else if (a <= eps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= eps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > eps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  c1 = p1 + s * d1;
+  c2 = p2 + t * d2;
+}
+
 NamePair ordered(std::string_view a, std::string_view b) {
   return a < b ? NamePair{std::string(a), std::string(b)}
                : NamePair{std::string(b), std::string(a)};
@@ -116,6 +233,22 @@ struct CollisionWorld::Impl {
   std::uint64_t pose_epoch = 1;
   /// false: every checked pair goes to the narrow phase with all world poses updated eagerly
   bool broad_phase = true;
+
+  // motion culling: joint structure (from the model), per moving item the coefficients of its
+  // centre's displacement bound per ancestor joint (root first, one per depth 1 .. depth)
+  std::vector<BodyJoint> body_joints;
+  int nq = 0;
+  std::vector<std::size_t> item_term_begin;  ///< dim items + 1 (static items: empty ranges)
+  std::vector<int> term_body;                ///< body whose joint the term is
+  std::vector<double> term_static_reach;     ///< [m] bound of |centre - that body's origin|
+  std::vector<int> self_pair_lca_depth;  ///< dim self_pairs: depth of the bodies' common ancestor
+  // scratch of the current push: sweeps per term (suffix sums), computed lazily per item
+  std::vector<double> sweep_suffix, angle_suffix;
+  std::vector<std::uint64_t> item_sweep_epoch;
+  std::uint64_t sweep_epoch = 0;
+  Eigen::VectorXd push_motion;
+  std::vector<int> restricted;  ///< nested restriction levels, flat
+  std::vector<RestrictionLevel> levels;
 
   // scratch reused by the queries
   detail::NarrowPhase narrow_phase;
@@ -179,8 +312,16 @@ struct CollisionWorld::Impl {
     item.world_epoch = pose_epoch;
   }
 
-  static void setItemCenter(Item& item, const core::Transform& pose) {
+  void setItemCenter(Item& item, const core::Transform& pose) {
     item.center_world.noalias() = pose.rotation * item.center_body + pose.translation;
+    item.center_epoch = pose_epoch;
+  }
+
+  /// bounding-sphere centres of moving items are computed on first use after an update
+  void ensureCenter(Item& item) {
+    if (item.body >= 0 && item.center_epoch != pose_epoch) {
+      setItemCenter(item, body_poses[static_cast<std::size_t>(item.body)]);
+    }
   }
 
   /// static item: world pose from `local`, and its world AABB (exact box of the primitive, else
@@ -207,18 +348,22 @@ struct CollisionWorld::Impl {
   }
 
   void ensureAllWorld() {
-    for (std::size_t i = 0; i < num_dynamic_items; ++i) ensureWorld(items[i]);
+    for (std::size_t i = 0; i < num_dynamic_items; ++i) {
+      ensureWorld(items[i]);
+      ensureCenter(items[i]);
+    }
   }
 
-  /// after new body poses: bounding-sphere centres now, full poses lazily (eagerly without the
-  /// broad phase)
+  /// after new body poses: bounding-sphere centres and full poses lazily, on first use (eagerly
+  /// without the broad phase)
   void updateDynamic() {
     ++pose_epoch;
+    if (broad_phase) return;
     for (std::size_t i = 0; i < num_dynamic_items; ++i) {
       Item& item = items[i];
       const core::Transform& pose = body_poses[static_cast<std::size_t>(item.body)];
       setItemCenter(item, pose);
-      if (!broad_phase) setItemWorld(item, pose);
+      setItemWorld(item, pose);
     }
   }
 
@@ -247,6 +392,7 @@ struct CollisionWorld::Impl {
       if (pass == 0) num_dynamic_items = items.size();
     }
     updateDynamic();
+    buildMotionTerms();
 
     self_pairs.clear();
     env_pairs.clear();
@@ -278,11 +424,232 @@ struct CollisionWorld::Impl {
         if (entities[b].kind == Kind::Object) addPairs(a, b, env_pairs, env_entity_pairs);
       }
     }
+    self_pair_lca_depth.clear();
+    for (const IndexPair& p : self_pairs) {
+      self_pair_lca_depth.push_back(commonAncestorDepth(items[static_cast<std::size_t>(p.a)].body,
+                                                        items[static_cast<std::size_t>(p.b)].body));
+    }
+    restricted.clear();
+    levels.clear();
+    restricted.reserve(4 * (self_pairs.size() + env_pairs.size()));
+    levels.reserve(16);
+  }
+
+  int commonAncestorDepth(int a, int b) const {
+    if (body_joints.empty() || a < 0 || b < 0) return 0;
+    while (a != b) {
+      if (body_joints[static_cast<std::size_t>(a)].depth >=
+          body_joints[static_cast<std::size_t>(b)].depth)
+        a = body_joints[static_cast<std::size_t>(a)].parent;
+      else
+        b = body_joints[static_cast<std::size_t>(b)].parent;
+      if (a < 0 || b < 0) return 0;
+    }
+    return body_joints[static_cast<std::size_t>(a)].depth;
+  }
+
+  /// Per moving item, one term per joint on its body's path to the root (root first, slot k for
+  /// depth k + 1): the joint of body m moves the item's bounding-sphere centre by at most
+  /// |multiplier| * (1 for prismatic; for revolute, the centre's distance from m's axis) per unit
+  /// of motion. That distance is bounded once from the link offsets and prismatic travel
+  /// (`term_static_reach`) and per query from the current poses (see ensureSweeps).
+  void buildMotionTerms() {
+    item_term_begin.assign(items.size() + 1, 0);
+    term_body.clear();
+    term_static_reach.clear();
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      item_term_begin[i] = term_body.size();
+      const Item& item = items[i];
+      if (item.body < 0 || body_joints.empty()) continue;
+      const auto depth =
+          static_cast<std::size_t>(body_joints[static_cast<std::size_t>(item.body)].depth);
+      const std::size_t begin = term_body.size();
+      term_body.resize(begin + depth, 0);
+      term_static_reach.resize(begin + depth, 0.0);
+      double reach = item.center_body.norm();  // bound of |centre - origin of body m|
+      for (int m = item.body; m >= 0 && body_joints[static_cast<std::size_t>(m)].depth > 0;
+           m = body_joints[static_cast<std::size_t>(m)].parent) {
+        const BodyJoint& joint = body_joints[static_cast<std::size_t>(m)];
+        const std::size_t slot = begin + static_cast<std::size_t>(joint.depth - 1);
+        term_body[slot] = m;
+        term_static_reach[slot] = reach;
+        reach += joint.offset_bound;
+      }
+    }
+    item_term_begin[items.size()] = term_body.size();
+    sweep_suffix.assign(term_body.size(), 0.0);
+    angle_suffix.assign(term_body.size(), 0.0);
+    item_sweep_epoch.assign(items.size(), 0);
+  }
+
+  /// Sweeps of item i for the current push, from its deepest joint up: S_k bounds how far the
+  /// centre moves relative to the frame of joint k's parent by joints k and deeper. Joint k turns
+  /// the centre about its axis at the current distance r (from the poses of the last update),
+  /// which the deeper joints change by at most S_{k+1}: S_k = S_{k+1} + m_k min(R_k, r + S_{k+1})
+  /// with the static bound R_k; prismatic: S_{k+1} + m_k. Angles add up the same way.
+  void ensureSweeps(std::size_t i) {
+    if (item_sweep_epoch[i] == sweep_epoch) return;
+    item_sweep_epoch[i] = sweep_epoch;
+    Item& item = items[i];
+    ensureCenter(item);
+    double sweep = 0.0, angle = 0.0;
+    for (std::size_t t = item_term_begin[i + 1]; t-- > item_term_begin[i];) {
+      const auto m = static_cast<std::size_t>(term_body[t]);
+      const BodyJoint& joint = body_joints[m];
+      const double motion = std::abs(joint.multiplier) * push_motion[joint.variable];
+      if (joint.prismatic) {
+        sweep += motion;
+      } else if (motion > 0.0) {
+        const core::Transform& pose = body_poses[m];
+        const Eigen::Vector3d d = item.center_world - pose.translation;
+        const Eigen::Vector3d axis = pose.rotation.col(2);
+        const double r = (d - d.dot(axis) * axis).norm();
+        sweep += motion * std::min(term_static_reach[t], r + sweep);
+        angle += motion;
+      }
+      sweep_suffix[t] = sweep;
+      angle_suffix[t] = angle;
+    }
+  }
+
+  /// [m] bound of the centre's displacement of item i by the joints deeper than `depth`
+  double sweepBelow(std::size_t i, int depth) {
+    const std::size_t begin = item_term_begin[i], end = item_term_begin[i + 1];
+    const std::size_t at = begin + static_cast<std::size_t>(std::max(0, depth));
+    if (at >= end) return 0.0;
+    ensureSweeps(i);
+    return sweep_suffix[at];
+  }
+
+  /// [m] bound of the displacement of any point of item i's shape by the joints deeper than
+  /// `depth`: its sphere centre's, plus the sphere radius times the angle turned
+  double pointSweepBelow(std::size_t i, int depth) {
+    const std::size_t begin = item_term_begin[i], end = item_term_begin[i + 1];
+    const std::size_t at = begin + static_cast<std::size_t>(std::max(0, depth));
+    if (at >= end) return 0.0;
+    ensureSweeps(i);
+    return sweep_suffix[at] + std::max(0.0, items[i].radius) * angle_suffix[at];
+  }
+
+  /// Separation of two shapes along the unit direction n (from a towards b): min over b of n . x
+  /// minus max over a of n . x, a lower bound of their distance for any n.
+  double supportGap(Item& a, Item& b, const Eigen::Vector3d& n) {
+    ensureWorld(a);
+    ensureWorld(b);
+    ensureCenter(a);
+    ensureCenter(b);
+    return -supportValue(*b.geometry, b.primitive, b.world, b.center_world, b.radius, -n) -
+           supportValue(*a.geometry, a.primitive, a.world, a.center_world, a.radius, n);
+  }
+
+  /// false when the pair cannot touch anywhere in the motion box (sweeps of the current push):
+  /// bounding spheres grown by the centre sweep, then the shapes' separation along the direction
+  /// between them against the point sweep
+  bool mayTouchEnv(const IndexPair& p) {
+    if (!mayTouchEnvSpheres(p)) return false;
+    Item& a = items[static_cast<std::size_t>(p.a)];
+    Item& b = items[static_cast<std::size_t>(p.b)];
+    // from the sphere centre towards the nearest point of the obstacle's box
+    Eigen::Vector3d n = a.center_world.cwiseMax(b.box_min).cwiseMin(b.box_max) - a.center_world;
+    if (n.squaredNorm() < 1e-12) n = b.center_world - a.center_world;
+    const double length = n.norm();
+    if (!(length > 1e-9)) return true;
+    n /= length;
+    return supportGap(a, b, n) <=
+           pointSweepBelow(static_cast<std::size_t>(p.a), 0) + kBroadPhasePadding;
+  }
+
+  bool mayTouchEnvSpheres(const IndexPair& p) {
+    Item& a = items[static_cast<std::size_t>(p.a)];
+    const Item& b = items[static_cast<std::size_t>(p.b)];
+    ensureCenter(a);
+    const double ra = a.radius + sweepBelow(static_cast<std::size_t>(p.a), 0);
+    const double rs = ra + b.radius + kBroadPhasePadding;
+    if (!(rs >= 0.0) || (a.center_world - b.center_world).squaredNorm() > rs * rs) return false;
+    if (b.body >= 0) return true;
+    const Eigen::Vector3d outside =
+        (a.center_world - b.box_max).cwiseMax(b.box_min - a.center_world).cwiseMax(0.0);
+    return outside.squaredNorm() <= ra * ra;
+  }
+
+  bool mayTouchSelf(std::size_t pair_index) {
+    const IndexPair& p = self_pairs[pair_index];
+    Item& a = items[static_cast<std::size_t>(p.a)];
+    Item& b = items[static_cast<std::size_t>(p.b)];
+    ensureCenter(a);
+    ensureCenter(b);
+    const int lca = self_pair_lca_depth[pair_index];
+    const double rs = a.radius + b.radius + sweepBelow(static_cast<std::size_t>(p.a), lca) +
+                      sweepBelow(static_cast<std::size_t>(p.b), lca) + kBroadPhasePadding;
+    if (!(rs >= 0.0) || (a.center_world - b.center_world).squaredNorm() > rs * rs) return false;
+    const double needed = pointSweepBelow(static_cast<std::size_t>(p.a), lca) +
+                          pointSweepBelow(static_cast<std::size_t>(p.b), lca) + kBroadPhasePadding;
+    // separation along the line between the shapes' core segments (the axes of cylinders and
+    // capsules, a box's long axis): tight for the thin, long links of arms
+    ensureWorld(a);
+    ensureWorld(b);
+    Eigen::Vector3d pa, qa, pb, qb, ca, cb;
+    coreSegment(*a.geometry, a.primitive, a.world, a.center_world, pa, qa);
+    coreSegment(*b.geometry, b.primitive, b.world, b.center_world, pb, qb);
+    closestPointsOfSegments(pa, qa, pb, qb, ca, cb);
+    Eigen::Vector3d n = cb - ca;
+    double length = n.norm();
+    if (length > 1e-9 && supportGap(a, b, n / length) > needed) return false;
+    n = b.center_world - a.center_world;
+    length = n.norm();
+    return !(length > 1e-9 && supportGap(a, b, n / length) > needed);
+  }
+
+  std::size_t pushRestriction(const Eigen::Ref<const Eigen::VectorXd>& motion) {
+    push_motion = motion;  // same size every time: no allocation after the first push
+    ++sweep_epoch;
+    RestrictionLevel level;
+    const bool nested = !levels.empty();
+    const RestrictionLevel outer = nested ? levels.back() : RestrictionLevel{};
+    level.env_begin = restricted.size();
+    const auto keepEnv = [&](int k) {
+      if (mayTouchEnv(env_pairs[static_cast<std::size_t>(k)])) restricted.push_back(k);
+    };
+    if (nested) {
+      for (std::size_t r = outer.env_begin; r < outer.env_end; ++r) keepEnv(restricted[r]);
+    } else {
+      for (std::size_t k = 0; k < env_pairs.size(); ++k) keepEnv(static_cast<int>(k));
+    }
+    level.env_end = level.self_begin = restricted.size();
+    const auto keepSelf = [&](int k) {
+      if (mayTouchSelf(static_cast<std::size_t>(k))) restricted.push_back(k);
+    };
+    if (nested) {
+      for (std::size_t r = outer.self_begin; r < outer.self_end; ++r) keepSelf(restricted[r]);
+    } else {
+      for (std::size_t k = 0; k < self_pairs.size(); ++k) keepSelf(static_cast<int>(k));
+    }
+    level.self_end = restricted.size();
+    levels.push_back(level);
+    return (level.env_end - level.env_begin) + (level.self_end - level.self_begin);
+  }
+
+  void popRestriction() {
+    if (levels.empty()) return;
+    restricted.resize(levels.back().env_begin);
+    levels.pop_back();
+  }
+
+  bool anyCollisionAmong(const std::vector<IndexPair>& pairs, std::size_t begin, std::size_t end) {
+    for (std::size_t r = begin; r < end; ++r) {
+      const IndexPair& p = pairs[static_cast<std::size_t>(restricted[r])];
+      if (collide(items[static_cast<std::size_t>(p.a)], items[static_cast<std::size_t>(p.b)])) {
+        return true;
+      }
+    }
+    return false;
   }
 
   /// false when the pair certainly does not intersect: bounding spheres apart, or (static `b`)
   /// the sphere of `a` apart from the world AABB of `b`
-  static bool broadPhaseOverlap(const Item& a, const Item& b) {
+  bool broadPhaseOverlap(Item& a, Item& b) {
+    ensureCenter(a);
+    ensureCenter(b);
     const double rs = a.radius + b.radius + kBroadPhasePadding;
     if (!(rs >= 0.0) || (a.center_world - b.center_world).squaredNorm() > rs * rs) return false;
     if (b.body >= 0) return true;
@@ -352,6 +719,27 @@ CollisionWorld::CollisionWorld(const core::Model& model, const std::vector<LinkG
     : impl_(std::make_unique<Impl>()) {
   Impl& w = *impl_;
   w.frames = model.frames;
+  w.nq = model.nq;
+  w.body_joints.resize(model.bodies.size());
+  for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+    const core::Body& body = model.bodies[b];
+    BodyJoint& joint = w.body_joints[b];
+    joint.parent = body.parent;
+    joint.depth =
+        body.parent < 0 ? 0 : w.body_joints[static_cast<std::size_t>(body.parent)].depth + 1;
+    if (body.parent < 0) continue;
+    joint.variable = body.variable;
+    joint.multiplier = body.multiplier;
+    joint.prismatic = body.type == core::JointType::Prismatic;
+    joint.offset_bound = body.placement.translation.norm();
+    if (joint.prismatic && body.variable >= 0) {
+      const auto v = static_cast<Eigen::Index>(body.variable);
+      const double lo = body.multiplier * model.lower_limits[v] + body.offset;
+      const double hi = body.multiplier * model.upper_limits[v] + body.offset;
+      const double travel = std::max(std::abs(lo), std::abs(hi));
+      joint.offset_bound += std::isfinite(travel) ? travel : kUnboundedTravel;
+    }
+  }
 
   // the robot starts at the neutral configuration
   core::Data data(model);
@@ -558,12 +946,43 @@ void CollisionWorld::setBroadPhase(bool enabled) {
   w.ensureAllWorld();  // centres and poses current whichever mode follows
 }
 
+std::size_t CollisionWorld::pushMotionRestriction(
+    const Eigen::Ref<const Eigen::VectorXd>& joint_motion) {
+  Impl& w = *impl_;
+  if (joint_motion.size() != w.nq) {
+    throw std::invalid_argument("CollisionWorld::pushMotionRestriction: joint_motion has " +
+                                std::to_string(joint_motion.size()) + " values, the model has " +
+                                std::to_string(w.nq) + " variables");
+  }
+  if (!joint_motion.allFinite() || (w.nq > 0 && joint_motion.minCoeff() < 0.0)) {
+    throw std::invalid_argument(
+        "CollisionWorld::pushMotionRestriction: joint_motion must be finite and >= 0");
+  }
+  return w.pushRestriction(joint_motion);
+}
+
+void CollisionWorld::popMotionRestriction() {
+  impl_->popRestriction();
+}
+
+std::size_t CollisionWorld::motionRestrictionDepth() const {
+  return impl_->levels.size();
+}
+
 bool CollisionWorld::broadPhase() const {
   return impl_->broad_phase;
 }
 
 bool CollisionWorld::inCollision(CheckScope scope) {
   Impl& w = *impl_;
+  if (!w.levels.empty()) {
+    const RestrictionLevel& level = w.levels.back();
+    if (scope != CheckScope::Self &&
+        w.anyCollisionAmong(w.env_pairs, level.env_begin, level.env_end))
+      return true;
+    return scope != CheckScope::Environment &&
+           w.anyCollisionAmong(w.self_pairs, level.self_begin, level.self_end);
+  }
   // environment first: its pairs are mostly rejected by the cheap sphere-box test, and in
   // planning scenes more configurations hit an obstacle than the robot itself
   if (scope != CheckScope::Self && w.anyCollision(w.env_pairs)) return true;

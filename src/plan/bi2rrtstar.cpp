@@ -95,6 +95,7 @@ Bi2RrtStarParams Bi2RrtStarParams::variant(RrtVariant v, bool improved) {
   }
   if (improved) {
     p.bisection_edge_check = true;
+    p.motion_culling = true;
     // tuned on scenes/plan/collision_free.yaml (docs/plan.md, first solution)
     if (p.bidirectional) p.first_solution_step = 2.0;
   }
@@ -328,6 +329,12 @@ struct Bi2RrtStar::Impl {
   bool edgeValid(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
     const double d = problem.space.distance(from, to);
     const int steps = static_cast<int>(std::ceil(d / problem.edge_resolution));
+    if (params.motion_culling && problem.edge_valid) {
+      std::int64_t checks = 0;
+      const bool ok = problem.edge_valid(from, to, steps, checks);
+      stats.validity_checks += static_cast<long>(checks);
+      return ok;
+    }
     const auto valid_at = [&](int s) {
       return valid(problem.space.interpolate(from, to, static_cast<double>(s) / steps));
     };

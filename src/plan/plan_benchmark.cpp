@@ -151,10 +151,12 @@ nlohmann::json deviationProfile(RobotPlanningContext& context,
 
 /// Our planner for a benchmark name: a variant, "_faithful" (seed's choices), "_noshortcut",
 /// "_shortstep" (improved without the long first-solution step and the bisection edge check,
-/// i.e. the improved mode before they existed), "_fs<step>" (that first-solution step).
+/// i.e. the improved mode before they existed, also without motion culling), "_noculling"
+/// (improved without the motion-culled edge check), "_fs<step>" (that first-solution step).
 std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
   std::string base = name;
-  bool faithful = false, no_shortcut = false, short_step = false, no_best_parent = false;
+  bool faithful = false, no_shortcut = false, short_step = false, no_best_parent = false,
+       no_culling = false;
   std::optional<double> first_step;
   if (const auto at = base.rfind("_fs"); at != std::string::npos && at + 3 < base.size()) {
     try {
@@ -175,6 +177,7 @@ std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
       flag = true;
     }
   };
+  strip("_noculling", no_culling);
   strip("_faithful", faithful);
   strip("_noshortcut", no_shortcut);
   strip("_nobp", no_best_parent);
@@ -184,6 +187,7 @@ std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
   Bi2RrtStarParams p = Bi2RrtStarParams::variant(*variant, !faithful);
   if (no_shortcut) p.shortcut = false;
   if (short_step) p.first_solution_step = 0, p.bisection_edge_check = false;
+  if (short_step || no_culling) p.motion_culling = false;
   if (first_step) p.first_solution_step = *first_step;
   if (no_best_parent) p.best_parent_before_solution = false;
   return p;

@@ -88,6 +88,10 @@ double RobotPlanningContext::violation(const Eigen::VectorXd& q) {
 }
 
 bool RobotPlanningContext::isValid(const Eigen::VectorXd& q) {
+  return validBeforeCollision(q) && !world_.inCollision();
+}
+
+bool RobotPlanningContext::validBeforeCollision(const Eigen::VectorXd& q) {
   if (!space_.inBounds(q)) return false;
   core::forwardKinematics(model_, data_, q);
   if (constraint_ &&
@@ -97,7 +101,7 @@ bool RobotPlanningContext::isValid(const Eigen::VectorXd& q) {
           options_.constraint_tolerance)
     return false;
   world_.update(data_);
-  return !world_.inCollision();
+  return true;
 }
 
 Eigen::VectorXd RobotPlanningContext::solveRoot(const scene::Endpoint& e, const char* what,
@@ -159,6 +163,71 @@ Eigen::VectorXd RobotPlanningContext::solveRoot(const scene::Endpoint& e, const 
                      " end-effector pose");
 }
 
+namespace {
+/// Pops the restriction pushed for one part of an edge, also when a check throws.
+struct MotionRestrictionScope {
+  collision::CollisionWorld& world;
+  ~MotionRestrictionScope() { world.popMotionRestriction(); }
+};
+}  // namespace
+
+bool RobotPlanningContext::edgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int steps,
+                                     std::int64_t& checks) {
+  if (steps < 2) return true;
+  edge_difference_ = space_.difference(a, b);
+  edge_delta_ = edge_difference_.cwiseAbs();
+  if (!constraint_) return intervalValid(a, steps, 0, steps, checks);
+  // every state needs its task-bound check anyway: the planner's own bisection order (breadth
+  // first, so a bad edge is rejected early), all of it under one restriction for the edge
+  const int mid = steps / 2;
+  if (!validBeforeCollision(stateAt(a, steps, mid))) return ++checks, false;
+  ++checks;
+  edge_motion_ = edge_delta_ * (static_cast<double>(std::max(mid - 1, steps - 1 - mid)) / steps);
+  world_.pushMotionRestriction(edge_motion_);
+  const MotionRestrictionScope scope{world_};
+  if (world_.inCollision()) return false;
+  edge_queue_.clear();
+  edge_queue_.emplace_back(0, mid);
+  edge_queue_.emplace_back(mid, steps);
+  for (std::size_t head = 0; head < edge_queue_.size(); ++head) {
+    const auto [lo, hi] = edge_queue_[head];
+    if (hi - lo < 2) continue;
+    const int m = lo + (hi - lo) / 2;
+    ++checks;
+    if (!validBeforeCollision(stateAt(a, steps, m)) || world_.inCollision()) return false;
+    edge_queue_.emplace_back(lo, m);
+    edge_queue_.emplace_back(m, hi);
+  }
+  return true;
+}
+
+const Eigen::VectorXd& RobotPlanningContext::stateAt(const Eigen::VectorXd& a, int steps, int s) {
+  // the planner's state s / steps (space_.interpolate), with the difference computed once
+  edge_state_ = a + (static_cast<double>(s) / steps) * edge_difference_;
+  space_.normalize(edge_state_);
+  return edge_state_;
+}
+
+bool RobotPlanningContext::intervalValid(const Eigen::VectorXd& a, int steps, int lo, int hi,
+                                         std::int64_t& checks) {
+  if (hi - lo < 2) return true;
+  const int mid = lo + (hi - lo) / 2;
+  ++checks;
+  if (!validBeforeCollision(stateAt(a, steps, mid))) return false;
+  // the only interior point: a restriction would cost more than it saves
+  if (hi - lo == 2) return !world_.inCollision();
+  // every interior point lo+1 .. hi-1 lies within this many steps of `mid`, per coordinate
+  const int reach = std::max(mid - lo - 1, hi - 1 - mid);
+  edge_motion_ = edge_delta_ * (static_cast<double>(reach) / steps);
+  const std::size_t pairs_left = world_.pushMotionRestriction(edge_motion_);
+  const MotionRestrictionScope scope{world_};
+  if (world_.inCollision()) return false;
+  // no pair can touch anywhere in (lo, hi): collision free there; the joint box is convex, so
+  // the limits hold too
+  if (pairs_left == 0) return true;
+  return intervalValid(a, steps, lo, mid, checks) && intervalValid(a, steps, mid, hi, checks);
+}
+
 PlanningProblem RobotPlanningContext::problem() {
   PlanningProblem p;
   p.space = space_;
@@ -166,6 +235,8 @@ PlanningProblem RobotPlanningContext::problem() {
   p.goal = goal_;
   p.edge_resolution = options_.edge_resolution;
   p.is_valid = [this](const Eigen::VectorXd& q) { return isValid(q); };
+  p.edge_valid = [this](const Eigen::VectorXd& a, const Eigen::VectorXd& b, int steps,
+                        std::int64_t& checks) { return edgeValid(a, b, steps, checks); };
   p.violation = [this](const Eigen::VectorXd& q) { return violation(q); };
   if (retraction_)
     p.project = [this](Eigen::VectorXd& q) {

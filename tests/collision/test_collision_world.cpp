@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <new>
 
@@ -976,3 +977,232 @@ TEST(CollisionWorldBroadPhase, ShapePosesAndDistancesAreCurrentWithLazyPoses) {
 }
 
 }  // namespace
+
+// ---- motion restriction (edge checks) ------------------------------------------------------
+
+namespace {
+
+struct RestrictionCounts {
+  long queries = 0, colliding = 0;
+  std::size_t pairs_left = 0, pairs_total = 0;
+};
+
+/// Random boxes around random centres (half-widths from 1e-3 to `max_motion` per variable, or
+/// zero): at configurations inside the box (corners included) the restricted query must give the
+/// full query's verdict; with a nested box inside the first one as well.
+RestrictionCounts expectRestrictedVerdictsEqualFull(const core::Model& model, CollisionWorld& world,
+                                                    int boxes, double max_motion,
+                                                    const std::function<Eigen::VectorXd()>& sample,
+                                                    const std::string& what) {
+  CollisionWorld full = world;
+  core::Data data(model);
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  RestrictionCounts counts;
+  const Eigen::VectorXd lower = model.lower_limits.cwiseMax(-1e3);
+  const Eigen::VectorXd upper = model.upper_limits.cwiseMin(1e3);
+  const auto inBox = [&](const Eigen::VectorXd& centre, const Eigen::VectorXd& half, bool corner) {
+    Eigen::VectorXd q(model.nq);
+    for (int i = 0; i < model.nq; ++i) {
+      const double t = corner ? (u(rng) < 0.5 ? -1.0 : 1.0) : 2.0 * u(rng) - 1.0;
+      q[i] = std::clamp(centre[i] + t * half[i], lower[i], upper[i]);
+    }
+    return q;
+  };
+  const auto check = [&](const Eigen::VectorXd& q, const std::string& where) {
+    core::forwardKinematics(model, data, q);
+    world.update(data);
+    full.update(data);
+    const bool expected = full.inCollision();
+    EXPECT_EQ(world.inCollision(), expected) << where;
+    ++counts.queries;
+    counts.colliding += expected;
+  };
+  for (int box = 0; box < boxes; ++box) {
+    const Eigen::VectorXd centre = sample();
+    const double scale = std::pow(10.0, -3.0 + 3.0 * u(rng)) * max_motion / 1.0;
+    Eigen::VectorXd half(model.nq);
+    for (int i = 0; i < model.nq; ++i) half[i] = u(rng) < 0.1 ? 0.0 : scale * u(rng);
+    core::forwardKinematics(model, data, centre);
+    world.update(data);
+    const std::size_t outer_left = world.pushMotionRestriction(half);
+    counts.pairs_left += outer_left;
+    counts.pairs_total += world.numShapePairs(CheckScope::All);
+    const std::string where = what + " box " + std::to_string(box);
+    check(centre, where + " centre");
+    for (int k = 0; k < 6; ++k) check(inBox(centre, half, k % 2 == 0), where);
+    // nested: a quarter-size box around a point of the first one, clipped into it
+    const Eigen::VectorXd inner_centre = inBox(centre, 0.5 * half, false);
+    const Eigen::VectorXd inner_half = 0.25 * half;
+    core::forwardKinematics(model, data, inner_centre);
+    world.update(data);
+    const std::size_t inner_left = world.pushMotionRestriction(inner_half);
+    EXPECT_LE(inner_left, outer_left);
+    EXPECT_EQ(world.motionRestrictionDepth(), 2u);
+    for (int k = 0; k < 4; ++k)
+      check(inBox(inner_centre, inner_half, k % 2 == 0), where + " nested");
+    world.popMotionRestriction();
+    world.popMotionRestriction();
+    EXPECT_EQ(world.motionRestrictionDepth(), 0u);
+  }
+  std::cerr << what << ": " << counts.colliding << " of " << counts.queries
+            << " restricted queries in collision; pairs left " << counts.pairs_left << " of "
+            << counts.pairs_total << "\n";
+  return counts;
+}
+
+}  // namespace
+
+TEST(CollisionWorldMotionRestriction, OmniRobInThePlanningScenesSameVerdictsAsFullQueries) {
+  const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/omnirob.urdf";
+  const core::Model model = core::buildModelFromUrdfFile(urdf);
+  for (const bool liquid : {false, true}) {
+    CollisionWorld world = CollisionWorld::fromUrdfFile(model, urdf);
+    liquid ? addLiquidTransportScene(world) : addCollisionFreeScene(world);
+    std::mt19937_64 rng(liquid ? 91 : 90);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const auto sample = [&] {
+      Eigen::VectorXd q = peer::randomConfiguration(model, rng);
+      q[0] = -1.5 + 8.5 * u(rng);
+      q[1] = -2.5 + 5.0 * u(rng);
+      return q;
+    };
+    const RestrictionCounts counts = expectRestrictedVerdictsEqualFull(
+        model, world, 1500, 0.6, sample,
+        liquid ? "omnirob liquid_transport" : "omnirob collision_free");
+    // both verdicts well represented, and the restriction does cull (else it would prove little)
+    EXPECT_GT(counts.colliding, counts.queries / 10);
+    EXPECT_LT(counts.colliding, counts.queries * 9 / 10);
+    EXPECT_LT(counts.pairs_left, counts.pairs_total / 2);
+  }
+}
+
+TEST(CollisionWorldMotionRestriction, NaoSelfCollisionWithMimicJointsSameVerdictsAsFullQueries) {
+  const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/nao.urdf";
+  const core::Model model = core::buildModelFromUrdfFile(urdf);
+  ASSERT_FALSE(model.mimic_joints.empty());
+  CollisionWorld world = CollisionWorld::fromUrdfFile(model, urdf);
+  std::mt19937_64 rng(93);
+  const Eigen::VectorXd neutral = model.neutralConfiguration();
+  const auto sample = [&] {
+    return Eigen::VectorXd(neutral + 0.6 * (peer::randomConfiguration(model, rng) - neutral));
+  };
+  const RestrictionCounts counts =
+      expectRestrictedVerdictsEqualFull(model, world, 1500, 0.8, sample, "nao self");
+  EXPECT_GT(counts.colliding, counts.queries / 20);
+  EXPECT_LT(counts.colliding, counts.queries * 9 / 10);
+  EXPECT_LT(counts.pairs_left, counts.pairs_total);
+}
+
+TEST(CollisionWorldMotionRestriction, ArmWithPrismaticJointBelowRevolutesSameVerdicts) {
+  const core::Model model = core::buildModelFromUrdfString(kArm, "arm");
+  CollisionWorld world(model, collision::readUrdfCollisionGeometryFromString(kArm), armSemantic());
+  world.addObject("post", collision::Box{{0.1, 0.1, 1.0}},
+                  core::transformFromXyzRpy({0.45, 0.1, 0.5}, Eigen::Vector3d::Zero()));
+  world.addObject("ball", collision::Sphere{0.08},
+                  core::transformFromXyzRpy({-0.3, -0.3, 0.6}, Eigen::Vector3d::Zero()));
+  std::mt19937_64 rng(94);
+  const auto sample = [&] { return peer::randomConfiguration(model, rng); };
+  const RestrictionCounts counts =
+      expectRestrictedVerdictsEqualFull(model, world, 2000, 0.8, sample, "arm");
+  EXPECT_GT(counts.colliding, counts.queries / 10);
+  EXPECT_LT(counts.colliding, counts.queries * 9 / 10);
+  EXPECT_LT(counts.pairs_left, counts.pairs_total);
+}
+
+// A revolute joint (z) with a prismatic joint (x, travel 0 .. 0.3) 0.5 m out, a sphere (r 0.05)
+// 0.2 m beyond that: at full extension the centre is exactly the bound's 1.0 m from the first
+// axis, so the bound is tight. A box 0.1 m from the sphere in y: a box of 0.099 rad cannot touch
+// (pair dropped), one of 0.101 rad keeps it, and there the full query does collide (contact at
+// asin(0.1) = 0.1002 rad). Same along the prismatic axis (1 m per m).
+TEST(CollisionWorldMotionRestriction, BoundIsTightForAStretchedRevolutePrismaticChain) {
+  const char* urdf = R"(<robot name="swing">
+  <link name="hub"/>
+  <joint name="yaw" type="revolute"><parent link="hub"/><child link="bar"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="bar"/>
+  <joint name="slide" type="prismatic"><parent link="bar"/><child link="tip"/><origin xyz="0.5 0 0"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="0.3" effort="1" velocity="1"/></joint>
+  <link name="tip"/>
+</robot>)";
+  const core::Model model = core::buildModelFromUrdfString(urdf, "swing");
+  const auto sphere = std::vector<collision::PlacedShape>{
+      {collision::Sphere{0.05}, core::transformFromXyzRpy({0.2, 0, 0}, Eigen::Vector3d::Zero())}};
+  core::Data data(model);
+  const auto at = [&](CollisionWorld& world, double yaw, double slide) {
+    core::forwardKinematics(model, data, Eigen::Vector2d(yaw, slide));
+    world.update(data);
+  };
+  const auto yawBox = [](double m) { return Eigen::Vector2d(m, 0.0); };
+  const auto slideBox = [](double m) { return Eigen::Vector2d(0.0, m); };
+  {
+    CollisionWorld world(model, {{"tip", sphere}});
+    world.addObject("block", collision::Box{{0.4, 0.1, 0.4}},
+                    core::transformFromXyzRpy({1.0, 0.2, 0.0}, Eigen::Vector3d::Zero()));
+    at(world, 0.0, 0.3);
+    EXPECT_FALSE(world.inCollision());
+    EXPECT_EQ(world.pushMotionRestriction(yawBox(0.099)), 0u);
+    world.popMotionRestriction();
+    EXPECT_EQ(world.pushMotionRestriction(yawBox(0.101)), 1u);
+    at(world, 0.101, 0.3);
+    EXPECT_TRUE(world.inCollision());
+    world.popMotionRestriction();
+  }
+  {
+    CollisionWorld world(model, {{"tip", sphere}});
+    world.addObject(
+        "wall", collision::Box{{0.1, 1.0, 1.0}},
+        core::transformFromXyzRpy({0.8 + 0.05 + 0.1 + 0.05, 0, 0}, Eigen::Vector3d::Zero()));
+    at(world, 0.0, 0.1);
+    EXPECT_FALSE(world.inCollision());
+    EXPECT_EQ(world.pushMotionRestriction(slideBox(0.099)), 0u);
+    world.popMotionRestriction();
+    EXPECT_EQ(world.pushMotionRestriction(slideBox(0.101)), 1u);
+    at(world, 0.0, 0.201);
+    EXPECT_TRUE(world.inCollision());
+    world.popMotionRestriction();
+  }
+  CollisionWorld world(model, {{"tip", sphere}});
+  at(world, 0.0, 0.1);
+  EXPECT_THROW(world.pushMotionRestriction(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(world.pushMotionRestriction(Eigen::VectorXd::Constant(2, -0.1)),
+               std::invalid_argument);
+  EXPECT_THROW(world.pushMotionRestriction(Eigen::VectorXd::Constant(2, std::nan(""))),
+               std::invalid_argument);
+  world.popMotionRestriction();  // none left: no-op
+  EXPECT_EQ(world.motionRestrictionDepth(), 0u);
+  // a change of the world drops the restriction
+  world.pushMotionRestriction(Eigen::VectorXd::Constant(2, 0.01));
+  world.addObject("far", collision::Sphere{0.1},
+                  core::transformFromXyzRpy({5, 5, 5}, Eigen::Vector3d::Zero()));
+  EXPECT_EQ(world.motionRestrictionDepth(), 0u);
+}
+
+// Joints that move both shapes of a self pair rigidly (the omniRob base for arm-vs-base pairs)
+// cannot bring them together: with only the base moving, however far, no more self pairs are left
+// than with no motion at all; moving the arm leaves more.
+TEST(CollisionWorldMotionRestriction, CommonAncestorJointsDoNotCountForSelfPairs) {
+  const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/omnirob.urdf";
+  const core::Model model = core::buildModelFromUrdfFile(urdf);
+  CollisionWorld world = CollisionWorld::fromUrdfFile(model, urdf);  // no environment
+  core::Data data(model);
+  std::mt19937_64 rng(95);
+  long more_with_arm = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    core::forwardKinematics(model, data, peer::randomConfiguration(model, rng));
+    world.update(data);
+    const std::size_t still = world.pushMotionRestriction(Eigen::VectorXd::Zero(model.nq));
+    world.popMotionRestriction();
+    Eigen::VectorXd base = Eigen::VectorXd::Zero(model.nq);
+    base.head(3) << 5.0, 5.0, 3.0;  // base x, y [m], yaw [rad]
+    EXPECT_EQ(world.pushMotionRestriction(base), still) << "trial " << trial;
+    world.popMotionRestriction();
+    Eigen::VectorXd arm = Eigen::VectorXd::Constant(model.nq, 0.5);
+    arm.head(3).setZero();
+    const std::size_t moving = world.pushMotionRestriction(arm);
+    world.popMotionRestriction();
+    EXPECT_GE(moving, still);
+    more_with_arm += moving > still;
+  }
+  EXPECT_GT(more_with_arm, 100);
+}

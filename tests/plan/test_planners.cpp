@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 using namespace mobimo;
 
@@ -259,4 +260,83 @@ TEST(PlannerHarness, LongFirstSolutionStepKeepsPathsValid) {
   planner.setup(band);
   ASSERT_EQ(planner.solve(plan::timeLimit(0.2)), plan::PlannerStatus::Solved);
   EXPECT_EQ(plan::firstInvalidSegment(band, planner.path(), 0.005), -1);
+}
+
+TEST(RobotEdgeCheck, MotionCulledEdgeCheckGivesThePointChecksVerdict) {
+  // edgeValid (midpoints recursively, collision pairs culled by the swept bound) against the
+  // plain loop over the same interior points with isValid, on random edges of every scene: short
+  // and long, in free space and through obstacles, constrained and not.
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  for (const char* name : {"collision_free", "liquid_transport", "cart_pulling"}) {
+    const scene::Scene s = scene::loadScene(repo + "/scenes/plan/" + name + ".yaml", repo);
+    plan::RobotPlanningContext context(s);
+    const plan::ConfigurationSpace& space = context.space();
+    std::mt19937_64 rng(2024);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    long valid_edges = 0, invalid_edges = 0, culled_checks = 0, point_checks = 0;
+    for (int trial = 0; trial < 1200; ++trial) {
+      // an edge from a start, goal or random state towards a random state, 0.05 .. 3 long
+      Eigen::VectorXd a = trial % 3 == 0   ? context.start()
+                          : trial % 3 == 1 ? context.goal()
+                                           : context.start();
+      if (trial % 3 == 2)
+        for (int i = 0; i < space.dim(); ++i)
+          a[i] = space.lower[i] + u(rng) * (space.upper[i] - space.lower[i]);
+      Eigen::VectorXd target(space.dim());
+      for (int i = 0; i < space.dim(); ++i)
+        target[i] = space.lower[i] + u(rng) * (space.upper[i] - space.lower[i]);
+      const double length = 0.05 + 2.95 * u(rng) * u(rng);
+      const double d = space.distance(a, target);
+      const Eigen::VectorXd b = space.interpolate(a, target, std::min(1.0, length / d));
+      const int steps = static_cast<int>(std::ceil(space.distance(a, b) / 0.025));
+      bool expected = true;
+      for (int k = 1; k < steps && expected; ++k)
+        expected = context.isValid(space.interpolate(a, b, static_cast<double>(k) / steps));
+      std::int64_t checks = 0;
+      EXPECT_EQ(context.edgeValid(a, b, steps, checks), expected) << name << " trial " << trial;
+      EXPECT_EQ(context.world().motionRestrictionDepth(), 0u);
+      (expected ? valid_edges : invalid_edges) += 1;
+      if (expected) {
+        culled_checks += checks;
+        point_checks += std::max(0, steps - 1);
+      }
+    }
+    std::cerr << name << ": " << valid_edges << " valid, " << invalid_edges
+              << " invalid edges; on the valid ones " << culled_checks << " states checked of "
+              << point_checks << "\n";
+    EXPECT_GT(valid_edges, 50) << name;
+    EXPECT_GT(invalid_edges, 50) << name;
+    EXPECT_LE(culled_checks, point_checks) << name;
+  }
+}
+
+TEST(PlannerHarness, MotionCullingChangesNoDecision) {
+  // The culled edge check gives every edge the point checks' verdict, so a run with the same
+  // seed and iterations builds the same trees and path, with fewer states checked.
+  const std::string repo = MOBIMO_SOURCE_DIR;
+  for (const char* name : {"collision_free", "liquid_transport"}) {
+    const scene::Scene s = scene::loadScene(repo + "/scenes/plan/" + name + ".yaml", repo);
+    plan::RobotPlanningContext context(s);
+    plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(plan::RrtVariant::Bi2RrtStar);
+    ASSERT_TRUE(params.motion_culling);
+    params.seed = 5;
+    const CountedRun culled = runCounted(context.problem(), params, 400);
+    params.motion_culling = false;
+    const CountedRun plain = runCounted(context.problem(), params, 400);
+    ASSERT_FALSE(culled.path.empty()) << name;
+    ASSERT_EQ(culled.path.size(), plain.path.size()) << name;
+    for (std::size_t i = 0; i < culled.path.size(); ++i)
+      EXPECT_EQ(culled.path[i], plain.path[i]) << name << " waypoint " << i;
+    EXPECT_EQ(culled.stats.nodes, plain.stats.nodes) << name;
+    EXPECT_EQ(culled.stats.shortcuts, plain.stats.shortcuts) << name;
+    EXPECT_EQ(culled.stats.best_cost, plain.stats.best_cost) << name;
+    // unconstrained: free parts of edges need no checks; constrained: the same states (each
+    // needs its task-bound check), only fewer collision pairs per state
+    if (context.constraint())
+      EXPECT_EQ(culled.stats.validity_checks, plain.stats.validity_checks) << name;
+    else
+      EXPECT_LT(culled.stats.validity_checks, plain.stats.validity_checks * 3 / 4) << name;
+    std::cerr << name << ": " << culled.stats.validity_checks << " vs "
+              << plain.stats.validity_checks << " states checked\n";
+  }
 }

@@ -133,6 +133,7 @@ class CollisionWorld {
   /// sphere touches the object's cached world AABB; full shape poses are computed only for such
   /// pairs. Allocates nothing for primitive pairs (spheres, boxes, cylinders, capsules); pairs
   /// with a mesh or an OctoMap go through fcl::collide, which may allocate.
+  /// Under a motion restriction (pushMotionRestriction) only the pairs left by it are checked.
   bool inCollision(CheckScope scope = CheckScope::All);
   bool inSelfCollision() { return inCollision(CheckScope::Self); }
   bool inEnvironmentCollision() { return inCollision(CheckScope::Environment); }
@@ -143,6 +144,27 @@ class CollisionWorld {
   /// Smallest distance over the checked pairs in `scope`, with the pair (fcl::distance per pair,
   /// pairs whose bounding spheres are farther than the best so far skipped; allocates).
   DistanceResult minimumDistance(CheckScope scope = CheckScope::All);
+
+  // ---- motion culling (edge checks) -------------------------------------------------------
+
+  /// Restrict inCollision() to the shape pairs that can touch at some configuration q' with
+  /// |q'_i - q_i| <= joint_motion[i] for every variable i (dim model.nq), where q is the
+  /// configuration of the last update(). A pair is dropped when its bounding spheres (sphere vs
+  /// the cached AABB for environment objects), grown by a bound of how far the sphere centres can
+  /// move relative to each other in that box, stay apart; the bound is Σ_j |multiplier_j|
+  /// joint_motion_j r_j over the joints that move one shape relative to the other (r_j = 1 for
+  /// prismatic joints, an upper bound of the centre's distance from the axis for revolute ones,
+  /// from the link offsets and prismatic travel, independent of q). Nested: the new set is taken
+  /// from the current restriction, so an edge check can refine it on halves of the edge; the
+  /// verdict of inCollision() at any q' inside every box of the nesting (after update(q')) is
+  /// the one of the full query. Adding, removing or attaching objects and allowCollision drop
+  /// every restriction. Returns the number of shape pairs left. Allocates nothing once the nesting depth has
+  /// been reached before. Throws std::invalid_argument on a wrong dimension.
+  std::size_t pushMotionRestriction(const Eigen::Ref<const Eigen::VectorXd>& joint_motion);
+  /// Undo the last pushMotionRestriction (no-op without one).
+  void popMotionRestriction();
+  /// Number of nested restrictions in force (0: queries check every pair).
+  std::size_t motionRestrictionDepth() const;
 
   /// Switch the broad phase of the queries (on by default). Off: every checked pair goes to the
   /// narrow phase and update() computes every shape pose, the reference path; the verdicts are

@@ -68,6 +68,10 @@ struct Bi2RrtStarParams {
   /// Check edges in bisection order (midpoints recursively) instead of from the start: same
   /// points, same result, but a colliding edge is usually rejected after a few checks.
   bool bisection_edge_check = false;
+  /// Check edges with the problem's `edge_valid` when it has one (robot problems: collision pairs
+  /// that cannot touch anywhere on the edge, by a swept bound, are skipped on halves of the edge
+  /// recursively; collision-free halves need no further checks). Same verdicts, same trees.
+  bool motion_culling = false;
   /// Before the first solution, retry a failed nearest-node extension from the near nodes
   /// (Alg. 7 line 10, the best-parent search). False: RRT-Connect style, sample again.
   bool best_parent_before_solution = true;
@@ -91,10 +95,12 @@ struct PlannerStatistics {
   /// time it does not count the time other processes held the core.
   double first_solution_cpu_s = -1;
   long first_solution_iteration = -1;
-  double best_cost = 0;             ///< +inf before the first solution (shortcut path if cheaper)
-  double tree_cost = 0;             ///< cost of the best path in the trees alone (+inf before)
-  long shortcuts = 0;               ///< accepted shortcuts
-  long validity_checks = 0;         ///< calls of the problem's is_valid (roots excluded)
+  double best_cost = 0;  ///< +inf before the first solution (shortcut path if cheaper)
+  double tree_cost = 0;  ///< cost of the best path in the trees alone (+inf before)
+  long shortcuts = 0;    ///< accepted shortcuts
+  /// states checked: calls of the problem's is_valid, plus the states edge_valid evaluated
+  /// (roots excluded)
+  long validity_checks = 0;
   long first_solution_checks = -1;  ///< validity_checks at the first solution (-1 before)
   double solve_time_s = 0;          ///< accumulated over solve() calls
   /// (time [s], cost) each time the best cost improved.

@@ -4,6 +4,7 @@
 // constraint, and the tree roots. Robot-free, so toy problems and robots share the planners.
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -44,6 +45,13 @@ struct PlanningProblem {
   Eigen::VectorXd start, goal;  ///< tree roots, dim n
   /// Edges are checked every `edge_resolution` of distance() (the validator's resolution).
   double edge_resolution = 0.05;
+  /// Optional: are the interior points s / steps (s = 1 .. steps - 1, space.interpolate) of the
+  /// straight edge a -> b all valid? Must give exactly the verdict of is_valid on each point; may
+  /// skip work that cannot change it (a robot context culls the collision pairs that cannot touch
+  /// anywhere on the edge). Adds the number of states it evaluated to `checks`.
+  std::function<bool(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int steps,
+                     std::int64_t& checks)>
+      edge_valid;
 
   bool constrained() const { return static_cast<bool>(project); }
 };

@@ -8,6 +8,8 @@
 #include <mobimo/scene/scene.hpp>
 
 #include <optional>
+#include <utility>
+#include <vector>
 #include <string>
 
 namespace mobimo::plan {
@@ -50,6 +52,15 @@ class RobotPlanningContext {
   core::Transform eePose(const Eigen::VectorXd& q);
   /// Limits, collision, task bounds (+ tolerance).
   bool isValid(const Eigen::VectorXd& q);
+  /// The interior points s / steps (s = 1 .. steps - 1) of the straight edge a -> b
+  /// (space().interpolate): all isValid? Same verdict as isValid on each, cheaper: midpoints
+  /// recursively, each with the collision pairs restricted to those that can touch anywhere on
+  /// its part of the edge (CollisionWorld::pushMotionRestriction); a part whose restriction
+  /// leaves no pair needs no more checks. With a task constraint every state is checked (its
+  /// bounds), in the planner's bisection order, under one restriction for the edge.
+  /// Adds the states evaluated to `checks`.
+  bool edgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int steps,
+                 std::int64_t& checks);
   /// Constraint violation at q [m or rad]; 0 without a constraint.
   double violation(const Eigen::VectorXd& q);
   /// The problem for the tree planners (its functions call this context).
@@ -57,6 +68,13 @@ class RobotPlanningContext {
 
  private:
   Eigen::VectorXd solveRoot(const scene::Endpoint& e, const char* what, bool around_start);
+  /// Limits, FK, task bounds and the world moved to q: false when q fails before the collision
+  /// check.
+  bool validBeforeCollision(const Eigen::VectorXd& q);
+  /// edgeValid's state s / steps from `a` (into edge_state_)
+  const Eigen::VectorXd& stateAt(const Eigen::VectorXd& a, int steps, int s);
+  /// edgeValid on the open index interval (lo, hi) of the edge from `a`, unconstrained
+  bool intervalValid(const Eigen::VectorXd& a, int steps, int lo, int hi, std::int64_t& checks);
 
   scene::Scene scene_;
   RobotProblemOptions options_;
@@ -68,6 +86,9 @@ class RobotPlanningContext {
   std::optional<FirstOrderRetraction> retraction_;
   ConfigurationSpace space_;
   Eigen::VectorXd start_, goal_;
+  /// edgeValid scratch (dim nq): signed and absolute difference, box half-widths, state
+  Eigen::VectorXd edge_difference_, edge_delta_, edge_motion_, edge_state_;
+  std::vector<std::pair<int, int>> edge_queue_;  ///< edgeValid's work list, constrained edges
 };
 
 }  // namespace mobimo::plan

@@ -15,7 +15,10 @@ function(mobimo_add_test name)
   target_compile_definitions(${name} PRIVATE
     MOBIMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MOBIMO_SHARED_DIR="${MOBIMO_SHARED_DIR}")
   mobimo_set_warnings(${name})
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  # label = the module (executables are named <module>_test_<what>): `ctest -L imitation`
+  string(REGEX REPLACE "_test_.*$" "" module ${name})
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${module})
 endfunction()
 
 # mobimo_add_module(NAME [EXTRA_SOURCES ...] [EXCLUDE_REGEX re]): library mobimo_<NAME> from

@@ -260,8 +260,10 @@ int runBenchImitation(const BenchImitationOptions& o) {
       "and thread CPU time (cpu_*); one core";
   out["error_definitions"] = imitationSummaryJson(im::ImitationSummary{})["error_definitions"];
   out["error_definitions"]["variant"] =
-      "improved: ImitationParams{} (LM finish for arms, LM foot IK, workspace clamp); seed: "
-      "ImitationParams::faithful()";
+      "improved: ImitationParams{} (LM finish for arms, LM foot IK, workspace clamp, leg "
+      "levelling, the foot that missed sets the support plane, retry from the last stable legs, "
+      "gentle touch-down, early single-support entry, hand speed limit in single support only); "
+      "seed: ImitationParams::faithful()";
   if (!o.no_live) {
     // the largest MVNX recording (MXTP carries MVN segments)
     std::string mvnx;

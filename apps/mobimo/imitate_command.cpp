@@ -44,7 +44,8 @@ struct ImitateOptions {
   bool no_resume_blend = false;
   bool no_postprocess = false;
   bool faithful = false;
-  bool keep_leg_height = false;
+  bool no_keep_leg_height = false;
+  bool no_retry = false;
   bool json = false;
 };
 
@@ -83,8 +84,11 @@ nlohmann::json imitationSummaryJson(const im::ImitationSummary& s) {
           {"foot_err_reachable_cm", s.foot_err_reachable_cm},
           {"hand_unreachable_cm", s.hand_unreachable_cm},
           {"foot_unreachable_cm", s.foot_unreachable_cm},
+          {"foot_crossing_cm", s.foot_crossing_cm},
           {"unstable_frames", s.unstable_frames},
           {"held_frames", s.held_frames},
+          {"retried_frames", s.retried_frames},
+          {"legs_held_frames", s.legs_held_frames},
           {"min_stability_margin_cm", s.min_stability_margin_cm},
           {"support_changes", s.support_changes},
           {"single_support_frames", s.single_support_frames},
@@ -97,7 +101,11 @@ nlohmann::json imitationSummaryJson(const im::ImitationSummary& s) {
              "|generated - mapped target clamped into the leg's reachable shell|"},
             {"hand_unreachable_cm",
              "|mapped - clamped target|: floor of hand_err_cm that no IK can remove"},
-            {"foot_unreachable_cm", "|mapped - clamped target| for the feet"}}}};
+            {"foot_unreachable_cm", "|mapped - clamped target| for the feet"},
+            {"foot_crossing_cm",
+             "half the amount by which the mapped left sole is less than a sole width (SRDF "
+             "rectangle) left of the right one: floor of foot_err_cm for soles that do not "
+             "overlap side by side"}}}};
 }
 
 namespace {
@@ -257,10 +265,16 @@ void addImitateCommand(CLI::App& app, Context& context) {
                     "the seed's variant: DLS (lambda 0.3) for the 5-D foot IK of the "
                     "stabilization and 30 DLS iterations only for the arms (no "
                     "Levenberg-Marquardt finish), mapped targets not clamped into the "
-                    "reachable shells");
-  imitate->add_flag("--keep-leg-height", o->keep_leg_height,
-                    "experimental: keep the mapped mean foot height in double support (no "
-                    "crouch over a walk; see docs/imitation.md)");
+                    "reachable shells, no leg levelling, no retry of failing frames, no gentle "
+                    "touch-down, single support only at offset 0/1, hand speed limit also while "
+                    "the CoM shifts in double support, foot targets pushed apart along their "
+                    "difference (see docs/imitation.md, Improvements)");
+  imitate->add_flag("--no-keep-leg-height", o->no_keep_leg_height,
+                    "improved variant without the leg levelling (double-support feet height "
+                    "follows the human's support foot at <= 5 cm/s; see docs/imitation.md)");
+  imitate->add_flag("--no-retry", o->no_retry,
+                    "improved variant without the retry of a failing frame from the last "
+                    "stable legs (such frames are held)");
   imitate->add_flag("--json", o->json, "print one JSON object");
   imitate->callback([o, &context] {
     if (o->file.empty() == o->listen.empty())
@@ -272,7 +286,8 @@ void addImitateCommand(CLI::App& app, Context& context) {
     im::ImitationParams params;
     if (o->faithful) params = im::ImitationParams::faithful();
     params.postprocess = !o->no_postprocess;
-    params.keep_leg_height = o->keep_leg_height;
+    if (o->no_keep_leg_height) params.keep_leg_height = false;
+    if (o->no_retry) params.retry_unstable = false;
     im::ImitationPipeline pipeline(model, semantic, config, params);
     Outputs outputs;
     if (!o->out.empty()) outputs.writer = std::make_unique<im::TrajectoryWriter>(o->out, model);

@@ -345,6 +345,7 @@ void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* f
   robot_offset_ = last_stable_offset_ = stance_offset_;
   swing_down_ = true;
   swing_height_ = 0.0;
+  double_support_time_ = 1e9;
   ground_normal_ = Eigen::Vector3d::UnitZ();
   q_last_stable_ = q_;
 }
@@ -362,6 +363,7 @@ void ImitationPipeline::resumeFrom(const Eigen::VectorXd& q) {
       root_pose_inverse_ * core::centerOfMass(model_, data_), soleCentre(0), soleCentre(1));
   swing_down_ = true;
   swing_height_ = 0.0;
+  double_support_time_ = 1e9;
   ground_normal_ = Eigen::Vector3d::UnitZ();
   for (size_t l = 0; l < kLimbCount; ++l) previous_tips_[l] = tipPose(l).translation;
   for (auto& ws : workspaces_) ws.resetHistory();
@@ -404,15 +406,28 @@ void ImitationPipeline::postprocessTargets(double dt) {
   constexpr size_t kRL = static_cast<size_t>(Limb::RightLeg);
   // end-effector separation (hands, feet)
   separate(targets_[kL], targets_[kR], params_.hand_separation, Eigen::Vector3d::UnitY());
-  separate(targets_[kLL], targets_[kRL], params_.foot_separation, Eigen::Vector3d::UnitY());
+  if (params_.separate_feet_laterally) {
+    // the left sole stays at least foot_separation to the left of the right one (trunk y):
+    // pushing apart along their difference would push crossed feet further across
+    const double gap = targets_[kLL].y() - targets_[kRL].y();
+    if (gap < params_.foot_separation) {
+      const double push = 0.5 * (params_.foot_separation - gap);
+      targets_[kLL].y() += push;
+      targets_[kRL].y() -= push;
+    }
+  } else {
+    separate(targets_[kLL], targets_[kRL], params_.foot_separation, Eigen::Vector3d::UnitY());
+  }
   // speed of non-support end-effectors while the CoM follows a controlled path: in single
   // support, while the CoM is being moved over a foot for one (human in single support), or
   // while the offset control is velocity-limited (the CoM lags its target); hands, and the
   // swing foot. Following the human's double-support offset within the limit is no shift.
   const double goal = targetOffset(result_.human_support, result_.human_offset);
   const bool shifting =
-      robot_support_ != SupportMode::Double || result_.human_support != SupportMode::Double ||
-      std::abs(goal - robot_offset_) > offsetVelocityLimit(robot_offset_, params_.offset) * dt;
+      robot_support_ != SupportMode::Double ||
+      (!params_.hand_limit_in_single_support_only &&
+       (result_.human_support != SupportMode::Double ||
+        std::abs(goal - robot_offset_) > offsetVelocityLimit(robot_offset_, params_.offset) * dt));
   if (shifting) {
     targets_[kL] = limitStep(previous_tips_[kL], targets_[kL], params_.hand_speed_limit * dt);
     targets_[kR] = limitStep(previous_tips_[kR], targets_[kR], params_.hand_speed_limit * dt);
@@ -432,20 +447,32 @@ void ImitationPipeline::postprocessTargets(double dt) {
     const double max_change =
         result_.human_support == SupportMode::Double ? params_.foot_speed_limit * dt : 0.0;
     const double allowed = before + std::clamp(wanted - before, -max_change, max_change);
-    const double correction = 0.5 * (wanted - allowed);
-    targets_[kRL] -= correction * n;
-    targets_[kLL] += correction * n;
+    const double correction = wanted - allowed;
+    if (params_.keep_leg_height && result_.human_support == SupportMode::Left) {
+      targets_[kRL] -= correction * n;  // the human's swing foot comes down to the ground
+    } else if (params_.keep_leg_height && result_.human_support == SupportMode::Right) {
+      targets_[kLL] += correction * n;
+    } else {
+      // split between both feet: their mean height then includes half the lifted foot's
+      targets_[kRL] -= 0.5 * correction * n;
+      targets_[kLL] += 0.5 * correction * n;
+    }
   }
 }
 
 int ImitationPipeline::stabilize(double dt, FrameResult& result) {
   int iterations = 0;
-  robot_support_ = nextRobotSupport(robot_support_, result.human_support, robot_offset_,
-                                    params_.postprocess ? swing_down_ : true);
+  robot_support_ = nextRobotSupport(
+      robot_support_, result.human_support, robot_offset_, params_.postprocess ? swing_down_ : true,
+      params_.early_single_support ? params_.single_support_entry_offset : 0.0);
   const double goal = targetOffset(result.human_support, result.human_offset);
   double target = 0.0;
   if (robot_support_ == SupportMode::Double)
     target = stepOffset(robot_offset_, goal, dt, params_.offset);
+  else if (params_.early_single_support)
+    // entered before the offset reached the foot: the CoM continues towards the foot centre
+    target = stepOffset(robot_offset_, robot_support_ == SupportMode::Left ? 0.0 : 1.0, dt,
+                        params_.offset);
   else
     target = robot_support_ == SupportMode::Left ? 0.0 : 1.0;
   const int passes = std::max(1, params_.stabilization_passes);
@@ -457,10 +484,21 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
       FootRetarget retarget = retargetDoubleSupport(com, left, right, target);
       ground_normal_ = retarget.normal;
       if (params_.keep_leg_height) {
+        // common shift along the normal (keeps the offset and the normal): the feet's mean
+        // height moves from the last frame's towards the post-processed targets' (the human's
+        // support foot) at most at leg_height_speed, so the retargeting's lifts do not add up
+        // to a crouch and a support change does not jerk the trunk
         const Eigen::Vector3d& n = retarget.normal;
         constexpr size_t kLL = static_cast<size_t>(Limb::LeftLeg);
         constexpr size_t kRL = static_cast<size_t>(Limb::RightLeg);
-        double shift = 0.5 * (targets_[kLL] + targets_[kRL]).dot(n) -
+        const double before = 0.5 * (previous_tips_[kLL] + previous_tips_[kRL]).dot(n);
+        // right after a touch-down the height is held: the foot that just landed may still
+        // rebound, and shortening the legs then lifts it out of reach (the replay falls)
+        const double wanted = double_support_time_ < params_.leg_height_settle_time
+                                  ? before
+                                  : 0.5 * (targets_[kLL] + targets_[kRL]).dot(n);
+        const double step = params_.leg_height_speed * dt;
+        double shift = before + std::clamp(wanted - before, -step, step) -
                        0.5 * (retarget.left + retarget.right).dot(n);
         // no foot beyond its leg's reach (the tilted 5-D foot task needs some slack)
         for (const size_t l : {kLL, kRL}) {
@@ -482,9 +520,21 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
       iterations += solveFoot(1, retarget.right, retarget.normal);
       // a foot that cannot reach its target along the normal (leg stretched): the other foot
       // follows along the normal, which keeps the soles coplanar and the CoM projection
-      const double miss = (soleCentre(1) - retarget.right).dot(retarget.normal) -
-                          (soleCentre(0) - retarget.left).dot(retarget.normal);
-      if (miss > 0.5 * params_.touchdown_height)
+      const double miss_left = (soleCentre(0) - retarget.left).dot(retarget.normal);
+      const double miss_right = (soleCentre(1) - retarget.right).dot(retarget.normal);
+      const double miss = miss_right - miss_left;
+      if (params_.follow_missing_foot) {
+        // the foot that missed by more (up at a stretched leg, down at a knee or ankle limit of
+        // a crouch) sets the height, the other follows it along the normal
+        if (std::abs(miss) > 0.5 * params_.touchdown_height) {
+          if (std::abs(miss_right) > std::abs(miss_left))
+            iterations +=
+                solveFoot(0, retarget.left + miss_right * retarget.normal, retarget.normal);
+          else
+            iterations +=
+                solveFoot(1, retarget.right + miss_left * retarget.normal, retarget.normal);
+        }
+      } else if (miss > 0.5 * params_.touchdown_height)
         iterations += solveFoot(0, soleCentre(0) + miss * retarget.normal, retarget.normal);
       else if (miss < -0.5 * params_.touchdown_height)
         iterations += solveFoot(1, soleCentre(1) - miss * retarget.normal, retarget.normal);
@@ -536,7 +586,9 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
   if (robot_support_ == SupportMode::Double) {
     swing_down_ = true;
     swing_height_ = 0.0;  // a new single support lifts the foot from the ground
+    double_support_time_ += dt;
   } else {
+    double_support_time_ = 0.0;
     const int s = robot_support_ == SupportMode::Left ? 0 : 1;
     const size_t swing_limb =
         s == 0 ? static_cast<size_t>(Limb::RightLeg) : static_cast<size_t>(Limb::LeftLeg);
@@ -552,6 +604,69 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
   robot_offset_ = target;
   result.robot_offset = target;
   result.robot_support = robot_support_;
+  return iterations;
+}
+
+ImitationPipeline::StabilizationState ImitationPipeline::stabilizationState() const {
+  return {robot_support_, robot_offset_,     ground_normal_,      swing_down_,
+          swing_height_,  touchdown_height_, double_support_time_};
+}
+
+void ImitationPipeline::restore(const StabilizationState& state) {
+  robot_support_ = state.robot_support;
+  robot_offset_ = state.robot_offset;
+  ground_normal_ = state.ground_normal;
+  swing_down_ = state.swing_down;
+  swing_height_ = state.swing_height;
+  touchdown_height_ = state.touchdown_height;
+  double_support_time_ = state.double_support_time;
+}
+
+// A frame whose stabilization failed the check is stabilized again from the legs of the last
+// stable frame, first with the leg targets half way from the last stable feet, then with the feet
+// where they were; the arms keep this frame's solution. The last stable legs had consistent
+// contacts, so a small step from them usually has too, where the full step could not (a leg at
+// a knee, ankle or hip-roll limit); without the retry every following frame starts from the
+// held pose and fails the same way.
+int ImitationPipeline::retryFromStableLegs(double dt, const StabilizationState& before,
+                                           FrameResult& result) {
+  int iterations = 0;
+  const std::array<Eigen::Vector3d, kLimbCount> wanted = targets_;
+  for (const double fraction : {0.5, 0.0}) {
+    restore(before);
+    ++result.retries;
+    for (const Limb leg : {Limb::LeftLeg, Limb::RightLeg}) {
+      const auto l = static_cast<size_t>(leg);
+      for (const int v : chains_[l].variables()) q_[v] = q_last_stable_[v];
+      targets_[l] = previous_tips_[l] + fraction * (wanted[l] - previous_tips_[l]);
+      if (fraction > 0.0) iterations += solveLimb(l, params_.leg_ik);
+    }
+    iterations += stabilize(dt, result);
+    result.stability = checkSupportStability(model_, data_, soles_, robot_support_, params_);
+    if (result.stability.stable) {
+      result.legs_held = fraction == 0.0;
+      break;
+    }
+  }
+  return iterations;
+}
+
+int ImitationPipeline::solveLimb(size_t limb, const core::DlsParams& dls) {
+  const core::Chain& chain = chains_[limb];
+  const auto& variables = chain.variables();
+  const auto n = static_cast<Eigen::Index>(variables.size());
+  auto qc = q_chain_.head(n);
+  for (Eigen::Index i = 0; i < n; ++i) qc[i] = q_[variables[static_cast<size_t>(i)]];
+  const core::IkTask task = core::IkTask::position(targets_[limb]);
+  const core::IkResult r =
+      core::solveDls(chain, chain_data_[limb], workspaces_[limb], task, qc, dls);
+  int iterations = r.iterations;
+  if (!isLeg(static_cast<Limb>(limb)) && params_.exact_arm_ik &&
+      r.position_error_m > params_.exact_arm_threshold)
+    iterations +=
+        core::solveExact(chain, chain_data_[limb], workspaces_[limb], task, qc, params_.exact_arm)
+            .iterations;
+  for (Eigen::Index i = 0; i < n; ++i) q_[variables[static_cast<size_t>(i)]] = qc[i];
   return iterations;
 }
 
@@ -597,6 +712,15 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
     // distance to the shell itself (without the leg margin): a floor of the seed's error
     result.unreachable[l] = std::max({0.0, lo - r, r - reach_max_[l]});
   }
+  {
+    // half the amount by which the mapped left sole is less than a sole width left of the right
+    // one: feet whose soles do not overlap side by side are at least that far off on average
+    constexpr auto kLL = static_cast<size_t>(Limb::LeftLeg);
+    constexpr auto kRL = static_cast<size_t>(Limb::RightLeg);
+    const double width =
+        0.5 * (soles_[0].max_y - soles_[0].min_y + soles_[1].max_y - soles_[1].min_y);
+    result.foot_crossing = 0.5 * std::max(0.0, width - (mapped_[kLL].y() - mapped_[kRL].y()));
+  }
   targets_ = params_.clamp_to_workspace ? reachable_ : mapped_;
   if (catching_up_) {
     // after resumeFrom(): every end-effector approaches its target at its speed limit
@@ -612,29 +736,17 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
   }
   if (params_.postprocess) postprocessTargets(dt);
   int iterations = 0;
-  for (size_t l = 0; l < kLimbCount; ++l) {
-    const core::Chain& chain = chains_[l];
-    const auto& variables = chain.variables();
-    const auto n = static_cast<Eigen::Index>(variables.size());
-    auto qc = q_chain_.head(n);
-    for (Eigen::Index i = 0; i < n; ++i) qc[i] = q_[variables[static_cast<size_t>(i)]];
-    const core::IkTask task = core::IkTask::position(targets_[l]);
-    const bool leg = isLeg(static_cast<Limb>(l));
-    const core::IkResult r = core::solveDls(chain, chain_data_[l], workspaces_[l], task, qc,
-                                            leg ? params_.leg_ik : params_.arm_ik);
-    iterations += r.iterations;
-    if (!leg && params_.exact_arm_ik && r.position_error_m > params_.exact_arm_threshold)
-      iterations +=
-          core::solveExact(chain, chain_data_[l], workspaces_[l], task, qc, params_.exact_arm)
-              .iterations;
-    for (Eigen::Index i = 0; i < n; ++i) q_[variables[static_cast<size_t>(i)]] = qc[i];
-  }
+  for (size_t l = 0; l < kLimbCount; ++l)
+    iterations += solveLimb(l, isLeg(static_cast<Limb>(l)) ? params_.leg_ik : params_.arm_ik);
   result.mapping_ms = millisecondsSince(start);
 
   // stabilization (2.4) and the independent check
   const Clock::time_point stabilization_start = Clock::now();
+  const StabilizationState before = stabilizationState();
   iterations += stabilize(dt, result);
   result.stability = checkSupportStability(model_, data_, soles_, robot_support_, params_);
+  if (!result.stability.stable && params_.retry_unstable)
+    iterations += retryFromStableLegs(dt, before, result);
   if (result.stability.stable) {
     q_last_stable_ = q_;
     last_stable_support_ = robot_support_;
@@ -674,6 +786,7 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   cpu.reserve(frames.size());
   double hand = 0.0, foot = 0.0, iters = 0.0;
   double hand_reachable = 0.0, foot_reachable = 0.0, hand_unreachable = 0.0, foot_unreachable = 0.0;
+  double foot_crossing = 0.0;
   s.min_stability_margin_cm = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameResult& f = frames[i];
@@ -687,10 +800,13 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
     foot_reachable += 0.5 * (f.reachable_error[2] + f.reachable_error[3]);
     hand_unreachable += 0.5 * (f.unreachable[0] + f.unreachable[1]);
     foot_unreachable += 0.5 * (f.unreachable[2] + f.unreachable[3]);
+    foot_crossing += f.foot_crossing;
     iters += f.ik_iterations;
     s.ik_iters_max = std::max(s.ik_iters_max, f.ik_iterations);
     if (!f.stability.stable) ++s.unstable_frames;
     if (f.held) ++s.held_frames;
+    if (f.retries > 0) ++s.retried_frames;
+    if (f.legs_held) ++s.legs_held_frames;
     s.min_stability_margin_cm = std::min(s.min_stability_margin_cm, 100.0 * f.stability.margin_m);
     if (i > 0 && f.robot_support != frames[i - 1].robot_support) ++s.support_changes;
     if (f.robot_support != SupportMode::Double) ++s.single_support_frames;
@@ -705,6 +821,7 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   s.foot_err_reachable_cm = 100.0 * foot_reachable / n;
   s.hand_unreachable_cm = 100.0 * hand_unreachable / n;
   s.foot_unreachable_cm = 100.0 * foot_unreachable / n;
+  s.foot_crossing_cm = 100.0 * foot_crossing / n;
   s.ik_iters_mean = iters / n;
   std::sort(total.begin(), total.end());
   const auto percentile = [&](double p) {

@@ -27,11 +27,12 @@ double stepOffset(double current, double target, double dt, const OffsetControlP
 }
 
 SupportMode nextRobotSupport(SupportMode robot, SupportMode human, double robot_offset,
-                             bool swing_foot_down) {
+                             bool swing_foot_down, double entry_offset) {
   switch (robot) {
     case SupportMode::Double:
-      if (human == SupportMode::Left && robot_offset == 0.0) return SupportMode::Left;
-      if (human == SupportMode::Right && robot_offset == 1.0) return SupportMode::Right;
+      if (human == SupportMode::Left && robot_offset <= entry_offset) return SupportMode::Left;
+      if (human == SupportMode::Right && robot_offset >= 1.0 - entry_offset)
+        return SupportMode::Right;
       return SupportMode::Double;
     case SupportMode::Left:
       return human != SupportMode::Left && swing_foot_down ? SupportMode::Double

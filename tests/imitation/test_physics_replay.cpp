@@ -332,6 +332,15 @@ TEST(PhysicsReplay, SharedRecordingDoesNotFall) {
                 "test_mocap.mvnx (soft servos, feed-forward)");
 }
 
+// The BVH version of the same take has legs (full body) and drops the arms from the T-pose in
+// its second frame, at full speed in double support (hand_limit_in_single_support_only).
+TEST(PhysicsReplay, SharedBvhRecordingDoesNotFall) {
+  MOBIMO_REQUIRE_SHARED(path, "mocap/test_mocap.bvh");
+  const Trajectory t = imitate(loadMocapFile(path));
+  ASSERT_GT(t.q.size(), 100u);
+  expectUpright(replay(t, "test_mocap.bvh"), "test_mocap.bvh");
+}
+
 TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
   const Trajectory t = imitate(test::oneLegBalance());
   const auto single =
@@ -340,12 +349,16 @@ TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
   expectUpright(replay(t, "one-leg-balance"), "one-leg-balance");
 }
 
-// The experimental gentle touch-down (ImitationParams::gentle_touchdown) with the same servos.
-TEST(PhysicsReplay, OneLegBalanceWithGentleTouchdownDoesNotFall) {
+// The touch-down at the foot speed limit (gentle_touchdown off) with the same servos: the swing
+// foot lands hard (~2x body weight) and the robot rebounds onto the stance foot for ~0.4 s. The
+// leg levelling holds the height for leg_height_settle_time after the touch-down; shortening
+// the legs during the rebound (settle time 0) lifts the landed foot out of reach and the replay
+// falls (180 deg; 12.4 deg with the hold, 12.3 without levelling).
+TEST(PhysicsReplay, OneLegBalanceWithFastTouchdownDoesNotFall) {
   ImitationParams params;
-  params.gentle_touchdown = true;
+  params.gentle_touchdown = false;
   const Trajectory t = imitate(test::oneLegBalance(), params);
-  expectUpright(replay(t, "one-leg-balance-gentle"), "one-leg-balance (gentle touch-down)");
+  expectUpright(replay(t, "one-leg-balance-fast"), "one-leg-balance (fast touch-down)");
 }
 
 TEST(PhysicsReplay, OneLegBalanceDoesNotFallWithSoftServosAndFeedForward) {
@@ -357,8 +370,7 @@ TEST(PhysicsReplay, OneLegBalanceDoesNotFallWithSoftServosAndFeedForward) {
 // The gentle touch-down, checked on the kinematic trajectory (FK of the emitted configurations):
 // below touchdown_slow_height the swing sole descends at most at touchdown_speed.
 TEST(PhysicsReplay, OneLegBalanceSwingFootSlowsNearTheGround) {
-  ImitationParams params;
-  params.gentle_touchdown = true;
+  const ImitationParams params;  // gentle_touchdown is on by default
   const Trajectory t = imitate(test::oneLegBalance(), params);
   const core::Model& model = robot().model;
   core::Data data(model);
@@ -383,7 +395,9 @@ TEST(PhysicsReplay, OneLegBalanceSwingFootSlowsNearTheGround) {
   EXPECT_GT(max_height, params.touchdown_slow_height);  // the foot was lifted above the band
   EXPECT_GE(slowed_steps, 3);  // and came down through it in several slowed steps
   // without it the foot is lowered at the foot speed limit: at least one step is faster
-  const Trajectory fast = imitate(test::oneLegBalance());
+  ImitationParams fast_params;
+  fast_params.gentle_touchdown = false;
+  const Trajectory fast = imitate(test::oneLegBalance(), fast_params);
   double fastest = 0.0;
   for (size_t k = 1; k < fast.q.size(); ++k) {
     if (fast.support[k] != SupportMode::Left || fast.support[k - 1] != SupportMode::Left) continue;

@@ -100,7 +100,9 @@ TEST(ImitationPipeline, SharedRecordingsAreStableAndAccurate) {
     print(name, run.summary);
     EXPECT_EQ(run.summary.unstable_frames, 0u) << name;
     EXPECT_LE(run.summary.held_frames, run.summary.frames / 10) << name;
-    EXPECT_LT(run.summary.foot_err_cm, 3.0) << name;
+    // the CMU walk's mapped feet cross (FeetNeverCross): its feet stay ~4 cm off them
+    EXPECT_LT(run.summary.foot_err_cm, std::string(name) == "cmu_131_01_walk.bvh" ? 5.0 : 0.5)
+        << name;
     EXPECT_LT(run.summary.hand_err_cm, 3.5) << name;
     EXPECT_EQ(run.summary.frames, rec->frames.size());
   }
@@ -158,9 +160,9 @@ TEST(ImitationPipeline, ReachableShellBoundsPosesAndErrors) {
 }
 
 // The improvements against the seed's variant on the shared recordings: the arms' LM finish
-// reaches the reachable targets where 30 DLS iterations stop short; keeping the leg height in
-// double support (experimental, off by default) lets fewer frames of the CMU walk fail the
-// independent check.
+// reaches the reachable targets where 30 DLS iterations stop short; on the CMU walk (a deep
+// crouch at frames 330-450 where the human's feet come closer to the hips than flat NAO feet
+// can) no frame is held, and it is the retry from the last stable legs that removes them.
 TEST(ImitationPipeline, ImprovementsReduceErrorsAndHeldFrames) {
   const std::optional<im::MocapRecording> mvnx = shared("test_mocap.mvnx");
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
@@ -172,14 +174,206 @@ TEST(ImitationPipeline, ImprovementsReduceErrorsAndHeldFrames) {
   EXPECT_LT(improved.summary.hand_err_cm, seed.summary.hand_err_cm);
   EXPECT_LT(improved.summary.hand_err_reachable_cm, 0.1);
   EXPECT_GT(seed.summary.hand_err_reachable_cm, 0.1);
-  im::ImitationParams keeping;
-  keeping.keep_leg_height = true;
-  const ImitationRun kept = imitate(*walk, keeping);
-  const ImitationRun crouched = imitate(*walk);
-  print("cmu walk with keep_leg_height", kept.summary);
-  print("cmu walk", crouched.summary);
-  EXPECT_EQ(kept.summary.unstable_frames, 0u);
-  EXPECT_LT(kept.summary.held_frames, crouched.summary.held_frames);
+  const ImitationRun walked = imitate(*walk);
+  const ImitationRun walked_seed = imitate(*walk, im::ImitationParams::faithful());
+  // without the lateral foot separation the mapped feet cross (see FeetNeverCross), legs end at
+  // hip-roll and knee limits and frames fail the check; the retry from the last stable legs
+  // then keeps every frame
+  im::ImitationParams crossing;
+  crossing.separate_feet_laterally = false;
+  im::ImitationParams crossing_no_retry = crossing;
+  crossing_no_retry.retry_unstable = false;
+  const ImitationRun walked_crossing = imitate(*walk, crossing);
+  const ImitationRun walked_no_retry = imitate(*walk, crossing_no_retry);
+  print("cmu walk improved", walked.summary);
+  print("cmu walk seed", walked_seed.summary);
+  print("cmu walk, feet separated along their difference", walked_crossing.summary);
+  print("cmu walk, ... and without retry", walked_no_retry.summary);
+  EXPECT_EQ(walked.summary.unstable_frames, 0u);
+  EXPECT_EQ(walked.summary.held_frames, 0u);
+  EXPECT_EQ(walked_crossing.summary.held_frames, 0u);
+  EXPECT_GT(walked_crossing.summary.retried_frames, 0u);
+  EXPECT_GT(walked_seed.summary.held_frames, 100u);
+  EXPECT_GT(walked_no_retry.summary.held_frames, 5u);
+  // the seed's foot error is against targets whose feet cross: only without the separation,
+  // which moves the robot's feet off them, is it far below the seed variant's
+  EXPECT_LT(walked_crossing.summary.foot_err_cm, walked_seed.summary.foot_err_cm - 2.0);
+  EXPECT_LT(walked.summary.foot_err_cm, walked_seed.summary.foot_err_cm);
+  EXPECT_LT(walked.summary.hand_err_cm, walked_seed.summary.hand_err_cm - 1.0);
+  for (const im::FrameResult& f : walked.frames) {
+    EXPECT_FALSE(f.held) << "frame " << f.index;
+    EXPECT_TRUE(f.retries > 0 || !f.legs_held);
+  }
+  // the early single-support entry lets the robot step (the seed's variant waits for offset 0
+  // or 1 and steps in 3 frames of the walk's 994)
+  im::ImitationParams late = {};
+  late.early_single_support = false;
+  const ImitationRun walked_late = imitate(*walk, late);
+  print("cmu walk without the early single support", walked_late.summary);
+  EXPECT_GT(walked.summary.single_support_frames, 50u);
+  EXPECT_LT(walked_late.summary.single_support_frames, 20u);
+  EXPECT_EQ(walked_late.summary.held_frames, 0u);
+}
+
+// separate_feet_laterally: the CMU rest pose splays the legs, so the walk's mapped feet cross
+// (the left sole right of the right one); the robot's soles (FK of the emitted frames, trunk
+// frame) then stay apart laterally on every frame, where pushing along the feet's difference
+// leaves them crossed for hundreds of frames. FrameResult::foot_crossing bounds the feet's mean
+// error from below on every frame whose soles do not overlap side by side.
+TEST(ImitationPipeline, FeetNeverCross) {
+  const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
+  if (!walk) GTEST_SKIP() << "shared recording not available";
+  const core::Model& model = robot().model;
+  core::Data data(model);
+  const int torso = model.frameIndex("torso");
+  const im::ImitationPipeline probe(model, robot().semantic, robot().config);
+  const std::array<core::Sole, 2>& soles = probe.soles();
+  const double sole_width =
+      0.5 * (soles[0].max_y - soles[0].min_y + soles[1].max_y - soles[1].min_y);
+  int floor_frames = 0;
+  const auto gaps = [&](const im::ImitationParams& params, int& crossed, int& mapped_crossed) {
+    im::ImitationPipeline pipeline(model, robot().semantic, robot().config, params);
+    pipeline.start(walk->metadata);
+    double smallest = 1.0;
+    constexpr auto kLL = static_cast<size_t>(im::Limb::LeftLeg);
+    constexpr auto kRL = static_cast<size_t>(im::Limb::RightLeg);
+    for (const im::MocapFrame& frame : walk->frames) {
+      const im::FrameResult& r = pipeline.process(frame);
+      core::forwardKinematics(model, data, pipeline.configuration());
+      const core::Transform to_trunk = core::framePose(model, data, torso).inverse();
+      const double gap =
+          (to_trunk * core::framePose(model, data, pipeline.soles()[0].frame)).translation.y() -
+          (to_trunk * core::framePose(model, data, pipeline.soles()[1].frame)).translation.y();
+      smallest = std::min(smallest, gap);
+      // foot_crossing is a floor of the feet's mean error whenever the soles do not overlap
+      // side by side (triangle inequality on the lateral components)
+      if (gap >= sole_width) {
+        ++floor_frames;
+        EXPECT_GE(0.5 * (r.error[kLL] + r.error[kRL]), r.foot_crossing - 1e-9) << r.index;
+      }
+      if (gap < 0.0) ++crossed;
+      if (pipeline.mappedTargets()[kLL].y() < pipeline.mappedTargets()[kRL].y()) ++mapped_crossed;
+    }
+    return smallest;
+  };
+  int crossed = 0, mapped_crossed = 0, crossed_old = 0, mapped_crossed_old = 0;
+  const double smallest = gaps(im::ImitationParams{}, crossed, mapped_crossed);
+  im::ImitationParams old_rule;
+  old_rule.separate_feet_laterally = false;
+  gaps(old_rule, crossed_old, mapped_crossed_old);
+  std::cout << "smallest lateral sole gap " << smallest << " m; crossed frames " << crossed
+            << " (mapped " << mapped_crossed << "), along the difference " << crossed_old << "\n";
+  EXPECT_GT(mapped_crossed, 100);  // the input does cross them
+  EXPECT_EQ(crossed, 0);
+  EXPECT_GT(smallest, 0.05);  // NAO soles 5.3 cm wide (FSR), centres 10 cm apart at the hips
+  EXPECT_GT(crossed_old, 100);
+  EXPECT_GT(floor_frames, 900);  // (both runs)
+}
+
+// hand_limit_in_single_support_only: on test_mocap.bvh (no single support; the second frame
+// drops the arms from the T-pose) the hands then reach their reachable targets to 0.1 cm, so the
+// seed's error is at its floor (the mapped targets inside the arm's shortest reach, 13.77 cm:
+// also from the facts table's elbow geometry, docs/imitation.md); the old rule also limits
+// them while the robot's offset lags the human's and leaves 0.2 cm.
+TEST(ImitationPipeline, HandsReachTheirFloorWithoutTheDoubleSupportSpeedLimit) {
+  const std::optional<im::MocapRecording> bvh = shared("test_mocap.bvh");
+  if (!bvh) GTEST_SKIP() << "shared recording not available";
+  im::ImitationParams old_rule;
+  old_rule.hand_limit_in_single_support_only = false;
+  const ImitationRun improved = imitate(*bvh);
+  const ImitationRun limited = imitate(*bvh, old_rule);
+  print("test_mocap.bvh", improved.summary);
+  print("test_mocap.bvh, hand limit while the offset lags", limited.summary);
+  EXPECT_LT(improved.summary.hand_err_reachable_cm, 0.1);
+  EXPECT_LT(improved.summary.hand_err_cm, improved.summary.hand_unreachable_cm + 0.1);
+  EXPECT_GT(limited.summary.hand_err_reachable_cm, 0.15);
+  EXPECT_GE(improved.summary.hand_err_cm, improved.summary.hand_unreachable_cm);
+}
+
+// keep_leg_height on the one-leg balance (touch-down at the foot speed limit, the harder case):
+// between two double-support frames the feet's mean height along the ground normal (FK of the
+// emitted configurations, trunk frame) stays put for leg_height_settle_time after the
+// touch-down and otherwise changes at most at leg_height_speed (plus 0.5 mm per frame), also
+// from the touch-down into double support; the unlimited levelling (1 m/s, no settling) bends
+// both knees in the first double-support frames (the MuJoCo replay then falls). (On the CMU walk
+// the legs' reach limit overrides the rate at the ends of a stride, where a foot may only come
+// closer.)
+TEST(ImitationPipeline, LegLevellingLimitsTheTrunkHeightSpeed) {
+  const im::MocapRecording rec = oneLegBalance();
+  const core::Model& model = robot().model;
+  core::Data data(model);
+  const int torso = model.frameIndex("torso");
+  const double dt = 1.0 / rec.metadata.frame_rate;
+  int settling = 0;
+  const auto fastest = [&](const im::ImitationParams& params, int& compared) {
+    im::ImitationPipeline pipeline(model, robot().semantic, robot().config, params);
+    pipeline.start(rec.metadata);
+    double worst = 0.0, previous = 0.0, since_touchdown = 1e9;
+    bool has_previous = false;
+    for (const im::MocapFrame& frame : rec.frames) {
+      const im::FrameResult& r = pipeline.process(frame);
+      since_touchdown = r.robot_support == im::SupportMode::Double ? since_touchdown + dt : 0.0;
+      core::forwardKinematics(model, data, pipeline.configuration());
+      const core::Transform to_trunk = core::framePose(model, data, torso).inverse();
+      const core::Transform left =
+          to_trunk * core::framePose(model, data, pipeline.soles()[0].frame);
+      const core::Transform right =
+          to_trunk * core::framePose(model, data, pipeline.soles()[1].frame);
+      const Eigen::Vector3d n = (left.rotation.col(2) + right.rotation.col(2)).normalized();
+      const double height = 0.5 * (left.translation + right.translation).dot(n);
+      const bool is_double = r.robot_support == im::SupportMode::Double && r.retries == 0;
+      if (is_double && has_previous) {
+        worst = std::max(worst, std::abs(height - previous) / dt);
+        ++compared;
+        // held just after the touch-down (the landed foot may still rebound); not in the first
+        // double-support frame, where the landed leg is stretched and the reach limit may only
+        // shorten it (1.5 mm here)
+        if (since_touchdown > 1.5 * dt && since_touchdown < params.leg_height_settle_time &&
+            params.keep_leg_height) {
+          EXPECT_LT(std::abs(height - previous), 5e-4) << "frame " << frame.index;
+          ++settling;
+        }
+      }
+      previous = height;
+      has_previous = true;
+    }
+    return worst;
+  };
+  int compared = 0, compared_unlimited = 0;
+  im::ImitationParams levelled;  // touch-down at the foot speed limit: the larger step
+  levelled.gentle_touchdown = false;
+  const double speed = fastest(levelled, compared);
+  im::ImitationParams unlimited = levelled;
+  unlimited.leg_height_speed = 1.0;
+  unlimited.leg_height_settle_time = 0.0;
+  const double speed_unlimited = fastest(unlimited, compared_unlimited);
+  std::cout << "fastest trunk height change in double support " << speed << " m/s, unlimited "
+            << speed_unlimited << " m/s\n";
+  EXPECT_GT(compared, 60);
+  // 0.5 mm per frame: the foot IK tolerance and the normal turning between frames
+  const double bound = levelled.leg_height_speed + 5e-4 / dt;
+  EXPECT_LE(speed, bound);
+  EXPECT_GT(speed_unlimited, 1.5 * bound);
+  EXPECT_GE(settling, 7);  // 0.3 s at 30 Hz after the one touch-down
+}
+
+// follow_missing_foot: with the gentle touch-down (and no levelling) the first double-support
+// frames after the one-leg balance have a foot that cannot reach its retargeted sole; the old
+// rule moved the wrong foot and 19 frames failed the check (held); following the foot that
+// missed leaves none.
+TEST(ImitationPipeline, TheFootThatMissedSetsTheSupportPlane) {
+  im::ImitationParams followed_rule;  // without the levelling, which also avoids these misses
+  followed_rule.keep_leg_height = false;
+  followed_rule.retry_unstable = false;
+  im::ImitationParams old_rule = followed_rule;
+  old_rule.follow_missing_foot = false;
+  const ImitationRun followed = imitate(oneLegBalance(), followed_rule);
+  const ImitationRun not_followed = imitate(oneLegBalance(), old_rule);
+  print("one-leg, follow the missing foot", followed.summary);
+  print("one-leg, old rule", not_followed.summary);
+  EXPECT_EQ(followed.summary.held_frames, 0u);
+  EXPECT_EQ(followed.summary.retried_frames, 0u);
+  EXPECT_GT(not_followed.summary.held_frames, 5u);
 }
 
 TEST(ImitationPipeline, OneLegBalanceEntersAndLeavesSingleSupport) {
@@ -192,6 +386,8 @@ TEST(ImitationPipeline, OneLegBalanceEntersAndLeavesSingleSupport) {
   EXPECT_GE(run.summary.single_support_frames, 70u);
   EXPECT_EQ(run.summary.support_changes, 2u);
   size_t left_frames = 0;
+  const im::ImitationParams params;
+  double previous_offset = 1.0;
   for (const im::FrameResult& f : run.frames) {
     EXPECT_NE(f.robot_support, im::SupportMode::Right);
     if (f.robot_support == im::SupportMode::Left) {
@@ -199,9 +395,17 @@ TEST(ImitationPipeline, OneLegBalanceEntersAndLeavesSingleSupport) {
       // single support only while the human is in it, or while the swing foot touches down
       EXPECT_TRUE(f.human_support == im::SupportMode::Left || left_frames > 60)
           << "frame " << f.index;
+      // entered within the entry offset of the left foot, then on towards it
+      EXPECT_LE(f.robot_offset, params.single_support_entry_offset);
+      EXPECT_LE(f.robot_offset, previous_offset);
+    }
+    previous_offset = f.robot_offset;
+  }
+  // the seed's variant enters only at offset 0 exactly
+  for (const im::FrameResult& f : imitate(rec, im::ImitationParams::faithful()).frames)
+    if (f.robot_support == im::SupportMode::Left) {
       EXPECT_EQ(f.robot_offset, 0.0);
     }
-  }
   EXPECT_EQ(left_frames, run.summary.single_support_frames);
   EXPECT_LT(run.summary.hand_err_cm, 1.4);
   EXPECT_LT(run.summary.foot_err_cm, 1.6);

@@ -78,6 +78,17 @@ TEST(Stabilization, FsmEntersSingleSupportOnlyAtOffsetZeroOrOne) {
   // touch-down guard
   EXPECT_EQ(nextRobotSupport(SupportMode::Left, SupportMode::Double, 0.0, false),
             SupportMode::Left);
+  // early entry (ImitationParams::early_single_support): within entry_offset of the foot
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Left, 0.04, true, 0.05),
+            SupportMode::Left);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Left, 0.06, true, 0.05),
+            SupportMode::Double);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Right, 0.96, true, 0.05),
+            SupportMode::Right);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Right, 0.04, true, 0.05),
+            SupportMode::Double);
+  EXPECT_EQ(nextRobotSupport(SupportMode::Double, SupportMode::Double, 0.0, true, 0.05),
+            SupportMode::Double);
 }
 
 TEST(Stabilization, ScriptedHumanSequenceDrivesTheRobotModes) {

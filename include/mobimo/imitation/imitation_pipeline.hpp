@@ -8,7 +8,8 @@
 // weighting (30 iterations per arm, 5 per leg; core/ik.hpp) -> stabilization (stabilization.hpp:
 // offset control, support FSM, foot retargeting, 5-D foot IK to 1 mm / 0.033 rad) -> an
 // independent static-stability check (checkSupportStability). A frame that fails the check is
-// replaced by the last stable configuration (counted in FrameResult::held).
+// stabilized again from the last stable legs (ImitationParams::retry_unstable) and, if it still
+// fails, replaced by the last stable configuration (counted in FrameResult::held).
 //
 // Robot frames: all four chains start at the same trunk frame; the ground is the plane of the
 // support sole(s), so the trunk's tilt in the world follows from the feet.
@@ -68,14 +69,35 @@ struct ImitationParams {
   /// against the clamped ones (FrameResult::reachable_error) in both variants.
   bool clamp_to_workspace = true;
   double leg_reach_margin = 0.005;  ///< [m]
-  /// Experimental (default off = faithful): after the double-support retargeting (which only ever
-  /// moves a foot towards the CoM, i.e. up), both feet shift together along the plane normal so
-  /// that their mean height matches the mapped feet. A common shift along the normal of Eq. 2.12
-  /// leaves the offset and the normal unchanged; without it the retargeting accumulates into a
-  /// crouch over a walk until the knees reach their limits and the feet leave the plane.
-  /// Off by default: it cuts the CMU walk's held frames from 59 to 48, but the MuJoCo replay of
-  /// the one-leg balance falls with it (not yet understood; kinematically every frame passes).
-  bool keep_leg_height = false;
+  /// Improvement (false = faithful): after the double-support retargeting (which only ever moves
+  /// a foot towards the CoM, i.e. up) both feet shift together along the plane normal; their
+  /// mean height moves from the last frame's towards that of the post-processed targets at most
+  /// at `leg_height_speed`. A common shift along the normal of Eq. 2.12 leaves the offset and
+  /// the normal unchanged; without it the retargeting accumulates into a crouch over a walk
+  /// until the knees reach their limits and the feet leave the plane. While the robot waits in
+  /// double support for a human single support, the human's lifted foot is lowered onto the
+  /// ground in post-processing (instead of both feet sharing the correction), so the robot's
+  /// leg height follows the human's support foot. The rate limit keeps a support change from
+  /// jerking the trunk (unlimited, the first double-support frame after the one-leg balance
+  /// bends both knees by 0.1-0.3 rad and the MuJoCo replay falls).
+  bool keep_leg_height = true;
+  double leg_height_speed = 0.05;  ///< [m/s] of the feet's common height (keep_leg_height)
+  /// [s] after a touch-down the levelling holds the feet's common height this long
+  double leg_height_settle_time = 0.3;
+  /// Improvement (false = faithful): in double support, when a foot cannot reach its
+  /// retargeted sole along the normal, the other foot follows the one that missed by more
+  /// (either way: a stretched leg stops above its target, a crouch at the knee or ankle limit
+  /// below it). false: the other foot always follows as if the missing leg were stretched.
+  bool follow_missing_foot = true;
+  /// Improvement (false = faithful): the robot enters single support once the human is in it and
+  /// the robot offset is within `single_support_entry_offset` of 0 (1), not only at exactly 0
+  /// (1); in single support the offset then continues to 0 (1) at the velocity limit. The
+  /// quadratic limit is slowest near the borders, so the last tenth of the shift takes about as
+  /// long as a human single support of a walk (0.4 s). With the feet ~10 cm apart the offset puts
+  /// the CoM 0.5 cm from the sole centre at the default 0.05 (the NAO sole's inner edge is 2.65 cm
+  /// from it; the check wants 1 cm).
+  bool early_single_support = true;
+  double single_support_entry_offset = 0.05;
   int stabilization_passes = 3;  ///< retarget + foot IK rounds (the CoM moves with the legs)
   /// [rad] a human reference limb further than this from the configured robot T-pose limb turns
   /// the robot reference limb onto it (calibration on non-T-pose references, e.g. BVH rest
@@ -85,18 +107,30 @@ struct ImitationParams {
   SupportDetectorParams support;
   // post-processing (section 2.5); speeds and distances at robot scale
   bool postprocess = true;
-  double hand_speed_limit = 1.0;    ///< [m/s] non-support hands while the CoM is shifting
-  double foot_speed_limit = 0.5;    ///< [m/s] swing foot
-  double hand_separation = 0.05;    ///< [m] hand targets pushed apart below this distance
-  double foot_separation = 0.08;    ///< [m] sole centres pushed apart below this distance
+  double hand_speed_limit = 1.0;  ///< [m/s] non-support hands while the CoM is shifting
+  /// Improvement (false = faithful): the hand speed limit applies in robot single support only.
+  /// In double support the retargeting re-centres the CoM on every frame for the arms' actual
+  /// pose, so a fast hand cannot push it off its path there (the check verifies each frame);
+  /// false: also while the robot shifts its CoM for a human single support or lags the human's
+  /// offset (most frames of a walk).
+  bool hand_limit_in_single_support_only = true;
+  double foot_speed_limit = 0.5;  ///< [m/s] swing foot
+  double hand_separation = 0.05;  ///< [m] hand targets pushed apart below this distance
+  double foot_separation = 0.08;  ///< [m] sole centres pushed apart below this distance
+  /// Improvement (false = faithful): the foot separation is lateral (trunk y, the left sole at
+  /// least foot_separation to the left of the right one) instead of along the feet's difference.
+  /// Mapped feet can cross (the CMU rest pose splays the legs by 20 deg, so standing feet map
+  /// 5.6 cm inwards): pushing along the difference keeps them crossed (410 of the CMU walk's 994
+  /// frames had the left sole right of the right one, 632 overlapping soles), a pose the
+  /// robot's feet cannot take.
+  bool separate_feet_laterally = true;
   double swing_clearance = 0.0;     ///< [m] lowest swing sole centre height above the ground
   double touchdown_height = 0.002;  ///< [m] swing foot counts as down below this height
-  /// Experimental (default off = faithful): the swing foot descends at most at `touchdown_speed`
-  /// once it is within `touchdown_slow_height` of the ground (while following the human and while
-  /// being lowered on touch-down). Servos sag under load, so the real foot meets the ground before
-  /// the planned one. Off by default: the later touch-down leaves 19 held frames (soles not
-  /// coplanar) in the double support after the synthetic one-leg balance (0 without it).
-  bool gentle_touchdown = false;
+  /// Improvement (false = faithful): the swing foot descends at most at `touchdown_speed` once
+  /// it is within `touchdown_slow_height` of the ground (while following the human and while
+  /// being lowered on touch-down). Servos sag under load, so the real foot meets the ground
+  /// before the planned one (MuJoCo replay of the one-leg balance: peak tilt 13.0 -> 11.2 deg).
+  bool gentle_touchdown = true;
   double touchdown_slow_height = 0.03;  ///< [m]
   double touchdown_speed = 0.1;         ///< [m/s]
   double catch_up_tolerance = 0.002;    ///< [m] resumeFrom() ends when every target is this close
@@ -105,6 +139,10 @@ struct ImitationParams {
   double contact_height_tolerance = 0.003;  ///< [m] support soles within this of one plane
   double contact_tilt_tolerance = 0.07;     ///< [rad] support soles parallel within this
   bool hold_unstable = true;  ///< emit the last stable configuration for a failing frame
+  /// Improvement (false = faithful): a frame failing the check is stabilized again from the legs
+  /// of the last stable frame (leg targets half way, then the feet kept; arms of this frame)
+  /// before it is held.
+  bool retry_unstable = true;
 
   /// The seed's variant: every improvement above off (DLS feet, DLS-only arms, no clamp).
   static ImitationParams faithful() {
@@ -113,6 +151,11 @@ struct ImitationParams {
     p.exact_arm_ik = false;
     p.clamp_to_workspace = false;
     p.keep_leg_height = false;
+    p.follow_missing_foot = false;
+    p.retry_unstable = false;
+    p.early_single_support = false;
+    p.hand_limit_in_single_support_only = false;
+    p.separate_feet_laterally = false;
     p.gentle_touchdown = false;
     return p;
   }
@@ -152,6 +195,11 @@ struct FrameResult {
   /// Distance of the mapped target outside the reachable shell [m] by Limb (without the leg
   /// margin): no pose of the limb is closer, so error >= unreachable.
   std::array<double, kLimbCount> unreachable{};
+  /// Half the amount [m] by which the mapped left sole is less than a sole width (mean width of
+  /// the SRDF sole rectangles) left of the right one (trunk y): soles side by side that do not
+  /// overlap are at least that far from the mapped feet on the mean of both feet (a floor of the
+  /// foot error for such poses).
+  double foot_crossing = 0.0;
   int ik_iterations = 0;
   double mapping_ms = 0.0;        ///< posture extraction, mapping, post-processing and IK
   double stabilization_ms = 0.0;  ///< stabilization and verification
@@ -159,6 +207,8 @@ struct FrameResult {
   double cpu_ms = 0.0;         ///< thread CPU time of the frame (total_ms minus preemption)
   SupportStability stability;  ///< of the emitted configuration
   bool held = false;           ///< the frame failed the check; the last stable pose was emitted
+  int retries = 0;             ///< stabilizations repeated from the last stable legs
+  bool legs_held = false;      ///< passed only with the last stable feet (arms of this frame)
 };
 
 class ImitationPipeline {
@@ -217,6 +267,20 @@ class ImitationPipeline {
   int solveFoot(int side, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal);
   void postprocessTargets(double dt);
   int stabilize(double dt, FrameResult& result);
+  /// DLS (and for arms the LM finish) of one limb towards targets_[limb]; updates q_.
+  int solveLimb(size_t limb, const core::DlsParams& dls);
+  /// What stabilize() changes besides q_ (restored before a retry).
+  struct StabilizationState {
+    SupportMode robot_support;
+    double robot_offset;
+    Eigen::Vector3d ground_normal;
+    bool swing_down;
+    double swing_height, touchdown_height;
+    double double_support_time;
+  };
+  StabilizationState stabilizationState() const;
+  void restore(const StabilizationState& state);
+  int retryFromStableLegs(double dt, const StabilizationState& before, FrameResult& result);
 
   const core::Model& model_;
   RobotImitationConfig config_;
@@ -252,6 +316,8 @@ class ImitationPipeline {
   bool swing_down_ = true;
   double swing_height_ = 0.0;      ///< swing sole centre above the ground [m], last frame
   double touchdown_height_ = 0.0;  ///< height the swing foot is lowered to in this frame [m]
+  /// time in double support [s]; large at the start (no touch-down to settle from)
+  double double_support_time_ = 1e9;
   Eigen::Vector3d ground_normal_ = Eigen::Vector3d::UnitZ();  ///< support normal, root frame
   FrameResult result_;
 };
@@ -272,8 +338,12 @@ struct ImitationSummary {
   /// mean distance of the mapped targets outside the reachable shells (a floor of the seed's
   /// error that no IK can remove)
   double hand_unreachable_cm = 0.0, foot_unreachable_cm = 0.0;
-  std::size_t unstable_frames = 0;  ///< emitted frames failing the check
-  std::size_t held_frames = 0;      ///< frames replaced by the last stable pose
+  /// mean FrameResult::foot_crossing: the floor of foot_err_cm for soles that do not overlap
+  double foot_crossing_cm = 0.0;
+  std::size_t unstable_frames = 0;   ///< emitted frames failing the check
+  std::size_t held_frames = 0;       ///< frames replaced by the last stable pose
+  std::size_t retried_frames = 0;    ///< frames stabilized again from the last stable legs
+  std::size_t legs_held_frames = 0;  ///< of those, frames that kept the last stable feet
   double min_stability_margin_cm = 0.0;
   std::size_t support_changes = 0;        ///< robot support-mode changes
   std::size_t single_support_frames = 0;  ///< robot frames in single support

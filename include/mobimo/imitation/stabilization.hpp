@@ -28,11 +28,12 @@ double offsetVelocityLimit(double offset, const OffsetControlParams& params = {}
 double stepOffset(double current, double target, double dt, const OffsetControlParams& params = {});
 
 /// Fig. 2.5: next robot support mode from the current one, the human mode and the robot offset.
-/// Double -> Left only when the human is in left support and the offset is exactly 0 (Right: 1).
-/// Single -> Double as soon as the human leaves that single support, provided the swing foot is
-/// on the ground (`swing_foot_down`; the touch-down guard of section 2.5; true = the bare FSM).
+/// Double -> Left only when the human is in left support and the offset is exactly 0 (Right: 1),
+/// or with `entry_offset` > 0 once it is within entry_offset of 0 (1). Single -> Double as soon
+/// as the human leaves that single support, provided the swing foot is on the ground
+/// (`swing_foot_down`; the touch-down guard of section 2.5; true = the bare FSM).
 SupportMode nextRobotSupport(SupportMode robot, SupportMode human, double robot_offset,
-                             bool swing_foot_down = true);
+                             bool swing_foot_down = true, double entry_offset = 0.0);
 
 /// Offset the robot should move to for a human mode: the human offset in double support, 0 in
 /// left and 1 in right support (section 2.4.1).

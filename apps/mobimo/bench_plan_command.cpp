@@ -151,8 +151,11 @@ void addBenchPlanCommand(CLI::App& app, Context& context) {
                   "informed_rrtstar, rrtstar, rrt_connect, rrt, ompl:RRTConnect, ompl:RRTstar, "
                   "ompl:InformedRRTstar, ompl:BITstar, or all; ablations of ours: suffix "
                   "_shortstep (improved without the long first-solution step and the bisection "
-                  "edge check), _nobp (no best-parent retry before the first solution), "
-                  "_fs<step> last (that first-solution step, e.g. bi2rrtstar_fs3)");
+                  "edge check), _noculling (improved without the motion-culled edge check), "
+                  "_nobp (no best-parent retry before the first solution), _fs<step> last "
+                  "(that first-solution step, e.g. bi2rrtstar_fs3); OMPL peers with suffix "
+                  "_culled (e.g. ompl:RRTConnect_culled) check motions with our motion-culled "
+                  "edge check instead of OMPL's DiscreteMotionValidator");
   cmd->add_option("--runs", options->runs, "runs per planner (seed of run i = seed + i)");
   cmd->add_option("--time", options->time_s, "time budget per run [s]");
   cmd->add_option("--iterations", options->iterations,

@@ -41,7 +41,8 @@ struct Item {
   std::uint64_t world_epoch = 0;
   Eigen::Vector3d center_local = Eigen::Vector3d::Zero();  ///< bounding sphere, shape frame
   Eigen::Vector3d center_body = Eigen::Vector3d::Zero();   ///< bounding sphere, body frame
-  /// moving items: valid only when center_epoch equals the world's pose epoch (ensureCenter)
+  /// moving items: current after update(), except under a motion restriction, where it is
+  /// computed on first use (center_epoch, ensureCenter)
   Eigen::Vector3d center_world = Eigen::Vector3d::Zero();
   std::uint64_t center_epoch = 0;
   double radius = 0.0;
@@ -317,11 +318,14 @@ struct CollisionWorld::Impl {
     item.center_epoch = pose_epoch;
   }
 
-  /// bounding-sphere centres of moving items are computed on first use after an update
   void ensureCenter(Item& item) {
     if (item.body >= 0 && item.center_epoch != pose_epoch) {
       setItemCenter(item, body_poses[static_cast<std::size_t>(item.body)]);
     }
+  }
+
+  void ensureAllCenters() {
+    for (std::size_t i = 0; i < num_dynamic_items; ++i) ensureCenter(items[i]);
   }
 
   /// static item: world pose from `local`, and its world AABB (exact box of the primitive, else
@@ -354,16 +358,16 @@ struct CollisionWorld::Impl {
     }
   }
 
-  /// after new body poses: bounding-sphere centres and full poses lazily, on first use (eagerly
-  /// without the broad phase)
+  /// after new body poses: bounding-sphere centres now (under a motion restriction on first
+  /// use: most pairs are culled), full poses lazily (eagerly without the broad phase)
   void updateDynamic() {
     ++pose_epoch;
-    if (broad_phase) return;
+    if (broad_phase && !levels.empty()) return;
     for (std::size_t i = 0; i < num_dynamic_items; ++i) {
       Item& item = items[i];
       const core::Transform& pose = body_poses[static_cast<std::size_t>(item.body)];
       setItemCenter(item, pose);
-      setItemWorld(item, pose);
+      if (!broad_phase) setItemWorld(item, pose);
     }
   }
 
@@ -633,23 +637,24 @@ struct CollisionWorld::Impl {
     if (levels.empty()) return;
     restricted.resize(levels.back().env_begin);
     levels.pop_back();
+    if (levels.empty()) ensureAllCenters();  // the full queries read them directly
   }
 
   bool anyCollisionAmong(const std::vector<IndexPair>& pairs, std::size_t begin, std::size_t end) {
     for (std::size_t r = begin; r < end; ++r) {
       const IndexPair& p = pairs[static_cast<std::size_t>(restricted[r])];
-      if (collide(items[static_cast<std::size_t>(p.a)], items[static_cast<std::size_t>(p.b)])) {
-        return true;
-      }
+      Item& a = items[static_cast<std::size_t>(p.a)];
+      Item& b = items[static_cast<std::size_t>(p.b)];
+      ensureCenter(a);
+      ensureCenter(b);
+      if (collide(a, b)) return true;
     }
     return false;
   }
 
   /// false when the pair certainly does not intersect: bounding spheres apart, or (static `b`)
   /// the sphere of `a` apart from the world AABB of `b`
-  bool broadPhaseOverlap(Item& a, Item& b) {
-    ensureCenter(a);
-    ensureCenter(b);
+  static bool broadPhaseOverlap(const Item& a, const Item& b) {
     const double rs = a.radius + b.radius + kBroadPhasePadding;
     if (!(rs >= 0.0) || (a.center_world - b.center_world).squaredNorm() > rs * rs) return false;
     if (b.body >= 0) return true;
@@ -991,6 +996,7 @@ bool CollisionWorld::inCollision(CheckScope scope) {
 
 std::vector<CollisionPair> CollisionWorld::collidingPairs(CheckScope scope) {
   Impl& w = *impl_;
+  w.ensureAllCenters();
   std::vector<CollisionPair> out;
   if (scope != CheckScope::Environment) w.collectColliding(w.self_pairs, false, out);
   if (scope != CheckScope::Self) w.collectColliding(w.env_pairs, true, out);
@@ -1002,7 +1008,7 @@ DistanceResult CollisionWorld::minimumDistance(CheckScope scope) {
   DistanceResult best;
   int a = -1, b = -1;
   bool env = false;
-  w.ensureAllWorld();
+  w.ensureAllWorld();  // poses and centres
   if (scope != CheckScope::Environment) w.closest(w.self_pairs, false, best, a, b, env);
   if (scope != CheckScope::Self) w.closest(w.env_pairs, true, best, a, b, env);
   if (a >= 0) {

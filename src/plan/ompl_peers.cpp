@@ -4,6 +4,7 @@
 
 #include <ompl/base/ConstrainedSpaceInformation.h>
 #include <ompl/base/Constraint.h>
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/OptimizationObjective.h>
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -59,6 +60,68 @@ struct StateAccess {
   void set(ob::State* s, const Eigen::VectorXd& q) const {
     Eigen::Map<Eigen::VectorXd>(data(s), n) = q;
   }
+};
+
+/// DiscreteMotionValidator's verdicts with our motion-culled edge check: the end state, then the
+/// interior states j / n (n = OMPL's validSegmentCount, the same interpolation) of the straight
+/// motion through RobotPlanningContext::edgeValid. Motions on which our space would go the other
+/// way round a wrapping joint are checked state by state.
+class CulledMotionValidator : public ob::MotionValidator {
+ public:
+  CulledMotionValidator(const ob::SpaceInformationPtr& si, RobotPlanningContext& context,
+                        StateAccess access)
+      : ob::MotionValidator(si), context_(context), access_(access) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    if (!si_->isValid(s2)) {
+      ++invalid_;
+      return false;
+    }
+    const Eigen::VectorXd a = access_.vector(s1), b = access_.vector(s2);
+    const int n = static_cast<int>(si_->getStateSpace()->validSegmentCount(s1, s2));
+    bool ok = true;
+    if ((context_.space().difference(a, b) - (b - a)).cwiseAbs().maxCoeff() == 0.0) {
+      std::int64_t checks = 0;
+      ok = context_.edgeValid(a, b, n, checks);
+    } else {
+      for (int j = 1; j < n && ok; ++j)
+        ok = context_.isValid(a + (static_cast<double>(j) / n) * (b - a));
+    }
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+  /// DiscreteMotionValidator's own order (from s1), for the last valid state
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
+    const unsigned int n = si_->getStateSpace()->validSegmentCount(s1, s2);
+    bool ok = true;
+    if (n > 1) {
+      ob::State* test = si_->allocState();
+      for (unsigned int j = 1; j < n && ok; ++j) {
+        si_->getStateSpace()->interpolate(s1, s2, static_cast<double>(j) / n, test);
+        if (!si_->isValid(test)) {
+          last_valid.second = static_cast<double>(j - 1) / n;
+          if (last_valid.first)
+            si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
+          ok = false;
+        }
+      }
+      si_->freeState(test);
+    }
+    if (ok && !si_->isValid(s2)) {
+      last_valid.second = static_cast<double>(n - 1) / n;
+      if (last_valid.first)
+        si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
+      ok = false;
+    }
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+ private:
+  RobotPlanningContext& context_;
+  StateAccess access_;
 };
 
 /// Our cost: prismatic path length + revolute path length of the straight (non-wrapping)
@@ -247,6 +310,8 @@ OmplPeerResult solveWithOmpl(RobotPlanningContext& context, OmplPlanner planner,
   }
   si->setStateValidityChecker(
       [&context, access](const ob::State* s) { return context.isValid(access.vector(s)); });
+  if (options.motion_culling && !projected)
+    si->setMotionValidator(std::make_shared<CulledMotionValidator>(si, context, access));
   si->setup();
 
   OmplPeerResult result;

@@ -193,6 +193,18 @@ std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
   return p;
 }
 
+/// An OMPL peer for a benchmark name: "ompl:<Planner>", with "_culled" our motion-culled edge
+/// check as its motion validator (plain space).
+std::optional<std::pair<OmplPlanner, bool>> omplPeer(const std::string& name) {
+  const std::string suffix = "_culled";
+  const bool culled = name.size() > suffix.size() &&
+                      name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  const auto planner =
+      omplPlannerFromString(culled ? name.substr(0, name.size() - suffix.size()) : name);
+  if (!planner || (culled && name.rfind("ompl:", 0) != 0)) return std::nullopt;
+  return std::pair{*planner, culled};
+}
+
 struct PlannerRecord {
   std::string name;
   std::map<std::string, std::string> common;  ///< "name = value" settings for the log
@@ -371,11 +383,13 @@ std::vector<std::string> parsePlannerList(const std::string& list) {
     if (name.empty()) continue;
     const auto& known = benchmarkPlannerNames();
     // besides the listed names: our variants with the ablation suffixes of ourParams
-    if (std::find(known.begin(), known.end(), name) == known.end() && !ourParams(name)) {
+    if (std::find(known.begin(), known.end(), name) == known.end() && !ourParams(name) &&
+        !omplPeer(name)) {
       std::string all;
       for (const std::string& k : known) all += (all.empty() ? "" : ", ") + k;
       throw std::invalid_argument("unknown planner '" + name + "' (" + all +
-                                  ", a variant with _shortstep or _fs<step>, or all)");
+                                  ", a variant with _shortstep, _noculling or _fs<step>, an "
+                                  "OMPL peer with _culled, or all)");
     }
     out.push_back(name);
   }
@@ -430,7 +444,7 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
   for (int run = options.shard_index; run < options.runs; run += options.shard_count) {
     for (const std::string& name : options.planners) {
       const auto ours = ourParams(name);
-      const auto ompl_planner = omplPlannerFromString(name);
+      const auto ompl_peer = omplPeer(name);
       RunRecord r;
       r.planner = name;
       r.run = run;
@@ -469,7 +483,8 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
           oopt.time_s = options.time_s;
           oopt.seed = static_cast<std::uint32_t>(r.seed);
           oopt.simplify_s = 1.0;
-          const OmplPeerResult o = solveWithOmpl(context, *ompl_planner, oopt);
+          oopt.motion_culling = ompl_peer->second;
+          const OmplPeerResult o = solveWithOmpl(context, ompl_peer->first, oopt);
           if (!o.simplified_path.empty()) {
             const PathValidation v = validatePath(context.model(), context.world(), scene.ee_link,
                                                   context.constraint(), o.simplified_path, vopt);
@@ -544,13 +559,19 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
       rec.common["step"] = logNumber(ours->step);
       rec.common["first solution step"] = logNumber(ours->first_solution_step);
       rec.common["bisection edge check"] = ours->bisection_edge_check ? "1" : "0";
+      rec.common["motion culling"] = ours->motion_culling ? "1" : "0";
       rec.common["goal_bias"] = logNumber(ours->goal_bias);
       if (options.iterations > 0) rec.common["iterations"] = std::to_string(options.iterations);
     } else {
       rec.common["library"] = "OMPL " + omplVersion();
+      const auto peer = omplPeer(name);
       const bool projected =
-          scene.constraint.has_value() && (name == "ompl:RRTConnect" || name == "ompl:RRTstar");
+          scene.constraint.has_value() && peer &&
+          (peer->first == OmplPlanner::RrtConnect || peer->first == OmplPlanner::RrtStar);
       rec.common["space"] = projected ? "ProjectedStateSpace" : "RealVectorStateSpace";
+      rec.common["motion validator"] = peer && peer->second && !projected
+                                           ? "mobimo motion-culled edge check"
+                                           : "DiscreteMotionValidator";
     }
     planners.push_back(std::move(rec));
   }

@@ -130,3 +130,27 @@ TEST(OmplPeers, ConstrainedPeersNeverReturnInvalidPaths) {
   }
   RecordProperty("constrained_solved", solved);
 }
+
+TEST(OmplPeers, CulledMotionValidatorChangesNoDecisionOfRrtConnect) {
+  // Our motion-culled edge check gives every motion DiscreteMotionValidator's verdict, so
+  // RRTConnect (which stops at its first solution) with the same seed returns the same path.
+  const scene::Scene s = loadPlanScene("collision_free");
+  plan::RobotPlanningContext context(s);
+  for (std::uint32_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    plan::OmplPeerOptions options;
+    options.time_s = 5.0;
+    options.seed = seed;
+    const plan::OmplPeerResult plain =
+        plan::solveWithOmpl(context, plan::OmplPlanner::RrtConnect, options);
+    options.motion_culling = true;
+    const plan::OmplPeerResult culled =
+        plan::solveWithOmpl(context, plan::OmplPlanner::RrtConnect, options);
+    ASSERT_EQ(plain.status, plan::PlannerStatus::Solved) << seed;
+    ASSERT_EQ(culled.status, plan::PlannerStatus::Solved) << seed;
+    ASSERT_EQ(culled.path.size(), plain.path.size()) << seed;
+    for (std::size_t i = 0; i < plain.path.size(); ++i)
+      EXPECT_EQ(culled.path[i], plain.path[i]) << "seed " << seed << " waypoint " << i;
+    EXPECT_EQ(culled.nodes, plain.nodes) << seed;
+    EXPECT_TRUE(validate(context, culled.path).valid) << seed;
+  }
+}

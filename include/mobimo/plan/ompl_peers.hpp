@@ -43,6 +43,11 @@ struct OmplPeerOptions {
   /// > 0: after the run, also simplify the solution with og::PathSimplifier for this long
   /// (outside the budget; plain space only) and report it next to the raw solution.
   double simplify_s = 0.0;
+  /// Plain space only: check motions with RobotPlanningContext::edgeValid, our motion-culled
+  /// edge check (the verdicts of OMPL's DiscreteMotionValidator at the same resolution, fewer
+  /// states checked), instead of DiscreteMotionValidator. For comparisons that separate the
+  /// planner from the edge check (benchmark name suffix "_culled").
+  bool motion_culling = false;
 };
 
 struct OmplPeerResult {

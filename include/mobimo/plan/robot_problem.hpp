@@ -8,9 +8,9 @@
 #include <mobimo/scene/scene.hpp>
 
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
-#include <string>
 
 namespace mobimo::plan {
 

@@ -1129,41 +1129,31 @@ TEST(CollisionWorldMotionRestriction, BoundIsTightForAStretchedRevolutePrismatic
   const auto sphere = std::vector<collision::PlacedShape>{
       {collision::Sphere{0.05}, core::transformFromXyzRpy({0.2, 0, 0}, Eigen::Vector3d::Zero())}};
   core::Data data(model);
-  const auto at = [&](CollisionWorld& world, double yaw, double slide) {
-    core::forwardKinematics(model, data, Eigen::Vector2d(yaw, slide));
+  const auto at = [&](CollisionWorld& world, const Eigen::Vector2d& q) {
+    core::forwardKinematics(model, data, q);
     world.update(data);
   };
-  const auto yawBox = [](double m) { return Eigen::Vector2d(m, 0.0); };
-  const auto slideBox = [](double m) { return Eigen::Vector2d(0.0, m); };
-  {
+  // an obstacle 0.1 m from the sphere along the motion of one joint (`unit`, from q0): a box of
+  // 0.099 drops the pair, one of 0.101 keeps it and collides at its edge
+  const auto expectTight = [&](const char* name, const collision::Box& box,
+                               const Eigen::Vector3d& where, const Eigen::Vector2d& q0,
+                               const Eigen::Vector2d& unit) {
     CollisionWorld world(model, {{"tip", sphere}});
-    world.addObject("block", collision::Box{{0.4, 0.1, 0.4}},
-                    core::transformFromXyzRpy({1.0, 0.2, 0.0}, Eigen::Vector3d::Zero()));
-    at(world, 0.0, 0.3);
-    EXPECT_FALSE(world.inCollision());
-    EXPECT_EQ(world.pushMotionRestriction(yawBox(0.099)), 0u);
+    world.addObject(name, box, core::transformFromXyzRpy(where, Eigen::Vector3d::Zero()));
+    at(world, q0);
+    EXPECT_FALSE(world.inCollision()) << name;
+    EXPECT_EQ(world.pushMotionRestriction(0.099 * unit), 0u) << name;
     world.popMotionRestriction();
-    EXPECT_EQ(world.pushMotionRestriction(yawBox(0.101)), 1u);
-    at(world, 0.101, 0.3);
-    EXPECT_TRUE(world.inCollision());
+    EXPECT_EQ(world.pushMotionRestriction(0.101 * unit), 1u) << name;
+    at(world, q0 + 0.101 * unit);
+    EXPECT_TRUE(world.inCollision()) << name;
     world.popMotionRestriction();
-  }
-  {
-    CollisionWorld world(model, {{"tip", sphere}});
-    world.addObject(
-        "wall", collision::Box{{0.1, 1.0, 1.0}},
-        core::transformFromXyzRpy({0.8 + 0.05 + 0.1 + 0.05, 0, 0}, Eigen::Vector3d::Zero()));
-    at(world, 0.0, 0.1);
-    EXPECT_FALSE(world.inCollision());
-    EXPECT_EQ(world.pushMotionRestriction(slideBox(0.099)), 0u);
-    world.popMotionRestriction();
-    EXPECT_EQ(world.pushMotionRestriction(slideBox(0.101)), 1u);
-    at(world, 0.0, 0.201);
-    EXPECT_TRUE(world.inCollision());
-    world.popMotionRestriction();
-  }
+  };
+  expectTight("block", collision::Box{{0.4, 0.1, 0.4}}, {1.0, 0.2, 0.0}, {0.0, 0.3}, {1.0, 0.0});
+  expectTight("wall", collision::Box{{0.1, 1.0, 1.0}}, {0.8 + 0.05 + 0.1 + 0.05, 0, 0}, {0.0, 0.1},
+              {0.0, 1.0});
   CollisionWorld world(model, {{"tip", sphere}});
-  at(world, 0.0, 0.1);
+  at(world, {0.0, 0.1});
   EXPECT_THROW(world.pushMotionRestriction(Eigen::VectorXd::Zero(3)), std::invalid_argument);
   EXPECT_THROW(world.pushMotionRestriction(Eigen::VectorXd::Constant(2, -0.1)),
                std::invalid_argument);

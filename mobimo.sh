@@ -108,6 +108,9 @@ case "$cmd" in
       --step default=0.5 --voxel 0.05 --out "$out/omnirob_rm.h5" --json
     b reach invert "$out/omnirob_rm.h5" --out "$out/omnirob_irm.h5" --json
     b reach eval "$out/omnirob_irm.h5" --grasps 200 --seed 1 --json
+    # first solution on collision_free: ours, OMPL's RRTConnect, and RRTConnect with our edge check
+    b bench plan --scene scenes/plan/collision_free.yaml --runs 50 --time 0.2 --seed 1 \
+      --planners bi2rrtstar,ompl:RRTConnect,ompl:RRTConnect_culled --json
     if [ "$quick" != 1 ]; then
       b reach build --robot models/nao.urdf --root r_sole --tip r_gripper --mode double-support \
         --step legs=0.2,arms=0.3 --voxel 0.02 --out "$out/nao_rm.h5" --json

@@ -126,6 +126,12 @@ ImitationPipeline::ImitationPipeline(const core::Model& model,
                                      const RobotImitationConfig& config, ImitationParams params)
     : model_(model), config_(config), params_(params), data_(model), detector_(params.support) {
   const std::string where = config.source.empty() ? std::string("robot config") : config.source;
+  if (params.limit_offset_acceleration && !(params.offset_acceleration > 0.0))
+    throw ImitationError("imitation params: offset_acceleration must be > 0 (got " +
+                         std::to_string(params.offset_acceleration) + ")");
+  if (!(params.trunk_tilt_speed >= 0.0))
+    throw ImitationError("imitation params: trunk_tilt_speed must be >= 0 (got " +
+                         std::to_string(params.trunk_tilt_speed) + ")");
   const auto frame_index = [&](const std::string& name, const std::string& what) {
     const std::optional<int> f = model.findFrame(name);
     if (!f)
@@ -346,8 +352,12 @@ void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* f
   swing_down_ = true;
   swing_height_ = 0.0;
   double_support_time_ = 1e9;
+  offset_velocity_ = 0.0;
   ground_normal_ = Eigen::Vector3d::UnitZ();
   q_last_stable_ = q_;
+  last_sole_centre_ = {soleCentre(0), soleCentre(1)};
+  sole_difference_ = last_sole_centre_[1] - last_sole_centre_[0];
+  sole_difference_.z() = 0.0;
 }
 
 void ImitationPipeline::resumeFrom(const Eigen::VectorXd& q) {
@@ -364,11 +374,15 @@ void ImitationPipeline::resumeFrom(const Eigen::VectorXd& q) {
   swing_down_ = true;
   swing_height_ = 0.0;
   double_support_time_ = 1e9;
+  offset_velocity_ = 0.0;
   ground_normal_ = Eigen::Vector3d::UnitZ();
   for (size_t l = 0; l < kLimbCount; ++l) previous_tips_[l] = tipPose(l).translation;
   for (auto& ws : workspaces_) ws.resetHistory();
   first_frame_ = false;
   catching_up_ = true;
+  last_sole_centre_ = {soleCentre(0), soleCentre(1)};
+  sole_difference_ = last_sole_centre_[1] - last_sole_centre_[0];
+  sole_difference_.z() = 0.0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -475,13 +489,55 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
                         params_.offset);
   else
     target = robot_support_ == SupportMode::Left ? 0.0 : 1.0;
+  if (params_.limit_offset_acceleration && dt > 0.0) {
+    // the offset's velocity changes at most by offset_acceleration * dt per frame, and is at most
+    // what still stops at the end point (the goal, or the foot in single support)
+    const double acceleration = params_.offset_acceleration;
+    const double end = robot_support_ == SupportMode::Double ? std::clamp(goal, 0.0, 1.0)
+                       : robot_support_ == SupportMode::Left ? 0.0
+                                                             : 1.0;
+    const double e = end - robot_offset_;
+    // the fastest speed that still stops at the end with steps decreasing by acceleration * dt
+    const double half_step = 0.5 * acceleration * dt;
+    const double stopping =
+        std::sqrt(half_step * half_step + 2.0 * acceleration * std::abs(e)) - half_step;
+    const double wanted =
+        std::copysign(std::min(std::abs(target - robot_offset_) / dt, stopping), e);
+    const double v = std::clamp(wanted, offset_velocity_ - acceleration * dt,
+                                offset_velocity_ + acceleration * dt);
+    target = std::clamp(robot_offset_ + v * dt, 0.0, 1.0);
+    if (std::abs(end - target) < 1e-4 && std::abs(v) < acceleration * dt) target = end;
+    offset_velocity_ = (target - robot_offset_) / dt;
+  }
   const int passes = std::max(1, params_.stabilization_passes);
+  // upright_trunk: the ground normal turns from the last frame's towards `wanted` at most at
+  // trunk_tilt_speed (0: the trunk's vertical throughout)
+  const Eigen::Vector3d last_normal = ground_normal_;
+  const auto turned = [&](const Eigen::Vector3d& wanted) -> Eigen::Vector3d {
+    if (params_.trunk_tilt_speed <= 0.0) return Eigen::Vector3d::UnitZ();
+    const double angle = std::acos(std::clamp(last_normal.dot(wanted), -1.0, 1.0));
+    const double step = params_.trunk_tilt_speed * dt;
+    if (angle <= step) return wanted;
+    const Eigen::Vector3d axis = last_normal.cross(wanted).normalized();
+    return (Eigen::AngleAxisd(step, axis) * last_normal).normalized();
+  };
   for (int pass = 0; pass < passes; ++pass) {
     forward();
     const Eigen::Vector3d com = root_pose_inverse_ * core::centerOfMass(model_, data_);
     const Eigen::Vector3d left = soleCentre(0), right = soleCentre(1);
     if (robot_support_ == SupportMode::Double) {
-      FootRetarget retarget = retargetDoubleSupport(com, left, right, target);
+      Eigen::Vector3d planted_left = left, planted_right = right;
+      if (params_.upright_trunk) {
+        // planted feet: their relative position in the ground plane stays that of the last frame
+        // (soles on a floor cannot slide against each other); the CoM shift below translates both
+        const Eigen::Vector3d mid = 0.5 * (left + right);
+        planted_left = mid - 0.5 * sole_difference_;
+        planted_right = mid + 0.5 * sole_difference_;
+      }
+      FootRetarget retarget = params_.upright_trunk
+                                  ? translateDoubleSupport(com, planted_left, planted_right, target,
+                                                           turned(Eigen::Vector3d::UnitZ()))
+                                  : retargetDoubleSupport(com, left, right, target);
       ground_normal_ = retarget.normal;
       if (params_.keep_leg_height) {
         // common shift along the normal (keeps the offset and the normal): the feet's mean
@@ -541,9 +597,31 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
     } else {
       const int s = robot_support_ == SupportMode::Left ? 0 : 1;
       const int w = 1 - s;
-      const Eigen::Vector3d& support = s == 0 ? left : right;
-      const Eigen::Vector3d& swing = s == 0 ? right : left;
-      const Eigen::Vector3d normal = supportNormal(com, left, right, target);  // Eq. 2.12
+      Eigen::Vector3d support = s == 0 ? left : right;
+      Eigen::Vector3d swing = s == 0 ? right : left;
+      Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+      bool shift_swing = false;
+      if (params_.upright_trunk) {
+        if (pass == 0) {
+          // the support foot stays where it stood (the mapping moved it); the swing foot moves
+          // relative to it, at most at the foot speed limit towards the mapped relative position
+          const Eigen::Vector3d wanted = swing - support;
+          const Eigen::Vector3d before =
+              last_sole_centre_[static_cast<size_t>(w)] - last_sole_centre_[static_cast<size_t>(s)];
+          support = last_sole_centre_[static_cast<size_t>(s)];
+          swing = support + limitStep(before, wanted, params_.foot_speed_limit * dt);
+        }
+        // the trunk stays upright: both feet move in the ground plane until the CoM is above the
+        // target point (the pelvis shifts over the support foot instead of the robot leaning)
+        const Eigen::Vector3d l = s == 0 ? support : swing, r = s == 0 ? swing : support;
+        normal = turned(supportNormal(com, l, r, target));
+        const Eigen::Vector3d shift = shiftUnder(com, l + target * (r - l), normal);
+        support += shift;
+        swing += shift;
+        shift_swing = pass == 0 || shift.norm() > 1e-5;
+      } else {
+        normal = supportNormal(com, left, right, target);  // Eq. 2.12
+      }
       ground_normal_ = normal;
       if (params_.postprocess) {
         // swing foot: above the ground; lowered flat onto it when the human has touched down
@@ -573,7 +651,10 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
         } else {
           const double floor =
               std::max(params_.swing_clearance, params_.gentle_touchdown ? lowest : 0.0);
-          if (height < floor) iterations += solveFoot(w, swing + (floor - height) * normal, normal);
+          if (height < floor)
+            iterations += solveFoot(w, swing + (floor - height) * normal, normal);
+          else if (shift_swing)
+            iterations += solveFoot(w, swing, normal);
         }
       }
       iterations += solveFoot(s, support, normal);
@@ -608,8 +689,8 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
 }
 
 ImitationPipeline::StabilizationState ImitationPipeline::stabilizationState() const {
-  return {robot_support_, robot_offset_,     ground_normal_,      swing_down_,
-          swing_height_,  touchdown_height_, double_support_time_};
+  return {robot_support_, robot_offset_,     ground_normal_,       swing_down_,
+          swing_height_,  touchdown_height_, double_support_time_, offset_velocity_};
 }
 
 void ImitationPipeline::restore(const StabilizationState& state) {
@@ -620,6 +701,7 @@ void ImitationPipeline::restore(const StabilizationState& state) {
   swing_height_ = state.swing_height;
   touchdown_height_ = state.touchdown_height;
   double_support_time_ = state.double_support_time;
+  offset_velocity_ = state.offset_velocity;
 }
 
 // A frame whose stabilization failed the check is stabilized again from the legs of the last
@@ -761,6 +843,11 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
     swing_down_ = robot_support_ == SupportMode::Double;
     forward();
     result.stability = checkSupportStability(model_, data_, soles_, robot_support_, params_);
+  }
+  {
+    last_sole_centre_ = {soleCentre(0), soleCentre(1)};
+    const Eigen::Vector3d d = last_sole_centre_[1] - last_sole_centre_[0];
+    sole_difference_ = d - d.dot(ground_normal_) * ground_normal_;
   }
   for (size_t l = 0; l < kLimbCount; ++l) {
     previous_tips_[l] = tipPose(l).translation;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace mobimo::imitation {
 
@@ -100,6 +101,36 @@ FootRetarget retargetDoubleSupport(const Eigen::Vector3d& com, const Eigen::Vect
   }
   out.offset = comOffset(com, out.left, out.right);
   out.normal = supportNormal(com, out.left, out.right, out.offset);
+  return out;
+}
+
+}  // namespace mobimo::imitation
+
+namespace mobimo::imitation {
+
+Eigen::Vector3d shiftUnder(const Eigen::Vector3d& com, const Eigen::Vector3d& point,
+                           const Eigen::Vector3d& normal) {
+  const Eigen::Vector3d d = com - point;
+  return d - d.dot(normal) * normal;
+}
+
+FootRetarget translateDoubleSupport(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
+                                    const Eigen::Vector3d& right, const double target,
+                                    const Eigen::Vector3d& normal) {
+  FootRetarget out;
+  const double n2 = normal.squaredNorm();
+  if (!(n2 > 1e-24)) throw std::invalid_argument("translateDoubleSupport: zero normal");
+  const Eigen::Vector3d n = normal / std::sqrt(n2);
+  const double mean = 0.5 * (left + right).dot(n);
+  out.left = left + (mean - left.dot(n)) * n;
+  out.right = right + (mean - right.dot(n)) * n;
+  const double goal = std::clamp(target, 0.0, 1.0);
+  const Eigen::Vector3d point = out.left + goal * (out.right - out.left);
+  const Eigen::Vector3d shift = shiftUnder(com, point, n);
+  out.left += shift;
+  out.right += shift;
+  out.normal = n;
+  out.offset = comOffset(com, out.left, out.right);
   return out;
 }
 

@@ -207,6 +207,7 @@ struct ReplayResult {
   double max_track_err = 0.0;  ///< [rad] worst |joint - target| after settling
   std::string worst_joint;
   double sim_seconds = 0.0;
+  int first_fall_frame = -1;  ///< first frame after which the tilt had passed 15 deg (-1: none)
 };
 
 using ModelPtr = std::unique_ptr<mjModel, decltype(&mj_deleteModel)>;
@@ -305,6 +306,7 @@ ReplayResult replay(const Trajectory& t, const std::string& name, const ServoPar
     from = to;
     targets(t.q[k], to.data());
     run(1.0 / t.rate, true);
+    if (r.first_fall_frame < 0 && r.max_tilt_deg >= 15.0) r.first_fall_frame = static_cast<int>(k);
   }
   from = to;
   run(1.0, true);  // hold the last frame
@@ -312,8 +314,8 @@ ReplayResult replay(const Trajectory& t, const std::string& name, const ServoPar
             << r.min_height << ", " << r.max_height << "], max tilt " << r.max_tilt_deg
             << " deg; kinematic height range [" << r.kin_min_height << ", " << r.kin_max_height
             << "], max tilt " << r.kin_max_tilt_deg << " deg; max servo error " << r.max_track_err
-            << " rad (" << r.worst_joint << "); " << r.sim_seconds << " s simulated, " << t.q.size()
-            << " frames\n";
+            << " rad (" << r.worst_joint << "); first frame above 15 deg " << r.first_fall_frame
+            << "; " << r.sim_seconds << " s simulated, " << t.q.size() << " frames\n";
   return r;
 }
 
@@ -339,6 +341,20 @@ TEST(PhysicsReplay, SharedBvhRecordingDoesNotFall) {
   const Trajectory t = imitate(loadMocapFile(path));
   ASSERT_GT(t.q.size(), 100u);
   expectUpright(replay(t, "test_mocap.bvh"), "test_mocap.bvh");
+}
+
+// upright_trunk (experimental): planted feet, the pelvis shifted over the stance foot and the
+// lean of Eq. 2.12 approached at trunk_tilt_speed. With the trunk kept vertical throughout
+// (trunk_tilt_speed 0) the stance hip roll saturates at its effort limit and the robot falls
+// (frame 93); with the gradual lean it stays up with a smaller tilt than the default's.
+TEST(PhysicsReplay, OneLegBalanceWithUprightTrunkDoesNotFall) {
+  ImitationParams params;
+  params.upright_trunk = true;
+  const Trajectory t = imitate(test::oneLegBalance(), params);
+  expectUpright(replay(t, "one-leg-balance-upright"), "one-leg-balance (upright trunk)");
+  params.trunk_tilt_speed = 0.0;
+  const ReplayResult vertical = replay(imitate(test::oneLegBalance(), params), "one-leg-vertical");
+  EXPECT_GT(vertical.max_tilt_deg, 15.0);  // the hip roll cannot hold a vertical trunk
 }
 
 TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {

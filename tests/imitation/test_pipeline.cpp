@@ -8,10 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -536,4 +539,126 @@ TEST(ImitationPipeline, TrajectoryCsvJsonAndReport) {
   EXPECT_NE(html.find("Fig. 2.11"), std::string::npos);
   EXPECT_THROW(im::TrajectoryWriter(dir + "/traj.txt", robot().model), im::ImitationError);
   EXPECT_THROW(im::TrajectoryStreamer("tcp://1.2.3.4:5", robot().model), im::ImitationError);
+}
+
+namespace {
+// Largest angle [deg] between the trunk's z axis and the mean sole normal of the support soles,
+// and largest change [m] of the in-plane sole difference between consecutive double-support
+// frames, from FK of the emitted configurations (independent of the pipeline's bookkeeping).
+struct TrunkTilt {
+  double max_tilt_deg = 0.0, max_slide_m = 0.0;
+  double total_slide_m = 0.0;  ///< summed over consecutive double-support frames
+  int slides_above_1mm = 0;
+  im::ImitationSummary summary;
+};
+TrunkTilt trunkTilt(const im::MocapRecording& recording, const im::ImitationParams& params) {
+  const core::Model& model = robot().model;
+  im::ImitationPipeline pipeline(model, robot().semantic, robot().config, params);
+  pipeline.start(recording.metadata, &recording.frames.front());
+  core::Data data(model);
+  const int torso = model.frameIndex("torso");
+  TrunkTilt out;
+  std::vector<im::FrameResult> frames;
+  Eigen::Vector3d last_difference = Eigen::Vector3d::Zero();
+  bool planted = false;
+  for (const im::MocapFrame& frame : recording.frames) {
+    const im::FrameResult& r = pipeline.process(frame);
+    frames.push_back(r);
+    core::forwardKinematics(model, data, pipeline.configuration());
+    const core::Transform left = core::framePose(model, data, pipeline.soles()[0].frame);
+    const core::Transform right = core::framePose(model, data, pipeline.soles()[1].frame);
+    const Eigen::Vector3d n =
+        r.robot_support == im::SupportMode::Double
+            ? Eigen::Vector3d((left.rotation.col(2) + right.rotation.col(2)).normalized())
+            : Eigen::Vector3d(
+                  (r.robot_support == im::SupportMode::Left ? left : right).rotation.col(2));
+    const Eigen::Vector3d z = core::framePose(model, data, torso).rotation.col(2);
+    out.max_tilt_deg =
+        std::max(out.max_tilt_deg, std::acos(std::clamp(z.dot(n), -1.0, 1.0)) * 180.0 / M_PI);
+    if (r.robot_support == im::SupportMode::Double) {
+      Eigen::Vector3d d = right.translation - left.translation;
+      d -= d.dot(n) * n;
+      if (planted) {
+        const double slide = (d - last_difference).norm();
+        out.max_slide_m = std::max(out.max_slide_m, slide);
+        out.total_slide_m += slide;
+        out.slides_above_1mm += slide > 1e-3 ? 1 : 0;
+      }
+      last_difference = d;
+      planted = true;
+    } else {
+      planted = false;
+    }
+  }
+  out.summary = im::summarize(frames, recording.metadata.frame_rate);
+  return out;
+}
+}  // namespace
+
+// upright_trunk (experimental, off by default) with trunk_tilt_speed 0: the trunk stays upright
+// over the support soles and planted feet do not slide against each other in double support;
+// every frame stays stable.
+// The default (Eq. 2.12) tilts the trunk over the stride and moves a foot towards the CoM.
+TEST(ImitationPipeline, UprightTrunkKeepsTheTrunkLevelAndTheFeetPlanted) {
+  const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
+  if (!walk) GTEST_SKIP() << "shared recording not available";
+  im::ImitationParams upright;
+  upright.upright_trunk = true;
+  upright.trunk_tilt_speed = 0.0;  // vertical throughout (the default 0.5 rad/s leans in single
+                                   // support)
+  const TrunkTilt level = trunkTilt(*walk, upright);
+  const TrunkTilt seed_rule = trunkTilt(*walk, {});
+  print("cmu walk, upright trunk", level.summary);
+  for (const auto& [name, t] : {std::pair{"upright", &level}, std::pair{"default", &seed_rule}})
+    std::cout << name << ": trunk tilt over the soles at most " << t->max_tilt_deg
+              << " deg; feet sliding against each other in double support: at most "
+              << 1e3 * t->max_slide_m << " mm per frame, " << 1e2 * t->total_slide_m
+              << " cm in all, " << t->slides_above_1mm << " frames above 1 mm\n";
+  EXPECT_EQ(level.summary.unstable_frames, 0u);
+  EXPECT_LT(level.max_tilt_deg, 1.0);
+  EXPECT_GT(seed_rule.max_tilt_deg, 10.0);
+  EXPECT_LT(level.max_slide_m, 0.005);  // a foot at its reach limit
+  EXPECT_GT(seed_rule.max_slide_m, 0.005);
+}
+
+// limit_offset_acceleration (experimental): the robot offset's velocity changes by at most
+// offset_acceleration * dt per frame (the velocity limit alone reverses it within a frame), every
+// emitted frame stays stable (imitate() re-checks it); bad values are clear errors.
+TEST(ImitationPipeline, OffsetAccelerationLimitSmoothsTheCoMShift) {
+  const im::MocapRecording balance = oneLegBalance();
+  im::ImitationParams params;
+  params.upright_trunk = true;
+  params.limit_offset_acceleration = true;
+  const ImitationRun limited = imitate(balance, params);
+  params.limit_offset_acceleration = false;
+  const ImitationRun unlimited = imitate(balance, params);
+  const auto largest_change = [&](const ImitationRun& run) {
+    const double dt = 1.0 / run.rate;
+    double largest = 0.0, previous_velocity = 0.0;
+    for (size_t k = 1; k < run.frames.size(); ++k) {
+      const double v = (run.frames[k].robot_offset - run.frames[k - 1].robot_offset) / dt;
+      // the arrival at a foot (offset exactly 0 or 1) ends the last, shorter step
+      const double o = run.frames[k].robot_offset;
+      if (k > 1 && run.frames[k].retries == 0 && !run.frames[k].held && o > 0.0 && o < 1.0)
+        largest = std::max(largest, std::abs(v - previous_velocity) / dt);
+      previous_velocity = v;
+    }
+    return largest;
+  };
+  const double with_limit = largest_change(limited), without = largest_change(unlimited);
+  std::cout << "largest offset acceleration: limited " << with_limit << " /s^2, unlimited "
+            << without << " /s^2\n";
+  EXPECT_EQ(limited.summary.held_frames, 0u);
+  EXPECT_LE(with_limit, params.offset_acceleration * (1.0 + 1e-6) + 1e-6);
+  EXPECT_GT(without, 5.0 * params.offset_acceleration);
+  EXPECT_GT(limited.summary.single_support_frames, 20u);  // it still stands on one leg
+  im::ImitationParams bad;
+  bad.limit_offset_acceleration = true;
+  bad.offset_acceleration = 0.0;
+  EXPECT_THROW(im::ImitationPipeline(robot().model, robot().semantic, robot().config, bad),
+               im::ImitationError);
+  bad = {};
+  bad.trunk_tilt_speed = -1.0;
+  EXPECT_THROW(im::ImitationPipeline(robot().model, robot().semantic, robot().config, bad),
+               im::ImitationError);
 }

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <stdexcept>
 
 namespace im = mobimo::imitation;
 using im::SupportMode;
@@ -150,4 +152,33 @@ TEST(Stabilization, SingleSupportNormalPointsFromTheSupportFootToTheCom) {
   EXPECT_NEAR((n - (com - left).normalized()).norm(), 0.0, 1e-12);
   EXPECT_NEAR((im::supportNormal(com, left, right, 1.0) - (com - right).normalized()).norm(), 0.0,
               1e-12);
+}
+
+// upright_trunk: the feet are made coplanar and translated in the plane; the CoM then lies on the
+// normal through the target point, the normal is unchanged and the feet keep their in-plane
+// relative position (independent check: the CoM's projection along the normal onto the line).
+TEST(Stabilization, TranslateDoubleSupportKeepsTheNormalAndTheFeetsRelativePosition) {
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d n = Eigen::Vector3d(0.2 * u(rng), 0.2 * u(rng), 1.0).normalized();
+    const Eigen::Vector3d left(0.05 * u(rng), 0.05 + 0.02 * u(rng), -0.25 + 0.02 * u(rng));
+    const Eigen::Vector3d right(0.05 * u(rng), -0.05 + 0.02 * u(rng), -0.25 + 0.02 * u(rng));
+    const Eigen::Vector3d com(0.03 * u(rng), 0.03 * u(rng), 0.02 * u(rng));
+    const double target = 0.5 + 0.6 * u(rng);  // includes targets outside [0, 1]
+    const im::FootRetarget r = im::translateDoubleSupport(com, left, right, target, 3.0 * n);
+    EXPECT_NEAR((r.normal - n).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((r.right - r.left).dot(n), 0.0, 1e-12);  // coplanar
+    const Eigen::Vector3d before = (right - left) - (right - left).dot(n) * n;
+    EXPECT_NEAR(((r.right - r.left) - before).norm(), 0.0, 1e-12);  // no foot slid
+    EXPECT_NEAR(0.5 * (r.left + r.right).dot(n), 0.5 * (left + right).dot(n), 1e-12);
+    // the CoM is above the clamped target point: along the normal, not off the line
+    const Eigen::Vector3d point = r.left + std::clamp(target, 0.0, 1.0) * (r.right - r.left);
+    const Eigen::Vector3d d = com - point;
+    EXPECT_NEAR((d - d.dot(n) * n).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(r.offset, std::clamp(target, 0.0, 1.0), 1e-9);
+  }
+  EXPECT_THROW(im::translateDoubleSupport(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
+                                          -Eigen::Vector3d::UnitY(), 0.5, Eigen::Vector3d::Zero()),
+               std::invalid_argument);
 }

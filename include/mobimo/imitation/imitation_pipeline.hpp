@@ -98,7 +98,32 @@ struct ImitationParams {
   /// from it; the check wants 1 cm).
   bool early_single_support = true;
   double single_support_entry_offset = 0.05;
-  int stabilization_passes = 3;  ///< retarget + foot IK rounds (the CoM moves with the legs)
+  /// Experimental (default off; not part of the default improved variant): planted feet and a
+  /// pelvis shift instead of Eq. 2.12's lean. The CoM is brought over its target point by
+  /// translating the feet within the ground plane (a shift of the pelvis) instead of tilting the
+  /// whole robot about the feet (Eq. 2.12, Fig. 2.6). Double support: the feet keep their
+  /// relative position of the last frame (soles on a floor cannot slide against each other;
+  /// translateDoubleSupport). Single support: the support foot stays where it stood, the swing
+  /// foot moves relative to it at most at `foot_speed_limit`, both shift with the pelvis. The
+  /// ground normal turns at most at `trunk_tilt_speed` (see there). MuJoCo: the one-leg balance
+  /// stays up with a peak tilt of 4.1 deg (default 10.8); the CMU walk still falls (frame ~197)
+  /// and its feet stay off the walking human's by 8-11 cm, since planted feet follow the human's
+  /// only by stepping (docs/imitation.md).
+  bool upright_trunk = false;
+  /// [rad/s] upright_trunk: in single support the ground normal turns towards Eq. 2.12's (the
+  /// robot leans over the stance foot, which unloads the stance hip roll: with the trunk kept
+  /// vertical it saturates at its 3.35 N m effort limit and the one-leg replay falls at frame
+  /// 93), in double support back to the trunk's vertical, at most at this speed; the pelvis
+  /// shift does the rest. 0: the trunk's vertical throughout.
+  double trunk_tilt_speed = 0.5;
+  /// Experimental (default off): the robot offset's velocity changes at most at
+  /// `offset_acceleration` [1/s^2] (on top of the quadratic velocity limit, Fig. 2.4) and slows
+  /// down in time to stop at its end point. The velocity limit alone lets the CoM reverse from
+  /// full speed in one frame when the human's offset turns; the acceleration moves the zero-moment
+  /// point off the CoM projection (at 1/s^2 and 10 cm between the feet: 0.25 cm).
+  bool limit_offset_acceleration = false;
+  double offset_acceleration = 1.0;  ///< [1/s^2]
+  int stabilization_passes = 3;      ///< retarget + foot IK rounds (the CoM moves with the legs)
   /// [rad] a human reference limb further than this from the configured robot T-pose limb turns
   /// the robot reference limb onto it (calibration on non-T-pose references, e.g. BVH rest
   /// poses: the seed's common reference posture).
@@ -157,6 +182,8 @@ struct ImitationParams {
     p.hand_limit_in_single_support_only = false;
     p.separate_feet_laterally = false;
     p.gentle_touchdown = false;
+    p.upright_trunk = false;
+    p.limit_offset_acceleration = false;
     return p;
   }
 };
@@ -277,6 +304,7 @@ class ImitationPipeline {
     bool swing_down;
     double swing_height, touchdown_height;
     double double_support_time;
+    double offset_velocity;
   };
   StabilizationState stabilizationState() const;
   void restore(const StabilizationState& state);
@@ -313,12 +341,18 @@ class ImitationPipeline {
   bool first_frame_ = true;
   SupportMode robot_support_ = SupportMode::Double, last_stable_support_ = SupportMode::Double;
   double robot_offset_ = 0.5, last_stable_offset_ = 0.5;
+  double offset_velocity_ = 0.0;  ///< [1/s] of robot_offset_ (offset acceleration limit)
   bool swing_down_ = true;
   double swing_height_ = 0.0;      ///< swing sole centre above the ground [m], last frame
   double touchdown_height_ = 0.0;  ///< height the swing foot is lowered to in this frame [m]
   /// time in double support [s]; large at the start (no touch-down to settle from)
   double double_support_time_ = 1e9;
   Eigen::Vector3d ground_normal_ = Eigen::Vector3d::UnitZ();  ///< support normal, root frame
+  /// right minus left sole centre of the last emitted frame, in the ground plane (root frame)
+  Eigen::Vector3d sole_difference_ = Eigen::Vector3d(0.0, -0.1, 0.0);
+  /// sole centres of the last emitted frame (root frame)
+  std::array<Eigen::Vector3d, 2> last_sole_centre_{Eigen::Vector3d::Zero(),
+                                                   Eigen::Vector3d::Zero()};
   FrameResult result_;
 };
 

@@ -51,6 +51,21 @@ struct FootRetarget {
 FootRetarget retargetDoubleSupport(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
                                    const Eigen::Vector3d& right, double target);
 
+/// Improvement to Fig. 2.6 / Eq. 2.12 (ImitationParams::upright_trunk): the ground keeps the unit
+/// `normal`; the feet are first made coplanar (each moved along the normal to their mean height)
+/// and then translated together within the plane until the CoM lies on the normal through the
+/// point at `target` (clamped to [0, 1]) on the line between them. Their relative position
+/// within the plane is unchanged (no foot slides against the other, the robot does not tilt
+/// about the feet); `offset` is then `target` for a CoM that does not move with the feet.
+FootRetarget translateDoubleSupport(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
+                                    const Eigen::Vector3d& right, double target,
+                                    const Eigen::Vector3d& normal);
+
+/// The in-plane shift (perpendicular to the unit `normal`) that moves `point` under `com`:
+/// (com - point) without its component along the normal.
+Eigen::Vector3d shiftUnder(const Eigen::Vector3d& com, const Eigen::Vector3d& point,
+                           const Eigen::Vector3d& normal);
+
 /// Eq. 2.12: unit normal from the point at `offset` on the line between the feet to the CoM.
 Eigen::Vector3d supportNormal(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
                               const Eigen::Vector3d& right, double offset);

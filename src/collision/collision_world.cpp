@@ -66,7 +66,30 @@ struct BodyJoint {
   /// range: |placement translation| plus the prismatic travel
   double offset_bound = 0.0;
   int depth = 0;  ///< 0 for the root body
+  /// the joint axis in the parent body's frame (a point on it, unit direction)
+  Eigen::Vector3d axis_point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_direction = Eigen::Vector3d::UnitZ();
 };
+
+/// True when a shape (pose in a body frame) is unchanged as a set by any rotation about the line
+/// (point, unit direction) in that frame: a sphere centred on it, a cylinder or capsule along it.
+bool symmetricAbout(detail::Primitive primitive, const core::Transform& shape,
+                    const Eigen::Vector3d& point, const Eigen::Vector3d& direction) {
+  constexpr double tol = 1e-9;
+  const Eigen::Vector3d offset = shape.translation - point;
+  const bool centred = (offset - offset.dot(direction) * direction).norm() < tol;
+  switch (primitive) {
+    case detail::Primitive::Sphere:
+      return centred;
+    case detail::Primitive::Cylinder:
+    case detail::Primitive::Capsule:
+      return centred && shape.rotation.col(2).cross(direction).norm() < tol;
+    case detail::Primitive::Box:
+    case detail::Primitive::Other:
+      return false;
+  }
+  return false;
+}
 
 /// Stand-in for unbounded prismatic travel in the motion bounds (never culls, stays finite).
 constexpr double kUnboundedTravel = 1e9;
@@ -243,6 +266,13 @@ struct CollisionWorld::Impl {
   std::vector<int> term_body;                ///< body whose joint the term is
   std::vector<double> term_static_reach;     ///< [m] bound of |centre - that body's origin|
   std::vector<int> self_pair_lca_depth;  ///< dim self_pairs: depth of the bodies' common ancestor
+  /// dim self_pairs: the joints deeper than this depth move shape a (b) relative to the other;
+  /// the common ancestor's depth, or one more when the first joint below the other shape's body
+  /// turns shape a (b) about an axis the other shape is symmetric about
+  std::vector<int> self_pair_depth_a, self_pair_depth_b;
+  /// dim items: the shape is symmetric about its own body's revolute joint axis, which then
+  /// does not move it as a set
+  std::vector<char> item_own_joint_symmetric;
   // scratch of the current push: sweeps per term (suffix sums), computed lazily per item
   std::vector<double> sweep_suffix, angle_suffix;
   std::vector<std::uint64_t> item_sweep_epoch;
@@ -429,14 +459,35 @@ struct CollisionWorld::Impl {
       }
     }
     self_pair_lca_depth.clear();
+    self_pair_depth_a.clear();
+    self_pair_depth_b.clear();
     for (const IndexPair& p : self_pairs) {
-      self_pair_lca_depth.push_back(commonAncestorDepth(items[static_cast<std::size_t>(p.a)].body,
-                                                        items[static_cast<std::size_t>(p.b)].body));
+      const Item& a = items[static_cast<std::size_t>(p.a)];
+      const Item& b = items[static_cast<std::size_t>(p.b)];
+      const int lca = commonAncestorDepth(a.body, b.body);
+      self_pair_lca_depth.push_back(lca);
+      self_pair_depth_a.push_back(lca + (symmetricAboutFirstJointTowards(b, a) ? 1 : 0));
+      self_pair_depth_b.push_back(lca + (symmetricAboutFirstJointTowards(a, b) ? 1 : 0));
     }
     restricted.clear();
     levels.clear();
     restricted.reserve(4 * (self_pairs.size() + env_pairs.size()));
     levels.reserve(16);
+  }
+
+  /// `fixed`'s body is a proper ancestor of `moving`'s, the first joint on the way down is
+  /// revolute and `fixed` is symmetric about its axis: that joint turns `moving` about an axis
+  /// that leaves `fixed` unchanged, so it cannot change their distance
+  bool symmetricAboutFirstJointTowards(const Item& fixed, const Item& moving) const {
+    if (body_joints.empty() || fixed.body < 0 || moving.body < 0 || fixed.body == moving.body)
+      return false;
+    int child = moving.body;
+    while (child >= 0 && body_joints[static_cast<std::size_t>(child)].parent != fixed.body)
+      child = body_joints[static_cast<std::size_t>(child)].parent;
+    if (child < 0) return false;  // not an ancestor
+    const BodyJoint& joint = body_joints[static_cast<std::size_t>(child)];
+    return !joint.prismatic && joint.variable >= 0 &&
+           symmetricAbout(fixed.primitive, fixed.local, joint.axis_point, joint.axis_direction);
   }
 
   int commonAncestorDepth(int a, int b) const {
@@ -481,6 +532,16 @@ struct CollisionWorld::Impl {
       }
     }
     item_term_begin[items.size()] = term_body.size();
+    item_own_joint_symmetric.assign(items.size(), 0);
+    for (std::size_t i = 0; i < num_dynamic_items; ++i) {
+      const Item& item = items[i];
+      if (body_joints.empty() || item.body <= 0) continue;
+      const BodyJoint& joint = body_joints[static_cast<std::size_t>(item.body)];
+      // in the body's own frame the joint axis is +z through the origin
+      item_own_joint_symmetric[i] =
+          !joint.prismatic && symmetricAbout(item.primitive, item.local, Eigen::Vector3d::Zero(),
+                                             Eigen::Vector3d::UnitZ());
+    }
     sweep_suffix.assign(term_body.size(), 0.0);
     angle_suffix.assign(term_body.size(), 0.0);
     item_sweep_epoch.assign(items.size(), 0);
@@ -500,7 +561,10 @@ struct CollisionWorld::Impl {
     for (std::size_t t = item_term_begin[i + 1]; t-- > item_term_begin[i];) {
       const auto m = static_cast<std::size_t>(term_body[t]);
       const BodyJoint& joint = body_joints[m];
-      const double motion = std::abs(joint.multiplier) * push_motion[joint.variable];
+      const bool own_symmetric =
+          t + 1 == item_term_begin[i + 1] && item_own_joint_symmetric[i] != 0;
+      const double motion =
+          own_symmetric ? 0.0 : std::abs(joint.multiplier) * push_motion[joint.variable];
       if (joint.prismatic) {
         sweep += motion;
       } else if (motion > 0.0) {
@@ -582,12 +646,13 @@ struct CollisionWorld::Impl {
     Item& b = items[static_cast<std::size_t>(p.b)];
     ensureCenter(a);
     ensureCenter(b);
-    const int lca = self_pair_lca_depth[pair_index];
-    const double rs = a.radius + b.radius + sweepBelow(static_cast<std::size_t>(p.a), lca) +
-                      sweepBelow(static_cast<std::size_t>(p.b), lca) + kBroadPhasePadding;
+    const int depth_a = self_pair_depth_a[pair_index], depth_b = self_pair_depth_b[pair_index];
+    const double rs = a.radius + b.radius + sweepBelow(static_cast<std::size_t>(p.a), depth_a) +
+                      sweepBelow(static_cast<std::size_t>(p.b), depth_b) + kBroadPhasePadding;
     if (!(rs >= 0.0) || (a.center_world - b.center_world).squaredNorm() > rs * rs) return false;
-    const double needed = pointSweepBelow(static_cast<std::size_t>(p.a), lca) +
-                          pointSweepBelow(static_cast<std::size_t>(p.b), lca) + kBroadPhasePadding;
+    const double needed = pointSweepBelow(static_cast<std::size_t>(p.a), depth_a) +
+                          pointSweepBelow(static_cast<std::size_t>(p.b), depth_b) +
+                          kBroadPhasePadding;
     // separation along the line between the shapes' core segments (the axes of cylinders and
     // capsules, a box's long axis): tight for the thin, long links of arms
     ensureWorld(a);
@@ -737,6 +802,8 @@ CollisionWorld::CollisionWorld(const core::Model& model, const std::vector<LinkG
     joint.multiplier = body.multiplier;
     joint.prismatic = body.type == core::JointType::Prismatic;
     joint.offset_bound = body.placement.translation.norm();
+    joint.axis_point = body.placement.translation;
+    joint.axis_direction = body.placement.rotation.col(2);
     if (joint.prismatic && body.variable >= 0) {
       const auto v = static_cast<Eigen::Index>(body.variable);
       const double lo = body.multiplier * model.lower_limits[v] + body.offset;

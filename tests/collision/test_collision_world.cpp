@@ -1196,3 +1196,61 @@ TEST(CollisionWorldMotionRestriction, CommonAncestorJointsDoNotCountForSelfPairs
   }
   EXPECT_GT(more_with_arm, 100);
 }
+
+// Shapes symmetric about a joint axis: a cylinder along its own revolute joint's axis is not
+// moved (as a set) by that joint, and a shape symmetric about the axis of the next joint down
+// the chain does not see the motion of what that joint turns. Turning those joints however far
+// keeps such pairs culled (and indeed they never touch); with a box, which is not symmetric, the
+// same motion keeps the pair.
+TEST(CollisionWorldMotionRestriction, RotationsAboutASymmetryAxisDoNotCount) {
+  const char* urdf = R"(<robot name="wrist">
+  <link name="base"/>
+  <joint name="spin" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="arm"/>
+  <joint name="twist" type="revolute"><parent link="arm"/><child link="hand"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="hand"/>
+</robot>)";
+  const core::Model model = core::buildModelFromUrdfString(urdf, "wrist");
+  const auto at = [](const Eigen::Vector3d& xyz) {
+    return core::transformFromXyzRpy(xyz, Eigen::Vector3d::Zero());
+  };
+  core::Data data(model);
+  const Eigen::Vector2d q0(0.4, -0.7);
+  const Eigen::Vector2d turn_both(2.5, 2.5);  // rad, both joints
+  const auto pairsLeft = [&](const collision::Shape& arm, const collision::Shape& hand,
+                             const Eigen::Vector3d& hand_at) {
+    CollisionWorld world(model,
+                         {{"arm", {{arm, at({0, 0, 0.1})}}}, {"hand", {{hand, at(hand_at)}}}});
+    core::forwardKinematics(model, data, q0);
+    world.update(data);
+    EXPECT_FALSE(world.inCollision());
+    const std::size_t left = world.pushMotionRestriction(turn_both);
+    world.popMotionRestriction();
+    return left;
+  };
+  const collision::Cylinder arm_cylinder{0.05, 0.2};  // along the twist axis, spinning about it
+  const collision::Cylinder hand_disc{0.08, 0.02};    // along its own (twist) axis
+  const collision::Sphere hand_ball{0.03};
+  // the disc: neither joint moves it relative to the arm's cylinder, nor to a box
+  EXPECT_EQ(pairsLeft(arm_cylinder, hand_disc, {0, 0, 0.03}), 0u);
+  EXPECT_EQ(pairsLeft(collision::Box{{0.1, 0.1, 0.2}}, hand_disc, {0, 0, 0.03}), 0u);
+  // an off-axis ball on the hand circles the twist axis: the cylinder about that axis does not
+  // see it, a box does
+  EXPECT_EQ(pairsLeft(arm_cylinder, hand_ball, {0.1, 0, -0.1}), 0u);
+  EXPECT_EQ(pairsLeft(collision::Box{{0.1, 0.1, 0.2}}, hand_ball, {0.1, 0, -0.1}), 1u);
+  // independent check of the culled cases: the full query over the whole twist range
+  for (const bool ball : {false, true}) {
+    CollisionWorld world(
+        model, {{"arm", {{arm_cylinder, at({0, 0, 0.1})}}},
+                {"hand",
+                 {{ball ? collision::Shape{hand_ball} : collision::Shape{hand_disc},
+                   at(ball ? Eigen::Vector3d(0.1, 0, -0.1) : Eigen::Vector3d(0, 0, 0.03))}}}});
+    for (double twist = -3.0; twist <= 3.0; twist += 0.01) {
+      core::forwardKinematics(model, data, Eigen::Vector2d(q0[0] + 2.0, twist));
+      world.update(data);
+      EXPECT_FALSE(world.inCollision()) << (ball ? "ball" : "disc") << " at twist " << twist;
+    }
+  }
+}

@@ -180,8 +180,8 @@ bool RobotPlanningContext::edgeValid(const Eigen::VectorXd& a, const Eigen::Vect
   // every state needs its task-bound check anyway: the planner's own bisection order (breadth
   // first, so a bad edge is rejected early), all of it under one restriction for the edge
   const int mid = steps / 2;
-  if (!validBeforeCollision(stateAt(a, steps, mid))) return ++checks, false;
   ++checks;
+  if (!validBeforeCollision(stateAt(a, steps, mid))) return false;
   edge_motion_ = edge_delta_ * (static_cast<double>(std::max(mid - 1, steps - 1 - mid)) / steps);
   world_.pushMotionRestriction(edge_motion_);
   const MotionRestrictionScope scope{world_};

@@ -6,6 +6,7 @@
 
 #include <mobimo/core/kinematics.hpp>
 #include <mobimo/core/model.hpp>
+#include <mobimo/core/nearest_reachable.hpp>
 #include <mobimo/core/semantic.hpp>
 #include <mobimo/imitation/imitation_config.hpp>
 #include <mobimo/imitation/imitation_pipeline.hpp>
@@ -35,6 +36,7 @@ struct BenchImitationOptions {
   std::string config;
   int repeat = 3;
   bool no_live = false;
+  bool no_floor = false;
   bool json = false;
 };
 
@@ -71,10 +73,21 @@ std::vector<std::string> recordingsIn(const std::string& dir) {
   return files;
 }
 
+// Figures of one pass that need more than the FrameResults: how fast the joints move against
+// their URDF velocity limits, and (optional, ~10 ms per hand and frame) the hands' certified
+// joint-limit floor, the mean over frames and both arms of the nearest reachable point's
+// distance to the mapped target (core::nearestReachablePosition): no pose does better.
+struct PassAnalysis {
+  bool floor = false;            ///< compute the hands' floor (in)
+  double hand_floor_cm = 0.0;    ///< mean certified lower bound [cm]
+  std::size_t speed_frames = 0;  ///< frames with a joint faster than its URDF limit
+  double max_speed_ratio = 0.0;  ///< max over frames and joints of |dq / dt| / limit
+};
+
 // One pass over a recording; frames re-checked for stability from scratch by the caller.
 std::vector<im::FrameResult> runOnce(const Robot& robot, const im::ImitationParams& params,
                                      const std::string& file, std::size_t& recheck_failures,
-                                     double& rate) {
+                                     double& rate, PassAnalysis* analysis = nullptr) {
   std::unique_ptr<im::MocapReader> reader = im::openMocapFile(file);
   const im::MocapMetadata& metadata = reader->metadata();
   im::ImitationPipeline pipeline(robot.model, robot.semantic, robot.config, params);
@@ -87,17 +100,54 @@ std::vector<im::FrameResult> runOnce(const Robot& robot, const im::ImitationPara
   pipeline.start(metadata, first ? &*first : nullptr);
   core::Data check(robot.model);
   std::vector<im::FrameResult> results;
+  // the arms' chains for the floor search
+  std::vector<core::Chain> arms;
+  std::vector<core::ChainData> arm_data;
+  std::vector<core::NearestReachableWorkspace> arm_search;
+  if (analysis != nullptr && analysis->floor)
+    for (const im::Limb limb : {im::Limb::LeftArm, im::Limb::RightArm}) {
+      const im::LimbConfig& c = robot.config.limbs[static_cast<std::size_t>(limb)];
+      arms.emplace_back(robot.model, c.root, c.tip, c.locked);
+    }
+  for (const core::Chain& arm : arms) {
+    arm_data.emplace_back(arm);
+    arm_search.emplace_back(arm);
+  }
+  core::NearestReachableParams floor_search;
+  floor_search.tolerance = 2e-4;
+  Eigen::VectorXd previous_q;
+  double previous_time = 0.0, floor_sum = 0.0;
   const auto step = [&](const im::MocapFrame& f) {
     results.push_back(pipeline.process(f));
-    core::forwardKinematics(robot.model, check, pipeline.configuration());
+    const Eigen::VectorXd& q = pipeline.configuration();
+    core::forwardKinematics(robot.model, check, q);
     if (!im::checkSupportStability(robot.model, check, pipeline.soles(),
                                    results.back().robot_support, params)
              .stable)
       ++recheck_failures;
+    if (analysis == nullptr) return;
+    const double dt = f.time - previous_time;
+    if (previous_q.size() == q.size() && dt > 0.0) {
+      double ratio = 0.0;
+      for (Eigen::Index v = 0; v < q.size(); ++v)
+        if (robot.model.velocity_limits[v] > 0.0)
+          ratio =
+              std::max(ratio, std::abs(q[v] - previous_q[v]) / dt / robot.model.velocity_limits[v]);
+      if (ratio > 1.0) ++analysis->speed_frames;
+      analysis->max_speed_ratio = std::max(analysis->max_speed_ratio, ratio);
+    }
+    previous_q = q;
+    previous_time = f.time;
+    for (std::size_t a = 0; a < arms.size(); ++a)
+      floor_sum += core::nearestReachablePosition(arms[a], arm_data[a], arm_search[a],
+                                                  pipeline.mappedTargets()[a], floor_search)
+                       .lower_m;
   };
   if (first) step(*first);
   while (reader->next(frame)) step(frame);
   if (results.empty()) throw InputError(file + ": no frames");
+  if (analysis != nullptr && analysis->floor)
+    analysis->hand_floor_cm = 100.0 * floor_sum / (2.0 * static_cast<double>(results.size()));
   rate = metadata.frame_rate;
   return results;
 }
@@ -105,12 +155,15 @@ std::vector<im::FrameResult> runOnce(const Robot& robot, const im::ImitationPara
 // `repeat` passes; per frame the median wall and CPU time over the passes (the machine's other
 // load shows up as outliers in single passes), errors from the first pass (deterministic).
 nlohmann::json benchRecording(const Robot& robot, const im::ImitationParams& params,
-                              const std::string& file, int repeat) {
+                              const std::string& file, int repeat, bool floor) {
   std::vector<std::vector<im::FrameResult>> runs;
   std::size_t recheck_failures = 0;
   double rate = 0.0;
+  PassAnalysis analysis;
+  analysis.floor = floor;
   for (int r = 0; r < repeat; ++r)
-    runs.push_back(runOnce(robot, params, file, recheck_failures, rate));
+    runs.push_back(
+        runOnce(robot, params, file, recheck_failures, rate, r == 0 ? &analysis : nullptr));
   std::vector<im::FrameResult> merged = runs.front();
   std::vector<double> wall(runs.size()), cpu(runs.size());
   for (std::size_t k = 0; k < merged.size(); ++k) {
@@ -127,6 +180,9 @@ nlohmann::json benchRecording(const Robot& robot, const im::ImitationParams& par
   nlohmann::json out = imitationSummaryJson(im::summarize(merged, rate));
   out.erase("error_definitions");
   out["recheck_unstable_frames"] = recheck_failures;
+  out["joint_speed_violation_frames"] = analysis.speed_frames;
+  out["max_joint_speed_ratio"] = analysis.max_speed_ratio;
+  if (floor) out["hand_floor_cm"] = analysis.hand_floor_cm;
   return out;
 }
 
@@ -244,10 +300,11 @@ int runBenchImitation(const BenchImitationOptions& o) {
   for (const std::string& file : files) {
     if (isatty(STDERR_FILENO)) std::cerr << "bench imitation: " << file << std::endl;
     nlohmann::json entry = {{"file", fs::path(file).filename().string()}};
-    nlohmann::json improved = benchRecording(robot, im::ImitationParams{}, file, o.repeat);
+    nlohmann::json improved =
+        benchRecording(robot, im::ImitationParams{}, file, o.repeat, !o.no_floor);
     for (const auto& [key, value] : improved.items()) entry[key] = value;
     entry["variant"] = "improved";
-    entry["seed"] = benchRecording(robot, im::ImitationParams::faithful(), file, o.repeat);
+    entry["seed"] = benchRecording(robot, im::ImitationParams::faithful(), file, o.repeat, false);
     entry["seed"]["variant"] = "seed";
     ok = ok && entry["unstable_frames"] == 0 && entry["recheck_unstable_frames"] == 0 &&
          entry["seed"]["unstable_frames"] == 0;
@@ -264,6 +321,14 @@ int runBenchImitation(const BenchImitationOptions& o) {
       "levelling, the foot that missed sets the support plane, retry from the last stable legs, "
       "gentle touch-down, early single-support entry, hand speed limit in single support only); "
       "seed: ImitationParams::faithful()";
+  out["error_definitions"]["hand_floor_cm"] =
+      "certified joint-limit floor of hand_err_cm: mean over frames and both arms of the "
+      "distance from the mapped target to the nearest tip position over the arm's joint limits "
+      "(branch and bound, lower bounds within 0.02 cm); no pose does better";
+  out["error_definitions"]["joint_speed_violation_frames"] =
+      "frames in which a joint moves faster than its URDF velocity limit (|dq / dt| > limit)";
+  out["error_definitions"]["max_joint_speed_ratio"] =
+      "max over frames and joints of |dq / dt| / limit";
   if (!o.no_live) {
     // the largest MVNX recording (MXTP carries MVN segments)
     std::string mvnx;
@@ -280,17 +345,18 @@ int runBenchImitation(const BenchImitationOptions& o) {
   if (o.json) {
     printJson(out);
   } else {
-    std::printf("%-28s %6s %8s %8s %8s %8s %8s %8s %6s %6s\n", "recording", "frames", "cpu_mean",
-                "cpu_p99", "cpu_max", "hand_cm", "foot_cm", "hand_rch", "unstab", "held");
+    std::printf("%-28s %6s %8s %8s %8s %8s %8s %8s %8s %6s %6s\n", "recording", "frames",
+                "cpu_mean", "cpu_p99", "cpu_max", "hand_cm", "floor_cm", "foot_cm", "hand_rch",
+                "unstab", "held");
     for (const nlohmann::json& r : out["recordings"])
       for (const nlohmann::json* v : {&r, &r["seed"]})
-        std::printf("%-28s %6d %8.3f %8.3f %8.3f %8.2f %8.2f %8.2f %6d %6d\n",
+        std::printf("%-28s %6d %8.3f %8.3f %8.3f %8.2f %8.2f %8.2f %8.2f %6d %6d\n",
                     (r["file"].get<std::string>() + (v == &r ? "" : " (seed)")).c_str(),
                     (*v)["frames"].get<int>(), (*v)["cpu_mean_ms"].get<double>(),
                     (*v)["cpu_p99_ms"].get<double>(), (*v)["cpu_max_ms"].get<double>(),
-                    (*v)["hand_err_cm"].get<double>(), (*v)["foot_err_cm"].get<double>(),
-                    (*v)["hand_err_reachable_cm"].get<double>(), (*v)["unstable_frames"].get<int>(),
-                    (*v)["held_frames"].get<int>());
+                    (*v)["hand_err_cm"].get<double>(), r.value("hand_floor_cm", -1.0),
+                    (*v)["foot_err_cm"].get<double>(), (*v)["hand_err_reachable_cm"].get<double>(),
+                    (*v)["unstable_frames"].get<int>(), (*v)["held_frames"].get<int>());
     if (out.contains("live"))
       std::printf(
           "live (20%% loss, 10%% reorder, 5%% dup, 5%% garbage): %d frames, p99 %.3f ms "
@@ -323,6 +389,9 @@ void addBenchImitationCommand(CLI::App& app, Context& context) {
                   "passes per recording and variant; timings are per-frame medians")
       ->capture_default_str();
   cmd->add_flag("--no-live", options->no_live, "skip the fault-injected live run");
+  cmd->add_flag("--no-floor", options->no_floor,
+                "skip the hands' certified joint-limit floor (hand_floor_cm, a branch-and-bound "
+                "search per hand and frame: ~20 s for 1000 frames)");
   cmd->add_flag("--json", options->json, "print one JSON object");
   cmd->callback([options, &context] { context.exit_code = runBenchImitation(*options); });
 }

@@ -46,6 +46,8 @@ struct ImitateOptions {
   bool faithful = false;
   bool no_keep_leg_height = false;
   bool no_retry = false;
+  bool arm_branch_seeds = false;
+  bool limit_arm_joint_speed = false;
   bool json = false;
 };
 
@@ -275,6 +277,14 @@ void addImitateCommand(CLI::App& app, Context& context) {
   imitate->add_flag("--no-retry", o->no_retry,
                     "improved variant without the retry of a failing frame from the last "
                     "stable legs (such frames are held)");
+  imitate->add_flag("--arm-branch-seeds", o->arm_branch_seeds,
+                    "when an arm's IK stops more than 5 mm from its target, also start it from "
+                    "the 3 grid configurations whose hands lie nearest to the target and take "
+                    "a better branch (CMU walk: hands 1.53 -> 1.49 cm, certified floor 1.44; the "
+                    "switch is a jump in joint space unless --limit-arm-joint-speed is given)");
+  imitate->add_flag("--limit-arm-joint-speed", o->limit_arm_joint_speed,
+                    "arm joints move at most at their URDF velocity limits (a trajectory a servo "
+                    "can follow; the hands then lag fast targets)");
   imitate->add_flag("--json", o->json, "print one JSON object");
   imitate->callback([o, &context] {
     if (o->file.empty() == o->listen.empty())
@@ -288,6 +298,8 @@ void addImitateCommand(CLI::App& app, Context& context) {
     params.postprocess = !o->no_postprocess;
     if (o->no_keep_leg_height) params.keep_leg_height = false;
     if (o->no_retry) params.retry_unstable = false;
+    params.arm_branch_seeds = o->arm_branch_seeds;
+    params.limit_arm_joint_speed = o->limit_arm_joint_speed;
     im::ImitationPipeline pipeline(model, semantic, config, params);
     Outputs outputs;
     if (!o->out.empty()) outputs.writer = std::make_unique<im::TrajectoryWriter>(o->out, model);

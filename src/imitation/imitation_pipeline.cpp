@@ -8,12 +8,14 @@
 #include <ctime>
 #include <numeric>
 #include <random>
+#include <span>
 #include <string>
 
 namespace mobimo::imitation {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr double kGravity = 9.81;  ///< [m/s^2] (linear inverted pendulum of dynamic_stepping)
 
 double threadCpuMs() {
   timespec t{};
@@ -126,6 +128,9 @@ ImitationPipeline::ImitationPipeline(const core::Model& model,
                                      const RobotImitationConfig& config, ImitationParams params)
     : model_(model), config_(config), params_(params), data_(model), detector_(params.support) {
   const std::string where = config.source.empty() ? std::string("robot config") : config.source;
+  if (params.dynamic_stepping && !(params.capture_point_rate > 0.0))
+    throw ImitationError("imitation params: capture_point_rate must be > 0 (got " +
+                         std::to_string(params.capture_point_rate) + ")");
   if (params.limit_offset_acceleration && !(params.offset_acceleration > 0.0))
     throw ImitationError("imitation params: offset_acceleration must be > 0 (got " +
                          std::to_string(params.offset_acceleration) + ")");
@@ -175,6 +180,12 @@ ImitationPipeline::ImitationPipeline(const core::Model& model,
     chain_data_.emplace_back(chains_[l]);
     workspaces_.emplace_back(chains_[l]);
   }
+  if (params_.arm_branch_seeds) {
+    if (params_.branch_seed_count < 1 || params_.branch_seed_count > 64)
+      throw ImitationError(where + ": branch_seed_count must be in [1, 64]");
+    for (const Limb arm : {Limb::LeftArm, Limb::RightArm})
+      seed_tables_.emplace_back(chains_[static_cast<size_t>(arm)], params_.branch_seed_samples);
+  }
   q_chain_.resize(core::kIkMaxDof);
   // soles
   for (int s = 0; s < 2; ++s) {
@@ -205,6 +216,7 @@ ImitationPipeline::ImitationPipeline(const core::Model& model,
   sampleReach();
   q_ = q_reference_;
   q_last_stable_ = q_;
+  q_frame_start_ = q_;
 }
 
 Eigen::Vector3d ImitationPipeline::basePoint(size_t limb) const {
@@ -346,6 +358,7 @@ void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* f
   for (auto& ws : workspaces_) ws.resetHistory();
   frame_dt_ = metadata.frame_rate > 0.0 ? 1.0 / metadata.frame_rate : 0.0;
   first_frame_ = true;
+  first_ik_frame_ = true;
   catching_up_ = false;
   robot_support_ = last_stable_support_ = SupportMode::Double;
   robot_offset_ = last_stable_offset_ = stance_offset_;
@@ -474,22 +487,102 @@ void ImitationPipeline::postprocessTargets(double dt) {
   }
 }
 
+ImitationPipeline::PendulumLine ImitationPipeline::pendulumLine() {
+  forward();
+  PendulumLine line;
+  const Eigen::Vector3d& n = ground_normal_;
+  const Eigen::Vector3d d = sole_difference_ - sole_difference_.dot(n) * n;
+  line.length = std::max(d.norm(), 1e-6);
+  const Eigen::Vector3d u = d / line.length;
+  const Eigen::Vector3d com = root_pose_inverse_ * core::centerOfMass(model_, data_);
+  const Eigen::Vector3d left = soleCentre(0), right = soleCentre(1);
+  const Eigen::Vector3d ground = robot_support_ == SupportMode::Left    ? left
+                                 : robot_support_ == SupportMode::Right ? right
+                                                                        : 0.5 * (left + right);
+  line.omega = std::sqrt(kGravity / std::max((com - ground).dot(n), 0.05));
+  for (size_t s = 0; s < 2; ++s) {
+    const core::Sole& sole = soles_[s];
+    const Eigen::Matrix3d r =
+        root_pose_inverse_.rotation * core::framePose(model_, data_, sole_frames_[s]).rotation;
+    const Eigen::Vector3d local = r.transpose() * u;
+    const Eigen::Vector2d direction = local.head<2>().norm() > 1e-9
+                                          ? Eigen::Vector2d(local.head<2>().normalized())
+                                          : Eigen::Vector2d::UnitX();
+    // the sole shrunk by the stability margin reaches this far from its centre along the line
+    line.reach[s] =
+        shrunkRectangleReach(0.5 * (sole.max_x - sole.min_x), 0.5 * (sole.max_y - sole.min_y),
+                             params_.stability_margin, direction);
+  }
+  return line;
+}
+
+std::pair<double, double> ImitationPipeline::PendulumLine::zmpInterval(SupportMode support) const {
+  switch (support) {
+    case SupportMode::Left:
+      return {-reach[0], reach[0]};
+    case SupportMode::Right:
+      return {length - reach[1], length + reach[1]};
+    case SupportMode::Double:
+      break;
+  }
+  return {-reach[0], length + reach[1]};
+}
+
 int ImitationPipeline::stabilize(double dt, FrameResult& result) {
   int iterations = 0;
-  robot_support_ = nextRobotSupport(
-      robot_support_, result.human_support, robot_offset_, params_.postprocess ? swing_down_ : true,
-      params_.early_single_support ? params_.single_support_entry_offset : 0.0);
   const double goal = targetOffset(result.human_support, result.human_offset);
   double target = 0.0;
-  if (robot_support_ == SupportMode::Double)
-    target = stepOffset(robot_offset_, goal, dt, params_.offset);
-  else if (params_.early_single_support)
-    // entered before the offset reached the foot: the CoM continues towards the foot centre
-    target = stepOffset(robot_offset_, robot_support_ == SupportMode::Left ? 0.0 : 1.0, dt,
-                        params_.offset);
-  else
-    target = robot_support_ == SupportMode::Left ? 0.0 : 1.0;
-  if (params_.limit_offset_acceleration && dt > 0.0) {
+  const bool pendulum = params_.dynamic_stepping && dt > 0.0;
+  if (pendulum) {
+    // the CoM along the line between the planted feet is a linear inverted pendulum; its
+    // zero-moment point stays inside the support polygon (shrunk by the stability margin), and a
+    // foot is lifted only once the CoM and its capture point are over the stance sole
+    const PendulumLine line = pendulumLine();
+    const PendulumState state{robot_offset_ * line.length, offset_velocity_ * line.length};
+    const double xi = capturePoint(state, line.omega);
+    const auto over = [&](SupportMode stance) {
+      const auto [lo, hi] = line.zmpInterval(stance);
+      return state.position >= lo && state.position <= hi && xi >= lo && xi <= hi;
+    };
+    if (robot_support_ == SupportMode::Double) {
+      if (result.human_support == SupportMode::Left && over(SupportMode::Left))
+        robot_support_ = SupportMode::Left;
+      else if (result.human_support == SupportMode::Right && over(SupportMode::Right))
+        robot_support_ = SupportMode::Right;
+    } else {
+      robot_support_ = nextRobotSupport(robot_support_, result.human_support, robot_offset_,
+                                        params_.postprocess ? swing_down_ : true);
+    }
+    // a step that has started ends over the stance foot: the goal is its centre until the swing
+    // foot is down again
+    const double end = robot_support_ == SupportMode::Double
+                           ? std::clamp(goal, 0.0, 1.0) * line.length
+                       : robot_support_ == SupportMode::Left ? 0.0
+                                                             : line.length;
+    const auto [lo, hi] = line.zmpInterval(robot_support_);
+    const PendulumState next =
+        stepPendulum(state, end, lo, hi, line.omega, dt, params_.capture_point_rate);
+    target = next.position / line.length;
+    offset_velocity_ = next.velocity / line.length;
+    if (target < 0.0 || target > 1.0) {
+      target = std::clamp(target, 0.0, 1.0);
+      offset_velocity_ = 0.0;
+    }
+  } else {
+    robot_support_ =
+        nextRobotSupport(robot_support_, result.human_support, robot_offset_,
+                         params_.postprocess ? swing_down_ : true,
+                         params_.early_single_support ? params_.single_support_entry_offset : 0.0);
+    if (robot_support_ == SupportMode::Double)
+      target = stepOffset(robot_offset_, goal, dt, params_.offset);
+    else if (params_.early_single_support)
+      // entered before the offset reached the foot: the CoM continues towards the foot centre
+      target = stepOffset(robot_offset_, robot_support_ == SupportMode::Left ? 0.0 : 1.0, dt,
+                          params_.offset);
+    else
+      target = robot_support_ == SupportMode::Left ? 0.0 : 1.0;
+  }
+  if (params_.limit_offset_acceleration && !pendulum && dt > 0.0) {
     // the offset's velocity changes at most by offset_acceleration * dt per frame, and is at most
     // what still stops at the end point (the goal, or the foot in single support)
     const double acceleration = params_.offset_acceleration;
@@ -510,6 +603,8 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
     offset_velocity_ = (target - robot_offset_) / dt;
   }
   const int passes = std::max(1, params_.stabilization_passes);
+  // planted feet and a pelvis shift (upright_trunk, dynamic_stepping)
+  const bool planted = params_.upright_trunk || params_.dynamic_stepping;
   // upright_trunk: the ground normal turns from the last frame's towards `wanted` at most at
   // trunk_tilt_speed (0: the trunk's vertical throughout)
   const Eigen::Vector3d last_normal = ground_normal_;
@@ -527,14 +622,14 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
     const Eigen::Vector3d left = soleCentre(0), right = soleCentre(1);
     if (robot_support_ == SupportMode::Double) {
       Eigen::Vector3d planted_left = left, planted_right = right;
-      if (params_.upright_trunk) {
+      if (planted) {
         // planted feet: their relative position in the ground plane stays that of the last frame
         // (soles on a floor cannot slide against each other); the CoM shift below translates both
         const Eigen::Vector3d mid = 0.5 * (left + right);
         planted_left = mid - 0.5 * sole_difference_;
         planted_right = mid + 0.5 * sole_difference_;
       }
-      FootRetarget retarget = params_.upright_trunk
+      FootRetarget retarget = planted
                                   ? translateDoubleSupport(com, planted_left, planted_right, target,
                                                            turned(Eigen::Vector3d::UnitZ()))
                                   : retargetDoubleSupport(com, left, right, target);
@@ -601,7 +696,7 @@ int ImitationPipeline::stabilize(double dt, FrameResult& result) {
       Eigen::Vector3d swing = s == 0 ? right : left;
       Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
       bool shift_swing = false;
-      if (params_.upright_trunk) {
+      if (planted) {
         if (pass == 0) {
           // the support foot stays where it stood (the mapping moved it); the swing foot moves
           // relative to it, at most at the foot speed limit towards the mapped relative position
@@ -752,6 +847,52 @@ int ImitationPipeline::solveLimb(size_t limb, const core::DlsParams& dls) {
   return iterations;
 }
 
+int ImitationPipeline::trySeededBranches(size_t limb) {
+  const core::Chain& chain = chains_[limb];
+  core::ChainData& data = chain_data_[limb];
+  const auto& variables = chain.variables();
+  const auto n = static_cast<Eigen::Index>(variables.size());
+  auto qc = q_chain_.head(n);
+  for (Eigen::Index i = 0; i < n; ++i) qc[i] = q_[variables[static_cast<size_t>(i)]];
+  const double local =
+      (core::chainForwardKinematics(chain, data, qc).translation - targets_[limb]).norm();
+  if (local <= params_.branch_threshold) return 0;
+  const core::TipSeedTable& table =
+      seed_tables_[limb == static_cast<size_t>(Limb::LeftArm) ? 0 : 1];
+  std::array<std::size_t, 64> nearest{};
+  const std::span<std::size_t> seeds(nearest.data(),
+                                     static_cast<size_t>(params_.branch_seed_count));
+  table.nearest(targets_[limb], seeds);
+  const core::IkTask task = core::IkTask::position(targets_[limb]);
+  int iterations = 0;
+  double best = local - params_.branch_gain;
+  bool found = false;
+  for (const std::size_t seed : seeds) {
+    seed_q_ = table.configuration(seed);
+    iterations += core::solveExact(chain, data, workspaces_[limb], task, seed_q_, params_.exact_arm)
+                      .iterations;
+    const double error =
+        (core::chainForwardKinematics(chain, data, seed_q_).translation - targets_[limb]).norm();
+    if (error < best) {
+      best = error;
+      best_seed_q_ = seed_q_;
+      found = true;
+    }
+  }
+  if (found)
+    for (Eigen::Index i = 0; i < n; ++i) q_[variables[static_cast<size_t>(i)]] = best_seed_q_[i];
+  return iterations;
+}
+
+void ImitationPipeline::limitArmJointSpeed(size_t limb, double dt) {
+  for (const int v : chains_[limb].variables()) {
+    const double limit = model_.velocity_limits[v];
+    if (!(limit > 0.0)) continue;
+    const double step = params_.arm_joint_speed_scale * limit * dt;
+    q_[v] = std::clamp(q_[v], q_frame_start_[v] - step, q_frame_start_[v] + step);
+  }
+}
+
 const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt) {
   if (!extractor_) throw ImitationError("imitation pipeline: process() before start()");
   const Clock::time_point start = Clock::now();
@@ -818,8 +959,14 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
   }
   if (params_.postprocess) postprocessTargets(dt);
   int iterations = 0;
-  for (size_t l = 0; l < kLimbCount; ++l)
-    iterations += solveLimb(l, isLeg(static_cast<Limb>(l)) ? params_.leg_ik : params_.arm_ik);
+  q_frame_start_ = q_;
+  for (size_t l = 0; l < kLimbCount; ++l) {
+    const bool arm = !isLeg(static_cast<Limb>(l));
+    iterations += solveLimb(l, arm ? params_.arm_ik : params_.leg_ik);
+    if (arm && params_.arm_branch_seeds) iterations += trySeededBranches(l);
+    if (arm && params_.limit_arm_joint_speed && !first_ik_frame_) limitArmJointSpeed(l, dt);
+  }
+  first_ik_frame_ = false;
   result.mapping_ms = millisecondsSince(start);
 
   // stabilization (2.4) and the independent check
@@ -840,6 +987,7 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
     result.robot_support = robot_support_;
     result.robot_offset = robot_offset_;
     result.held = true;
+    if (params_.dynamic_stepping) offset_velocity_ = 0.0;  // the held pose does not move
     swing_down_ = robot_support_ == SupportMode::Double;
     forward();
     result.stability = checkSupportStability(model_, data_, soles_, robot_support_, params_);

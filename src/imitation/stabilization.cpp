@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace mobimo::imitation {
@@ -132,6 +133,41 @@ FootRetarget translateDoubleSupport(const Eigen::Vector3d& com, const Eigen::Vec
   out.normal = n;
   out.offset = comOffset(com, out.left, out.right);
   return out;
+}
+
+}  // namespace mobimo::imitation
+
+namespace mobimo::imitation {
+
+double capturePoint(const PendulumState& state, const double omega) {
+  return state.position + state.velocity / omega;
+}
+
+double cartTableZmp(const double position, const double acceleration, const double omega) {
+  return position - acceleration / (omega * omega);
+}
+
+PendulumState stepPendulum(const PendulumState& state, const double goal, const double zmp_min,
+                           const double zmp_max, const double omega, const double dt,
+                           const double rate) {
+  if (!(omega > 0.0) || !(zmp_min <= zmp_max) || !(rate > 0.0))
+    throw std::invalid_argument("stepPendulum: omega and rate must be > 0 and zmp_min <= zmp_max");
+  const double xi = capturePoint(state, omega);
+  const double zmp =
+      std::clamp(xi + rate * (xi - std::clamp(goal, zmp_min, zmp_max)), zmp_min, zmp_max);
+  const double ch = std::cosh(omega * dt), sh = std::sinh(omega * dt);
+  const double e = state.position - zmp;
+  return {zmp + e * ch + state.velocity / omega * sh, e * omega * sh + state.velocity * ch};
+}
+
+double shrunkRectangleReach(const double half_x, const double half_y, const double margin,
+                            const Eigen::Vector2d& direction) {
+  const double ax = half_x - margin, ay = half_y - margin;
+  if (ax <= 0.0 || ay <= 0.0) return 0.0;
+  double reach = std::numeric_limits<double>::infinity();
+  if (std::abs(direction.x()) > 1e-12) reach = std::min(reach, ax / std::abs(direction.x()));
+  if (std::abs(direction.y()) > 1e-12) reach = std::min(reach, ay / std::abs(direction.y()));
+  return std::isfinite(reach) ? reach : 0.0;
 }
 
 }  // namespace mobimo::imitation

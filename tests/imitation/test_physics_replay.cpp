@@ -357,6 +357,37 @@ TEST(PhysicsReplay, OneLegBalanceWithUprightTrunkDoesNotFall) {
   EXPECT_GT(vertical.max_tilt_deg, 15.0);  // the hip roll cannot hold a vertical trunk
 }
 
+// dynamic_stepping (experimental): planted feet, the CoM moved as a linear inverted pendulum with
+// its zero-moment point inside the support polygon, lift-off only with the CoM and the capture
+// point over the stance sole. The one-leg balance stays up (4.6 deg peak tilt, default 10.8;
+// up for margin 0.5 / 1.5 cm, kp 150 / 300, damping 0.1 / 0.5: 4.1-6.1 deg, docs/imitation.md)
+// and still stands on one leg. The CMU walk still falls with it (docs/imitation.md).
+TEST(PhysicsReplay, OneLegBalanceWithDynamicSteppingDoesNotFall) {
+  ImitationParams params;
+  params.dynamic_stepping = true;
+  const Trajectory t = imitate(test::oneLegBalance(), params);
+  const auto single =
+      static_cast<size_t>(std::count(t.support.begin(), t.support.end(), SupportMode::Left));
+  ASSERT_GE(single, 70u);
+  expectUpright(replay(t, "one-leg-balance-dynamic"), "one-leg-balance (dynamic stepping)");
+}
+
+// The shared recordings with dynamic_stepping (double support only: planted feet, the CoM
+// following the human's offset as a pendulum).
+TEST(PhysicsReplay, SharedRecordingsWithDynamicSteppingDoNotFall) {
+  int found = 0;
+  for (const char* name : {"mocap/test_mocap.mvnx", "mocap/test_mocap.bvh"}) {
+    const std::string path = test::sharedData(name);
+    if (path.empty()) continue;
+    ++found;
+    ImitationParams params;
+    params.dynamic_stepping = true;
+    const Trajectory t = imitate(loadMocapFile(path), params);
+    expectUpright(replay(t, std::string(name).substr(6) + "-dynamic"), name);
+  }
+  if (found == 0) GTEST_SKIP() << "shared recordings not available";
+}
+
 TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
   const Trajectory t = imitate(test::oneLegBalance());
   const auto single =

@@ -2,6 +2,7 @@
 // one-leg balance, bad input. Every emitted frame must pass the independent stability check.
 #include <mobimo/core/kinematics.hpp>
 #include <mobimo/core/model.hpp>
+#include <mobimo/core/stability.hpp>
 #include <mobimo/imitation/imitation_pipeline.hpp>
 #include <mobimo/imitation/imitation_report.hpp>
 #include <mobimo/imitation/trajectory_writer.hpp>
@@ -16,6 +17,7 @@
 #include <limits>
 #include <optional>
 #include <random>
+#include <span>
 #include <sstream>
 
 #include "one_leg_balance.hpp"
@@ -661,4 +663,151 @@ TEST(ImitationPipeline, OffsetAccelerationLimitSmoothsTheCoMShift) {
   bad.trunk_tilt_speed = -1.0;
   EXPECT_THROW(im::ImitationPipeline(robot().model, robot().semantic, robot().config, bad),
                im::ImitationError);
+}
+
+namespace {
+// From FK of the emitted configurations (independent of the pipeline's bookkeeping), in the
+// frame of the stance sole (the left one in double support): the cart-table ZMP of the CoM,
+// p = c - z c_ddot / g (constant height), from central second differences at the input rate over
+// three frames of one support mode, against the support polygon (sole rectangles of the support
+// soles); and at every lift-off (double -> single support) the CoM and its capture point
+// c + c_dot / omega (backward difference) against the stance sole.
+struct DynamicCheck {
+  double worst_zmp_m = 0.0;  ///< most negative signed distance of the ZMP to the polygon
+  int zmp_outside = 0;       ///< frames with the ZMP more than 5 mm outside
+  int frames_checked = 0;
+  int lift_offs = 0;
+  /// smallest signed distance at lift-off of the CoM to the stance sole shrunk by the margin and
+  /// of the capture point to the stance sole
+  double worst_lift_off_com_m = 1.0, worst_lift_off_xi_m = 1.0;
+  double max_slide_m = 0.0;  ///< in-plane change of the sole difference in double support
+  ImitationRun run;
+};
+DynamicCheck dynamicCheck(const im::MocapRecording& recording, const im::ImitationParams& params) {
+  const core::Model& model = robot().model;
+  DynamicCheck out;
+  out.run = imitate(recording, params);  // every emitted frame re-checked there
+  im::ImitationPipeline pipeline(model, robot().semantic, robot().config, params);
+  pipeline.start(recording.metadata, &recording.frames.front());
+  const auto& soles = pipeline.soles();
+  core::Data data(model);
+  struct Sample {
+    im::SupportMode support;
+    std::array<core::Transform, 2> sole;
+    Eigen::Vector3d com;
+  };
+  std::vector<Sample> samples;
+  for (const im::MocapFrame& frame : recording.frames) {
+    const im::FrameResult& r = pipeline.process(frame);
+    core::forwardKinematics(model, data, pipeline.configuration());
+    samples.push_back({r.robot_support,
+                       {core::framePose(model, data, soles[0].frame),
+                        core::framePose(model, data, soles[1].frame)},
+                       core::centerOfMass(model, data)});
+  }
+  const double dt = 1.0 / recording.metadata.frame_rate, g = 9.81;
+  const auto stance = [](im::SupportMode m) { return m == im::SupportMode::Right ? 1 : 0; };
+  // support polygon of `mode` in the xy plane of `frame`, shrunk by `shrink` (corners moved in)
+  const auto polygon = [&](const Sample& s, const core::Transform& frame, im::SupportMode mode,
+                           double shrink) {
+    std::array<Eigen::Vector2d, 8> corners;
+    size_t n = 0;
+    for (size_t side = 0; side < 2; ++side) {
+      if ((mode == im::SupportMode::Left && side == 1) ||
+          (mode == im::SupportMode::Right && side == 0))
+        continue;
+      const core::Sole& sole = soles[side];
+      for (const double x : {sole.min_x + shrink, sole.max_x - shrink})
+        for (const double y : {sole.min_y + shrink, sole.max_y - shrink})
+          corners[n++] = (frame.inverse() * (s.sole[side] * Eigen::Vector3d(x, y, 0.0))).head<2>();
+    }
+    return core::convexHull(std::span<const Eigen::Vector2d>(corners.data(), n));
+  };
+  Eigen::Vector3d last_difference = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const Sample& s = samples[k];
+    if (s.support == im::SupportMode::Double) {
+      const core::Transform rel = s.sole[0].inverse() * s.sole[1];
+      if (k > 0 && samples[k - 1].support == im::SupportMode::Double)
+        out.max_slide_m =
+            std::max(out.max_slide_m, (rel.translation - last_difference).head<2>().norm());
+      last_difference = rel.translation;
+    }
+    if (k > 0 && k + 1 < samples.size() && samples[k - 1].support == s.support &&
+        samples[k + 1].support == s.support) {
+      const int st = stance(s.support);
+      const auto local = [&](size_t i) {
+        return Eigen::Vector3d(samples[i].sole[static_cast<size_t>(st)].inverse() * samples[i].com);
+      };
+      const Eigen::Vector3d c = local(k);
+      const Eigen::Vector3d a = (local(k + 1) - 2.0 * c + local(k - 1)) / (dt * dt);
+      // the linear inverted pendulum's (constant height): vertical accelerations are left out
+      const Eigen::Vector2d zmp = c.head<2>() - c.z() * a.head<2>() / g;
+      const double d =
+          core::signedDistance(polygon(s, s.sole[static_cast<size_t>(st)], s.support, 0.0), zmp);
+      out.worst_zmp_m = std::min(out.worst_zmp_m, d);
+      out.zmp_outside += d < -0.005 ? 1 : 0;
+      ++out.frames_checked;
+    }
+    if (k > 0 && samples[k - 1].support == im::SupportMode::Double &&
+        s.support != im::SupportMode::Double) {
+      // lift-off: the CoM of the last double-support frame over the stance sole shrunk by the
+      // stability margin, its capture point over the stance sole
+      ++out.lift_offs;
+      const size_t side = static_cast<size_t>(stance(s.support));
+      const Sample& before = samples[k - 1];
+      const core::Transform frame = before.sole[side];
+      const Eigen::Vector3d c = frame.inverse() * before.com;
+      const Eigen::Vector3d c0 = frame.inverse() * samples[k >= 2 ? k - 2 : k - 1].com;
+      const double omega = std::sqrt(g / c.z());
+      const Eigen::Vector2d xi = c.head<2>() + (c - c0).head<2>() / dt / omega;
+      out.worst_lift_off_com_m =
+          std::min(out.worst_lift_off_com_m,
+                   core::signedDistance(polygon(before, frame, s.support, params.stability_margin),
+                                        c.head<2>()));
+      out.worst_lift_off_xi_m =
+          std::min(out.worst_lift_off_xi_m,
+                   core::signedDistance(polygon(before, frame, s.support, 0.0), xi));
+    }
+  }
+  return out;
+}
+}  // namespace
+
+// dynamic_stepping (experimental, off by default): on the CMU walk the feet stay planted in
+// double support, the cart-table ZMP of the emitted CoM leaves the support polygon in far fewer
+// frames than with the seed's velocity limit (which reverses the offset within a frame: the ZMP
+// then leaves it by metres), a foot is lifted only with the CoM over the shrunk stance sole and
+// its capture point over the sole, the robot still steps, and every frame passes the
+// independent check (imitate()).
+TEST(ImitationPipeline, DynamicSteppingKeepsTheZmpInsideTheSupport) {
+  const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
+  if (!walk) GTEST_SKIP() << "shared recording not available";
+  im::ImitationParams params;
+  params.dynamic_stepping = true;
+  const DynamicCheck dynamic = dynamicCheck(*walk, params);
+  const DynamicCheck seed_rule = dynamicCheck(*walk, {});
+  print("cmu walk, dynamic stepping", dynamic.run.summary);
+  for (const auto& [name, c] : {std::pair{"dynamic", &dynamic}, std::pair{"default", &seed_rule}})
+    std::cout << name << ": cart-table ZMP outside the support polygon by up to "
+              << -1e2 * c->worst_zmp_m << " cm, " << c->zmp_outside << " of " << c->frames_checked
+              << " frames more than 5 mm; " << c->lift_offs << " lift-offs, CoM at least "
+              << 1e2 * c->worst_lift_off_com_m
+              << " cm inside the shrunk stance sole, capture point " << 1e2 * c->worst_lift_off_xi_m
+              << " cm inside the sole; feet slide at most " << 1e3 * c->max_slide_m
+              << " mm per double-support frame\n";
+  EXPECT_EQ(dynamic.run.summary.unstable_frames, 0u);
+  EXPECT_EQ(dynamic.run.summary.held_frames, 0u);
+  EXPECT_GE(dynamic.run.summary.support_changes, 6u);  // it steps
+  EXPECT_GT(dynamic.lift_offs, 2);
+  // the gate uses the pipeline's pendulum state; the emitted CoM is that of the foot IK (0.1 mm)
+  // after three shift passes
+  EXPECT_GE(dynamic.worst_lift_off_com_m, -5e-4);
+  EXPECT_GE(dynamic.worst_lift_off_xi_m, 0.0);
+  EXPECT_LT(dynamic.max_slide_m, 0.005);
+  EXPECT_GT(seed_rule.max_slide_m, 0.005);
+  // the ZMP leaves the support far less often (what remains: the single-support realization,
+  // docs/imitation.md)
+  EXPECT_LT(4 * dynamic.zmp_outside, seed_rule.zmp_outside);
+  EXPECT_GT(-seed_rule.worst_zmp_m, 1.0);
 }

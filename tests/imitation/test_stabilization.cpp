@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -181,4 +182,90 @@ TEST(Stabilization, TranslateDoubleSupportKeepsTheNormalAndTheFeetsRelativePosit
   EXPECT_THROW(im::translateDoubleSupport(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
                                           -Eigen::Vector3d::UnitY(), 0.5, Eigen::Vector3d::Zero()),
                std::invalid_argument);
+}
+
+// dynamic_stepping: one pendulum step is an exact linear-inverted-pendulum step with a constant
+// zero-moment point inside the admissible interval. Checked independently: the constant ZMP that
+// explains the step's end position is recovered from the closed form and must also explain its
+// end velocity, and a fine RK4 integration of c_ddot = omega^2 (c - p) with that p reaches the
+// same state. Over many steps the capture point converges to the goal.
+TEST(Stabilization, PendulumStepKeepsTheZmpInsideAndTheCapturePointConverges) {
+  std::mt19937_64 rng(20261213);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double dt = 1.0 / 120.0;
+  int clamped = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double omega = 5.5 + 1.0 * (u(rng) + 1.0);  // CoM heights 0.20-0.32 m
+    const double lo = -0.02 + 0.01 * u(rng), hi = 0.12 + 0.02 * u(rng);
+    // capture point inside the interval (the pendulum can be brought to rest): x and xi drawn
+    const double x0 = 0.05 + 0.05 * u(rng), xi0 = lo + (hi - lo) * 0.5 * (u(rng) + 1.0);
+    im::PendulumState s{x0, (xi0 - x0) * omega};
+    const double goal = 0.05 + 0.08 * u(rng);  // sometimes outside [lo, hi]
+    const double rate = trial % 2 == 0 ? 1.0 : 0.5;
+    for (int k = 0; k < 600; ++k) {
+      const im::PendulumState next = im::stepPendulum(s, goal, lo, hi, omega, dt, rate);
+      const double ch = std::cosh(omega * dt), sh = std::sinh(omega * dt);
+      const double p = (next.position - s.position * ch - s.velocity / omega * sh) / (1.0 - ch);
+      EXPECT_GE(p, lo - 1e-9);
+      EXPECT_LE(p, hi + 1e-9);
+      EXPECT_NEAR(next.velocity, (s.position - p) * omega * sh + s.velocity * ch, 1e-9);
+      if (k == 0) {
+        // independent RK4 integration over the step with the recovered ZMP
+        double x = s.position, v = s.velocity;
+        constexpr int n = 100;
+        const double h = dt / n;
+        for (int i = 0; i < n; ++i) {
+          const auto f = [&](double xx) { return omega * omega * (xx - p); };
+          const double k1x = v, k1v = f(x);
+          const double k2x = v + 0.5 * h * k1v, k2v = f(x + 0.5 * h * k1x);
+          const double k3x = v + 0.5 * h * k2v, k3v = f(x + 0.5 * h * k2x);
+          const double k4x = v + h * k3v, k4v = f(x + h * k3x);
+          x += h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+          v += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+        }
+        EXPECT_NEAR(x, next.position, 1e-10);
+        EXPECT_NEAR(v, next.velocity, 1e-9);
+      }
+      if (p <= lo + 1e-9 || p >= hi - 1e-9) ++clamped;
+      s = next;
+    }
+    // a capture point that started inside the interval converges to the goal clamped into it
+    const double expected = std::clamp(goal, lo, hi);
+    EXPECT_NEAR(im::capturePoint(s, omega), expected, 1e-3) << "trial " << trial;
+    EXPECT_NEAR(s.position, expected, 1e-3) << "trial " << trial;
+  }
+  EXPECT_GT(clamped, 100);  // the interval bound was active in many steps
+  // a capture point outside the interval cannot be caught: the ZMP stays at the bound and the
+  // pendulum diverges (what the lift-off gate of the pipeline avoids)
+  im::PendulumState out{0.0, 1.0};  // xi = 0.0 + 1 / 6 beyond hi = 0.1
+  for (int k = 0; k < 60; ++k) out = im::stepPendulum(out, 0.05, -0.02, 0.1, 6.0, dt);
+  EXPECT_GT(out.position, 0.3);
+  EXPECT_NEAR(im::cartTableZmp(0.1, 0.5, 2.0), 0.1 - 0.5 / 4.0, 1e-15);
+  EXPECT_THROW(im::stepPendulum({}, 0.0, 0.0, 0.1, 0.0, dt), std::invalid_argument);
+  EXPECT_THROW(im::stepPendulum({}, 0.0, 0.1, 0.0, 6.0, dt), std::invalid_argument);
+  EXPECT_THROW(im::stepPendulum({}, 0.0, 0.0, 0.1, 6.0, dt, 0.0), std::invalid_argument);
+}
+
+// The reach of a shrunk rectangle along a direction, against a brute-force inside test.
+TEST(Stabilization, ShrunkRectangleReachMatchesTheInsideTest) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    const double hx = 0.02 + 0.05 * u(rng), hy = 0.01 + 0.03 * u(rng), margin = 0.012 * u(rng);
+    const double angle = 2.0 * M_PI * u(rng);
+    const Eigen::Vector2d d(std::cos(angle), std::sin(angle));
+    const double r = im::shrunkRectangleReach(hx, hy, margin, d);
+    const auto inside = [&](double t) {
+      const Eigen::Vector2d p = t * d;
+      return std::abs(p.x()) <= hx - margin + 1e-12 && std::abs(p.y()) <= hy - margin + 1e-12;
+    };
+    if (margin >= std::min(hx, hy)) {
+      EXPECT_EQ(r, 0.0);
+      continue;
+    }
+    EXPECT_TRUE(inside(r * (1.0 - 1e-9)));
+    EXPECT_FALSE(inside(r * (1.0 + 1e-6) + 1e-9));
+  }
+  EXPECT_NEAR(im::shrunkRectangleReach(0.05, 0.0265, 0.01, Eigen::Vector2d(0, 1)), 0.0165, 1e-15);
+  EXPECT_EQ(im::shrunkRectangleReach(0.05, 0.01, 0.01, Eigen::Vector2d(1, 0)), 0.0);
 }

@@ -20,6 +20,7 @@
 #include <mobimo/core/ik.hpp>
 #include <mobimo/core/semantic.hpp>
 #include <mobimo/core/stability.hpp>
+#include <mobimo/core/tip_seed_table.hpp>
 #include <mobimo/imitation/imitation_config.hpp>
 #include <mobimo/imitation/mapping.hpp>
 #include <mobimo/imitation/posture.hpp>
@@ -27,6 +28,7 @@
 
 #include <array>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace mobimo::imitation {
@@ -54,6 +56,29 @@ struct ImitationParams {
   /// reachable point where DLS with lambda = 0.3 stops short.
   bool exact_arm_ik = true;
   double exact_arm_threshold = 1e-3;  ///< [m]
+  /// Option (default off): when an arm's local IK (DLS, then LM, both from the previous
+  /// frame's configuration) leaves more than `branch_threshold` to its target, LM also starts
+  /// from the `branch_seed_count` grid seeds whose tips lie nearest to the target
+  /// (core::TipSeedTable, `branch_seed_samples` values per joint), and the arm takes that answer
+  /// when it is at least `branch_gain` closer. A local solve stays in its branch: on the CMU walk
+  /// the right arm hangs at its shoulder-pitch limit while the hand target rises beside the
+  /// shoulder (hands 1.53 cm against a certified joint-limit floor of 1.44; with the seeds 1.49).
+  /// Off by default because the switch to the other branch is a jump in joint space (up to 60
+  /// times a joint's URDF velocity limit in one frame); with `limit_arm_joint_speed` the switch
+  /// takes several frames instead (docs/imitation.md has the numbers).
+  bool arm_branch_seeds = false;
+  int branch_seed_samples = 6;      ///< grid values per arm joint (6^5 seeds for the NAO arm)
+  int branch_seed_count = 3;        ///< seeds tried per arm and frame, 1..64
+  double branch_threshold = 0.005;  ///< [m] local error above which the seeds are tried
+  double branch_gain = 0.002;       ///< [m] the seeded answer must be this much closer
+  /// Option (default off): every arm joint moves per frame at most by its URDF velocity limit
+  /// times dt (times `arm_joint_speed_scale`), from the second frame after start() on. The IK
+  /// answers of two frames can lie far apart in joint space (a new branch, the nearest reachable
+  /// point of a target outside the workspace jumping along its boundary), and a servo cannot
+  /// follow such a step; the hands then lag the mapped targets. Applied before the
+  /// stabilization, which balances the arms as they are.
+  bool limit_arm_joint_speed = false;
+  double arm_joint_speed_scale = 1.0;
   core::ExactIkParams exact_arm = [] {
     core::ExactIkParams p;
     p.position_tolerance = 1e-4;
@@ -123,7 +148,26 @@ struct ImitationParams {
   /// point off the CoM projection (at 1/s^2 and 10 cm between the feet: 0.25 cm).
   bool limit_offset_acceleration = false;
   double offset_acceleration = 1.0;  ///< [1/s^2]
-  int stabilization_passes = 3;      ///< retarget + foot IK rounds (the CoM moves with the legs)
+  /// Experimental (default off; see docs/imitation.md "The CMU walk in the physics replay"):
+  /// capture-point / ZMP-aware stepping. The feet are planted in double support and the pelvis
+  /// shifts (as upright_trunk, whose trunk_tilt_speed applies). The CoM along the line between
+  /// the feet is a linear inverted pendulum (omega = sqrt(g / z), z the CoM height from FK);
+  /// instead of the quadratic velocity limit (Fig. 2.4) its zero-moment point is chosen so that
+  /// the capture point converges to the target at the pendulum's own rate, clamped into the
+  /// support polygon shrunk by `stability_margin` (both soles in double support, the stance
+  /// sole in single support). The robot lifts a foot only when the human stands on the other
+  /// and the CoM and its capture point lie over the stance sole (shrunk by the margin); in
+  /// single support the CoM goes to the stance sole's centre until the swing foot is down.
+  /// Why: the velocity limit lets the offset reverse from full speed within a frame; the
+  /// cart-table ZMP of the emitted CMU walk then leaves the double-support polygon by up to
+  /// 20 cm at every reversal, and the MuJoCo replay rocks from foot to foot and falls. The
+  /// limits here follow from the sole geometry and the CoM height, not from a tuned constant.
+  /// Overrides limit_offset_acceleration and early_single_support.
+  bool dynamic_stepping = false;
+  /// dynamic_stepping: the capture point converges to the target at this multiple of the
+  /// pendulum's own rate omega (1: xi_dot = -omega (xi - target)); > 0.
+  double capture_point_rate = 1.0;
+  int stabilization_passes = 3;  ///< retarget + foot IK rounds (the CoM moves with the legs)
   /// [rad] a human reference limb further than this from the configured robot T-pose limb turns
   /// the robot reference limb onto it (calibration on non-T-pose references, e.g. BVH rest
   /// poses: the seed's common reference posture).
@@ -184,6 +228,7 @@ struct ImitationParams {
     p.gentle_touchdown = false;
     p.upright_trunk = false;
     p.limit_offset_acceleration = false;
+    p.dynamic_stepping = false;
     return p;
   }
 };
@@ -294,8 +339,22 @@ class ImitationPipeline {
   int solveFoot(int side, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal);
   void postprocessTargets(double dt);
   int stabilize(double dt, FrameResult& result);
+  /// dynamic_stepping: the line between the sole centres of the last frame (length [m]), the
+  /// pendulum constant omega = sqrt(g / CoM height) [1/s] and how far each sole reaches along the
+  /// line from its centre less the stability margin [m].
+  struct PendulumLine {
+    double length = 0.1, omega = 6.0;
+    std::array<double, 2> reach{};
+    /// admissible zero-moment points along the line (from the left sole centre) [m]
+    std::pair<double, double> zmpInterval(SupportMode support) const;
+  };
+  PendulumLine pendulumLine();
   /// DLS (and for arms the LM finish) of one limb towards targets_[limb]; updates q_.
   int solveLimb(size_t limb, const core::DlsParams& dls);
+  /// arm_branch_seeds: LM from the seeds nearest to the arm's target; returns iterations.
+  int trySeededBranches(size_t limb);
+  /// limit_arm_joint_speed: the arm's joints step from q_frame_start_ at most at their limits.
+  void limitArmJointSpeed(size_t limb, double dt);
   /// What stabilize() changes besides q_ (restored before a retry).
   struct StabilizationState {
     SupportMode robot_support;
@@ -317,6 +376,7 @@ class ImitationPipeline {
   std::vector<core::Chain> chains_;  ///< by Limb
   std::vector<core::ChainData> chain_data_;
   std::vector<core::IkWorkspace> workspaces_;
+  std::vector<core::TipSeedTable> seed_tables_;  ///< by arm (Limb::LeftArm, Limb::RightArm)
   std::array<int, 2> sole_frames_{};
   std::array<core::Sole, 2> soles_{};
   std::array<Eigen::Vector3d, 2> sole_centre_local_;  ///< rectangle centre in the sole frame
@@ -324,7 +384,8 @@ class ImitationPipeline {
   std::array<int, kLimbCount> tip_frames_{};
 
   Eigen::VectorXd q_, q_config_reference_, q_reference_, q_stance_, q_last_stable_;
-  Eigen::VectorXd q_chain_;  ///< scratch, dim max chain dof
+  Eigen::VectorXd q_frame_start_;  ///< q_ before this frame's IK (limit_arm_joint_speed)
+  Eigen::VectorXd q_chain_;        ///< scratch, dim max chain dof
   std::optional<PostureExtractor> extractor_;
   SupportDetector detector_;
   MappingCalibration calibration_;
@@ -339,6 +400,8 @@ class ImitationPipeline {
   double frame_dt_ = 1.0 / 30.0;
   double last_time_ = 0.0;
   bool first_frame_ = true;
+  bool first_ik_frame_ = true;  ///< no joint speed limit from the pose before the first frame
+  core::IkJointVector seed_q_, best_seed_q_;  ///< trySeededBranches scratch
   SupportMode robot_support_ = SupportMode::Double, last_stable_support_ = SupportMode::Double;
   double robot_offset_ = 0.5, last_stable_offset_ = 0.5;
   double offset_velocity_ = 0.0;  ///< [1/s] of robot_offset_ (offset acceleration limit)

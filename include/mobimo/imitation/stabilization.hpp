@@ -70,4 +70,36 @@ Eigen::Vector3d shiftUnder(const Eigen::Vector3d& com, const Eigen::Vector3d& po
 Eigen::Vector3d supportNormal(const Eigen::Vector3d& com, const Eigen::Vector3d& left,
                               const Eigen::Vector3d& right, double offset);
 
+/// Improvement (ImitationParams::dynamic_stepping): the CoM moving along the line between the
+/// feet as a linear inverted pendulum (cart-table model, omega = sqrt(g / CoM height)).
+/// position [m] along the line, velocity [m/s].
+struct PendulumState {
+  double position = 0.0;
+  double velocity = 0.0;
+};
+
+/// Capture point (divergent component) xi = c + c_dot / omega: the point where the zero-moment
+/// point must be for the pendulum to come to rest [m].
+double capturePoint(const PendulumState& state, double omega);
+
+/// Zero-moment point of the cart-table model, p = c - c_ddot / omega^2 [m].
+double cartTableZmp(double position, double acceleration, double omega);
+
+/// One step of length dt [s] of the pendulum: the zero-moment point p is chosen so that the
+/// capture point converges to `goal` at `rate` times the pendulum's own rate (xi_dot =
+/// -rate omega (xi - goal), i.e. p = xi + rate (xi - goal)), clamped into the admissible interval
+/// [zmp_min, zmp_max] (the support polygon along the line), and held constant over the step
+/// (integrated exactly: c_ddot = omega^2 (c - p)). The zero-moment point therefore never leaves
+/// the interval, and a capture point inside it converges to the goal (clamped into it).
+/// omega [1/s] > 0, rate > 0, zmp_min <= zmp_max; throws std::invalid_argument otherwise.
+PendulumState stepPendulum(const PendulumState& state, double goal, double zmp_min, double zmp_max,
+                           double omega, double dt, double rate = 1.0);
+
+/// How far the rectangle with half sizes (half_x, half_y) shrunk by `margin` on every side reaches
+/// from its centre along the unit `direction` given in the rectangle's axes [m]:
+/// min((half_x - margin) / |d_x|, (half_y - margin) / |d_y|), 0 when the margin eats it.
+/// A point on that ray closer than this lies at least `margin` inside the rectangle.
+double shrunkRectangleReach(double half_x, double half_y, double margin,
+                            const Eigen::Vector2d& direction);
+
 }  // namespace mobimo::imitation

@@ -1,0 +1,118 @@
+// The arm options of the imitation pipeline on the real CMU walk (skipped when absent):
+// limit_arm_joint_speed against the URDF velocity limits of the emitted trajectory, and
+// arm_branch_seeds against the hands' error without them. Every frame must stay stable.
+#include <mobimo/imitation/imitation_pipeline.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+namespace im = mobimo::imitation;
+namespace core = mobimo::core;
+
+namespace {
+
+const std::string kSource = MOBIMO_SOURCE_DIR;
+const std::string kShared = MOBIMO_SHARED_DIR;
+
+struct Robot {
+  core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
+  core::SemanticDescription semantic =
+      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
+  im::RobotImitationConfig config =
+      im::loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
+};
+
+struct ArmRun {
+  im::ImitationSummary summary;
+  double max_arm_speed_ratio = 0.0;  ///< max over frames >= 2 and arm joints of |dq/dt| / limit
+  int unstable = 0;
+};
+
+ArmRun run(const Robot& robot, const im::MocapRecording& recording,
+           const im::ImitationParams& params) {
+  im::ImitationPipeline pipeline(robot.model, robot.semantic, robot.config, params);
+  pipeline.start(recording.metadata, recording.frames.empty() ? nullptr : &recording.frames[0]);
+  std::vector<int> arm_variables;
+  for (const im::Limb limb : {im::Limb::LeftArm, im::Limb::RightArm}) {
+    const im::LimbConfig& c = robot.config.limbs[static_cast<std::size_t>(limb)];
+    const core::Chain chain(robot.model, c.root, c.tip, c.locked);
+    arm_variables.insert(arm_variables.end(), chain.variables().begin(), chain.variables().end());
+  }
+  ArmRun out;
+  std::vector<im::FrameResult> frames;
+  Eigen::VectorXd previous;
+  double previous_time = 0.0;
+  for (const im::MocapFrame& frame : recording.frames) {
+    frames.push_back(pipeline.process(frame));
+    if (!frames.back().stability.stable) ++out.unstable;
+    const Eigen::VectorXd& q = pipeline.configuration();
+    if (frames.size() >= 2)
+      for (const int v : arm_variables)
+        out.max_arm_speed_ratio = std::max(
+            out.max_arm_speed_ratio, std::abs(q[v] - previous[v]) / (frame.time - previous_time) /
+                                         robot.model.velocity_limits[v]);
+    previous = q;
+    previous_time = frame.time;
+  }
+  out.summary = im::summarize(frames, recording.metadata.frame_rate);
+  return out;
+}
+
+std::optional<im::MocapRecording> shared(const std::string& name) {
+  const std::string path = kShared + "/data/mocap/" + name;
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  return im::loadMocapFile(path);
+}
+
+void print(const std::string& name, const ArmRun& r) {
+  std::cout << name << ": hands " << r.summary.hand_err_cm << " cm, max arm joint speed "
+            << r.max_arm_speed_ratio << " x its limit, unstable " << r.unstable << "\n";
+}
+
+}  // namespace
+
+// Default: the right arm's joints step up to several times their URDF limits per frame near
+// the workspace boundary; with the limit every step is within it (1e-9: rounding).
+TEST(ArmOptions, JointSpeedLimitHoldsOnTheCmuWalk) {
+  const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
+  if (!walk) GTEST_SKIP() << "shared recording not available";
+  const Robot robot;
+  im::ImitationParams limited;
+  limited.limit_arm_joint_speed = true;
+  const ArmRun free_run = run(robot, *walk, im::ImitationParams{});
+  const ArmRun limited_run = run(robot, *walk, limited);
+  print("default", free_run);
+  print("limit_arm_joint_speed", limited_run);
+  EXPECT_GT(free_run.max_arm_speed_ratio, 2.0);
+  EXPECT_LE(limited_run.max_arm_speed_ratio, 1.0 + 1e-9);
+  EXPECT_EQ(limited_run.unstable, 0);
+  EXPECT_EQ(free_run.unstable, 0);
+}
+
+// The seeds find the better branch: the hands' mean error falls by more than 0.02 cm (the
+// certified floor is 1.44 cm, tests/imitation/test_hand_floor.cpp), still 0 unstable frames.
+TEST(ArmOptions, BranchSeedsBringTheHandsCloserOnTheCmuWalk) {
+  const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
+  if (!walk) GTEST_SKIP() << "shared recording not available";
+  const Robot robot;
+  im::ImitationParams seeded;
+  seeded.arm_branch_seeds = true;
+  const ArmRun local = run(robot, *walk, im::ImitationParams{});
+  const ArmRun seeded_run = run(robot, *walk, seeded);
+  print("default", local);
+  print("arm_branch_seeds", seeded_run);
+  EXPECT_LT(seeded_run.summary.hand_err_cm, local.summary.hand_err_cm - 0.02);
+  EXPECT_EQ(seeded_run.unstable, 0);
+}
+
+TEST(ArmOptions, BadSeedCountIsAClearError) {
+  const Robot robot;
+  im::ImitationParams bad;
+  bad.arm_branch_seeds = true;
+  bad.branch_seed_count = 0;
+  EXPECT_THROW(im::ImitationPipeline(robot.model, robot.semantic, robot.config, bad),
+               im::ImitationError);
+}

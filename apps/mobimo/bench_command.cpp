@@ -228,17 +228,17 @@ void addBenchCommand(CLI::App& app, Context& context) {
   kinematics->add_option("--ik-trials", options->ik_trials, "random reachable 6-D IK targets")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  kinematics->add_option("--kdl-ik-trials", options->kdl_ik_trials,
-                         "how many of those KDL's NR_JL solver gets (it is slow)")
+  kinematics
+      ->add_option("--kdl-ik-trials", options->kdl_ik_trials,
+                   "how many of those KDL's NR_JL solver gets (it is slow)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   kinematics->add_option("--seed", options->seed, "random seed")->capture_default_str();
   kinematics->add_flag("--json", options->json, "print one JSON object");
   kinematics->callback([options, &context] {
     const nlohmann::json result =
-        benchKinematics(options->robot, options->chain, options->samples,
-                                            options->ik_trials, options->kdl_ik_trials,
-                                            options->seed);
+        benchKinematics(options->robot, options->chain, options->samples, options->ik_trials,
+                        options->kdl_ik_trials, options->seed);
     if (options->json) {
       printJson(result);
     } else {

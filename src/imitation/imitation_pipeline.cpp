@@ -951,8 +951,11 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
     for (size_t l = 0; l < kLimbCount; ++l) {
       const double limit =
           (isLeg(static_cast<Limb>(l)) ? params_.foot_speed_limit : params_.hand_speed_limit) * dt;
-      caught_up = caught_up &&
-                  (targets_[l] - previous_tips_[l]).norm() <= limit + params_.catch_up_tolerance;
+      // planted feet (dynamic_stepping) stay off their targets by the pelvis shift: the hands
+      // decide
+      const bool decides = !(params_.dynamic_stepping && isLeg(static_cast<Limb>(l)));
+      caught_up = caught_up && (!decides || (targets_[l] - previous_tips_[l]).norm() <=
+                                                limit + params_.catch_up_tolerance);
       targets_[l] = limitStep(previous_tips_[l], targets_[l], limit);
     }
     if (caught_up) catching_up_ = false;

@@ -204,6 +204,10 @@ struct ReplayResult {
   double initial_height = 0.0;
   double min_height = 1e9, max_height = -1e9, max_tilt_deg = 0.0;
   double kin_min_height = 1e9, kin_max_height = -1e9, kin_max_tilt_deg = 0.0;
+  /// [m] largest |simulated - planned torso height| at the end of a frame: the planned height is
+  /// the frame's kinematic torso height above its support ground (a crouch in the trajectory
+  /// is not a fall)
+  double max_height_deviation = 0.0;
   double max_track_err = 0.0;  ///< [rad] worst |joint - target| after settling
   std::string worst_joint;
   double sim_seconds = 0.0;
@@ -219,11 +223,13 @@ ReplayResult replay(const Trajectory& t, const std::string& name, const ServoPar
   const int torso = model.frameIndex("torso");
   const core::Frame& torso_frame = model.frames[static_cast<size_t>(torso)];
   ReplayResult r;
-  // the kinematic torso height/tilt above the support ground of each frame (for reference)
+  // the kinematic torso height/tilt above the support ground of each frame
+  std::vector<double> planned_height(t.q.size());
   for (size_t k = 0; k < t.q.size(); ++k) {
     core::forwardKinematics(model, data, t.q[k]);
     const core::Transform g = groundFrame(model, data, t.soles, t.support[k]);
     const core::Transform torso_in_ground = g.inverse() * core::framePose(model, data, torso);
+    planned_height[k] = torso_in_ground.translation.z();
     r.kin_min_height = std::min(r.kin_min_height, torso_in_ground.translation.z());
     r.kin_max_height = std::max(r.kin_max_height, torso_in_ground.translation.z());
     r.kin_max_tilt_deg =
@@ -307,21 +313,26 @@ ReplayResult replay(const Trajectory& t, const std::string& name, const ServoPar
     targets(t.q[k], to.data());
     run(1.0 / t.rate, true);
     if (r.first_fall_frame < 0 && r.max_tilt_deg >= 15.0) r.first_fall_frame = static_cast<int>(k);
+    r.max_height_deviation =
+        std::max(r.max_height_deviation, std::abs(torsoPose().translation.z() - planned_height[k]));
   }
   from = to;
   run(1.0, true);  // hold the last frame
   std::cout << name << ": torso height initial " << r.initial_height << " m, range ["
             << r.min_height << ", " << r.max_height << "], max tilt " << r.max_tilt_deg
             << " deg; kinematic height range [" << r.kin_min_height << ", " << r.kin_max_height
-            << "], max tilt " << r.kin_max_tilt_deg << " deg; max servo error " << r.max_track_err
-            << " rad (" << r.worst_joint << "); first frame above 15 deg " << r.first_fall_frame
-            << "; " << r.sim_seconds << " s simulated, " << t.q.size() << " frames\n";
+            << "], max tilt " << r.kin_max_tilt_deg << " deg; height off the plan by up to "
+            << r.max_height_deviation << " m; max servo error " << r.max_track_err << " rad ("
+            << r.worst_joint << "); first frame above 15 deg " << r.first_fall_frame << "; "
+            << r.sim_seconds << " s simulated, " << t.q.size() << " frames\n";
   return r;
 }
 
+// Up: the torso tilts less than 15 deg and its height stays within 3 cm of the planned one at
+// every frame (the CMU walk's trajectory crouches 6.9 cm with the human; measured against the
+// initial height that would count as a fall).
 void expectUpright(const ReplayResult& r, const std::string& name) {
-  EXPECT_LT(r.max_height - r.initial_height, 0.03) << name;
-  EXPECT_LT(r.initial_height - r.min_height, 0.03) << name;
+  EXPECT_LT(r.max_height_deviation, 0.03) << name;
   EXPECT_LT(r.max_tilt_deg, 15.0) << name;
 }
 
@@ -348,7 +359,7 @@ TEST(PhysicsReplay, SharedBvhRecordingDoesNotFall) {
 // (trunk_tilt_speed 0) the stance hip roll saturates at its effort limit and the robot falls
 // (frame 93); with the gradual lean it stays up with a smaller tilt than the default's.
 TEST(PhysicsReplay, OneLegBalanceWithUprightTrunkDoesNotFall) {
-  ImitationParams params;
+  ImitationParams params = ImitationParams::frameByFrame();  // dynamic_stepping overrides it
   params.upright_trunk = true;
   const Trajectory t = imitate(test::oneLegBalance(), params);
   expectUpright(replay(t, "one-leg-balance-upright"), "one-leg-balance (upright trunk)");
@@ -357,37 +368,10 @@ TEST(PhysicsReplay, OneLegBalanceWithUprightTrunkDoesNotFall) {
   EXPECT_GT(vertical.max_tilt_deg, 15.0);  // the hip roll cannot hold a vertical trunk
 }
 
-// dynamic_stepping (experimental): planted feet, the CoM moved as a linear inverted pendulum with
-// its zero-moment point inside the support polygon, lift-off only with the CoM and the capture
-// point over the stance sole. The one-leg balance stays up (4.6 deg peak tilt, default 10.8;
-// up for margin 0.5 / 1.5 cm, kp 150 / 300, damping 0.1 / 0.5: 4.1-6.1 deg, docs/imitation.md)
-// and still stands on one leg. The CMU walk still falls with it (docs/imitation.md).
-TEST(PhysicsReplay, OneLegBalanceWithDynamicSteppingDoesNotFall) {
-  ImitationParams params;
-  params.dynamic_stepping = true;
-  const Trajectory t = imitate(test::oneLegBalance(), params);
-  const auto single =
-      static_cast<size_t>(std::count(t.support.begin(), t.support.end(), SupportMode::Left));
-  ASSERT_GE(single, 70u);
-  expectUpright(replay(t, "one-leg-balance-dynamic"), "one-leg-balance (dynamic stepping)");
-}
-
-// The shared recordings with dynamic_stepping (double support only: planted feet, the CoM
-// following the human's offset as a pendulum).
-TEST(PhysicsReplay, SharedRecordingsWithDynamicSteppingDoNotFall) {
-  int found = 0;
-  for (const char* name : {"mocap/test_mocap.mvnx", "mocap/test_mocap.bvh"}) {
-    const std::string path = test::sharedData(name);
-    if (path.empty()) continue;
-    ++found;
-    ImitationParams params;
-    params.dynamic_stepping = true;
-    const Trajectory t = imitate(loadMocapFile(path), params);
-    expectUpright(replay(t, std::string(name).substr(6) + "-dynamic"), name);
-  }
-  if (found == 0) GTEST_SKIP() << "shared recordings not available";
-}
-
+// The default (dynamic_stepping): planted feet, the CoM moved as a linear inverted pendulum
+// with its zero-moment point inside the support polygon, lift-off only with the CoM and the
+// capture point over the stance sole. The one-leg balance stays up (4.7 deg peak tilt) and the
+// robot stands on one leg for most of the human's single support.
 TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
   const Trajectory t = imitate(test::oneLegBalance());
   const auto single =
@@ -396,20 +380,86 @@ TEST(PhysicsReplay, OneLegBalanceDoesNotFall) {
   expectUpright(replay(t, "one-leg-balance"), "one-leg-balance");
 }
 
+// The real CMU walk (994 frames at 120 Hz): the walking human's single supports (~0.4 s) are
+// shorter than the robot's CoM transfer, so the robot keeps its feet planted and shifts its
+// weight; it stays up. Frame by frame (the seed's velocity limit and Eq. 2.12 lean, feet that
+// slide in double support) it rocks from foot to foot and falls.
+TEST(PhysicsReplay, CmuWalkDoesNotFall) {
+  MOBIMO_REQUIRE_SHARED(path, "mocap/cmu_131_01_walk.bvh");
+  const MocapRecording walk = loadMocapFile(path);
+  expectUpright(replay(imitate(walk), "cmu-walk"), "cmu_131_01_walk.bvh");
+  const ReplayResult frame_by_frame =
+      replay(imitate(walk, ImitationParams::frameByFrame()), "cmu-walk-frame-by-frame");
+  EXPECT_GT(frame_by_frame.max_tilt_deg, 15.0);
+}
+
+// Not a lucky setting: the CMU walk and the one-leg balance stay up with the stability margin
+// 0.5 / 1.5 cm (default 1), servo stiffness 150 / 300 N m/rad (default 200), joint damping
+// 0.1 / 0.5 N m s/rad (default 0.3) and the capture-point rate 0.15 / 0.35 (default 0.25), one
+// change at a time; the one-leg balance still stands on one leg in each.
+TEST(PhysicsReplay, CmuWalkAndOneLegBalanceStayUpForNeighbouringSettings) {
+  MOBIMO_REQUIRE_SHARED(path, "mocap/cmu_131_01_walk.bvh");
+  const MocapRecording walk = loadMocapFile(path);
+  struct Setting {
+    const char* name;
+    double margin, kp, damping, rate;
+  };
+  for (const Setting& s :
+       {Setting{"margin 0.5 cm", 0.005, 200, 0.3, 0.25},
+        Setting{"margin 1.5 cm", 0.015, 200, 0.3, 0.25}, Setting{"kp 150", 0.01, 150, 0.3, 0.25},
+        Setting{"kp 300", 0.01, 300, 0.3, 0.25}, Setting{"damping 0.1", 0.01, 200, 0.1, 0.25},
+        Setting{"damping 0.5", 0.01, 200, 0.5, 0.25}, Setting{"rate 0.15", 0.01, 200, 0.3, 0.15},
+        Setting{"rate 0.35", 0.01, 200, 0.3, 0.35}}) {
+    ImitationParams params;
+    params.stability_margin = s.margin;
+    params.capture_point_rate = s.rate;
+    ServoParams servo;
+    servo.kp_leg = s.kp;
+    servo.kp_other = s.kp / 2;
+    servo.damping = s.damping;
+    expectUpright(replay(imitate(walk, params), std::string("cmu-") + s.name, servo),
+                  std::string("cmu walk, ") + s.name);
+    const Trajectory balance = imitate(test::oneLegBalance(), params);
+    EXPECT_GE(std::count(balance.support.begin(), balance.support.end(), SupportMode::Left), 70)
+        << s.name;
+    expectUpright(replay(balance, std::string("one-leg-") + s.name, servo),
+                  std::string("one-leg balance, ") + s.name);
+  }
+}
+
+// The frame-by-frame variant (ImitationParams::frameByFrame()) on the recordings it keeps up.
+TEST(PhysicsReplay, FrameByFrameReplaysDoNotFall) {
+  const ImitationParams params = ImitationParams::frameByFrame();
+  const Trajectory balance = imitate(test::oneLegBalance(), params);
+  ASSERT_GE(std::count(balance.support.begin(), balance.support.end(), SupportMode::Left), 70);
+  expectUpright(replay(balance, "one-leg-balance-frame-by-frame"),
+                "one-leg-balance (frame by frame)");
+  for (const char* name : {"mocap/test_mocap.mvnx", "mocap/test_mocap.bvh"}) {
+    const std::string path = test::sharedData(name);
+    if (path.empty()) continue;
+    expectUpright(replay(imitate(loadMocapFile(path), params),
+                         std::string(name).substr(6) + "-frame-by-frame"),
+                  name);
+  }
+}
+
 // The touch-down at the foot speed limit (gentle_touchdown off) with the same servos: the swing
 // foot lands hard (~2x body weight) and the robot rebounds onto the stance foot for ~0.4 s. The
 // leg levelling holds the height for leg_height_settle_time after the touch-down; shortening
 // the legs during the rebound (settle time 0) lifts the landed foot out of reach and the replay
 // falls (180 deg; 12.4 deg with the hold, 12.3 without levelling).
 TEST(PhysicsReplay, OneLegBalanceWithFastTouchdownDoesNotFall) {
-  ImitationParams params;
+  ImitationParams params = ImitationParams::frameByFrame();
   params.gentle_touchdown = false;
   const Trajectory t = imitate(test::oneLegBalance(), params);
   expectUpright(replay(t, "one-leg-balance-fast"), "one-leg-balance (fast touch-down)");
 }
 
+// Frame by frame only: with dynamic_stepping's pelvis shift these servos (kp 20, unlimited
+// torque, the last step's static torque fed forward) fall at lift-off (frame 82) for most
+// capture-point rates (docs/imitation.md); the plain stiff servos above are the NAO's.
 TEST(PhysicsReplay, OneLegBalanceDoesNotFallWithSoftServosAndFeedForward) {
-  const Trajectory t = imitate(test::oneLegBalance());
+  const Trajectory t = imitate(test::oneLegBalance(), ImitationParams::frameByFrame());
   expectUpright(replay(t, "one-leg-balance-ff", softServosWithFeedForward()),
                 "one-leg-balance (soft servos, feed-forward)");
 }
@@ -417,7 +467,7 @@ TEST(PhysicsReplay, OneLegBalanceDoesNotFallWithSoftServosAndFeedForward) {
 // The gentle touch-down, checked on the kinematic trajectory (FK of the emitted configurations):
 // below touchdown_slow_height the swing sole descends at most at touchdown_speed.
 TEST(PhysicsReplay, OneLegBalanceSwingFootSlowsNearTheGround) {
-  const ImitationParams params;  // gentle_touchdown is on by default
+  const ImitationParams params = ImitationParams::frameByFrame();  // gentle_touchdown: on
   const Trajectory t = imitate(test::oneLegBalance(), params);
   const core::Model& model = robot().model;
   core::Data data(model);
@@ -442,7 +492,7 @@ TEST(PhysicsReplay, OneLegBalanceSwingFootSlowsNearTheGround) {
   EXPECT_GT(max_height, params.touchdown_slow_height);  // the foot was lifted above the band
   EXPECT_GE(slowed_steps, 3);  // and came down through it in several slowed steps
   // without it the foot is lowered at the foot speed limit: at least one step is faster
-  ImitationParams fast_params;
+  ImitationParams fast_params = ImitationParams::frameByFrame();
   fast_params.gentle_touchdown = false;
   const Trajectory fast = imitate(test::oneLegBalance(), fast_params);
   double fastest = 0.0;

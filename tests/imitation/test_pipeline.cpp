@@ -101,15 +101,23 @@ TEST(ImitationPipeline, SharedRecordingsAreStableAndAccurate) {
     const std::optional<im::MocapRecording> rec = shared(name);
     if (!rec) continue;
     ++found;
+    const bool walk = std::string(name) == "cmu_131_01_walk.bvh";
+    // default (dynamic_stepping): the pelvis shift moves the planted feet against the trunk,
+    // and on the walk they stay planted while the human's walk (feet <= 1.6 cm is the issue's
+    // goal); frame by frame: the CMU walk's mapped feet cross (FeetNeverCross), its feet stay
+    // ~4 cm off them
     const ImitationRun run = imitate(*rec);
+    const ImitationRun frame_by_frame = imitate(*rec, im::ImitationParams::frameByFrame());
     print(name, run.summary);
-    EXPECT_EQ(run.summary.unstable_frames, 0u) << name;
-    EXPECT_LE(run.summary.held_frames, run.summary.frames / 10) << name;
-    // the CMU walk's mapped feet cross (FeetNeverCross): its feet stay ~4 cm off them
-    EXPECT_LT(run.summary.foot_err_cm, std::string(name) == "cmu_131_01_walk.bvh" ? 5.0 : 0.5)
-        << name;
-    EXPECT_LT(run.summary.hand_err_cm, 3.5) << name;
-    EXPECT_EQ(run.summary.frames, rec->frames.size());
+    print(std::string(name) + " frame by frame", frame_by_frame.summary);
+    for (const ImitationRun* r : {&run, &frame_by_frame}) {
+      EXPECT_EQ(r->summary.unstable_frames, 0u) << name;
+      EXPECT_LE(r->summary.held_frames, r->summary.frames / 10) << name;
+      EXPECT_LT(r->summary.hand_err_cm, 3.5) << name;
+      EXPECT_EQ(r->summary.frames, rec->frames.size());
+    }
+    EXPECT_LT(run.summary.foot_err_cm, walk ? 10.0 : 1.6) << name;
+    EXPECT_LT(frame_by_frame.summary.foot_err_cm, walk ? 5.0 : 0.5) << name;
   }
   if (found == 0) GTEST_SKIP() << "no shared recordings under " << kShared;
 }
@@ -172,19 +180,21 @@ TEST(ImitationPipeline, ImprovementsReduceErrorsAndHeldFrames) {
   const std::optional<im::MocapRecording> mvnx = shared("test_mocap.mvnx");
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
   if (!mvnx || !walk) GTEST_SKIP() << "shared recordings not available";
-  const ImitationRun improved = imitate(*mvnx);
+  // the frame-by-frame improvements against the seed's variant (dynamic_stepping: elsewhere)
+  const im::ImitationParams base = im::ImitationParams::frameByFrame();
+  const ImitationRun improved = imitate(*mvnx, base);
   const ImitationRun seed = imitate(*mvnx, im::ImitationParams::faithful());
   print("test_mocap.mvnx improved", improved.summary);
   print("test_mocap.mvnx seed", seed.summary);
   EXPECT_LT(improved.summary.hand_err_cm, seed.summary.hand_err_cm);
   EXPECT_LT(improved.summary.hand_err_reachable_cm, 0.1);
   EXPECT_GT(seed.summary.hand_err_reachable_cm, 0.1);
-  const ImitationRun walked = imitate(*walk);
+  const ImitationRun walked = imitate(*walk, base);
   const ImitationRun walked_seed = imitate(*walk, im::ImitationParams::faithful());
   // without the lateral foot separation the mapped feet cross (see FeetNeverCross), legs end at
   // hip-roll and knee limits and frames fail the check; the retry from the last stable legs
   // then keeps every frame
-  im::ImitationParams crossing;
+  im::ImitationParams crossing = base;
   crossing.separate_feet_laterally = false;
   im::ImitationParams crossing_no_retry = crossing;
   crossing_no_retry.retry_unstable = false;
@@ -211,7 +221,7 @@ TEST(ImitationPipeline, ImprovementsReduceErrorsAndHeldFrames) {
   }
   // the early single-support entry lets the robot step (the seed's variant waits for offset 0
   // or 1 and steps in 3 frames of the walk's 994)
-  im::ImitationParams late = {};
+  im::ImitationParams late = base;
   late.early_single_support = false;
   const ImitationRun walked_late = imitate(*walk, late);
   print("cmu walk without the early single support", walked_late.summary);
@@ -262,17 +272,23 @@ TEST(ImitationPipeline, FeetNeverCross) {
     return smallest;
   };
   int crossed = 0, mapped_crossed = 0, crossed_old = 0, mapped_crossed_old = 0;
-  const double smallest = gaps(im::ImitationParams{}, crossed, mapped_crossed);
-  im::ImitationParams old_rule;
+  int crossed_default = 0, mapped_crossed_default = 0;
+  const double smallest = gaps(im::ImitationParams::frameByFrame(), crossed, mapped_crossed);
+  im::ImitationParams old_rule = im::ImitationParams::frameByFrame();
   old_rule.separate_feet_laterally = false;
   gaps(old_rule, crossed_old, mapped_crossed_old);
+  // dynamic_stepping (default): planted feet, from the separated stance on
+  const double smallest_default =
+      gaps(im::ImitationParams{}, crossed_default, mapped_crossed_default);
+  EXPECT_EQ(crossed_default, 0);
+  EXPECT_GT(smallest_default, 0.05);
   std::cout << "smallest lateral sole gap " << smallest << " m; crossed frames " << crossed
             << " (mapped " << mapped_crossed << "), along the difference " << crossed_old << "\n";
   EXPECT_GT(mapped_crossed, 100);  // the input does cross them
   EXPECT_EQ(crossed, 0);
   EXPECT_GT(smallest, 0.05);  // NAO soles 5.3 cm wide (FSR), centres 10 cm apart at the hips
   EXPECT_GT(crossed_old, 100);
-  EXPECT_GT(floor_frames, 900);  // (both runs)
+  EXPECT_GT(floor_frames, 900);  // (all runs)
 }
 
 // hand_limit_in_single_support_only: on test_mocap.bvh (no single support; the second frame
@@ -345,8 +361,10 @@ TEST(ImitationPipeline, LegLevellingLimitsTheTrunkHeightSpeed) {
     return worst;
   };
   int compared = 0, compared_unlimited = 0;
-  im::ImitationParams levelled;  // touch-down at the foot speed limit: the larger step
-  levelled.gentle_touchdown = false;
+  // frame by frame (the lean of Eq. 2.12 moves the feet against the trunk; dynamic_stepping's
+  // pelvis shift does too, by design)
+  im::ImitationParams levelled = im::ImitationParams::frameByFrame();
+  levelled.gentle_touchdown = false;  // touch-down at the foot speed limit: the larger step
   const double speed = fastest(levelled, compared);
   im::ImitationParams unlimited = levelled;
   unlimited.leg_height_speed = 1.0;
@@ -367,7 +385,8 @@ TEST(ImitationPipeline, LegLevellingLimitsTheTrunkHeightSpeed) {
 // rule moved the wrong foot and 19 frames failed the check (held); following the foot that
 // missed leaves none.
 TEST(ImitationPipeline, TheFootThatMissedSetsTheSupportPlane) {
-  im::ImitationParams followed_rule;  // without the levelling, which also avoids these misses
+  // frame by frame, without the levelling, which also avoids these misses
+  im::ImitationParams followed_rule = im::ImitationParams::frameByFrame();
   followed_rule.keep_leg_height = false;
   followed_rule.retry_unstable = false;
   im::ImitationParams old_rule = followed_rule;
@@ -383,7 +402,19 @@ TEST(ImitationPipeline, TheFootThatMissedSetsTheSupportPlane) {
 
 TEST(ImitationPipeline, OneLegBalanceEntersAndLeavesSingleSupport) {
   const im::MocapRecording rec = oneLegBalance();
-  const ImitationRun run = imitate(rec);
+  // default (dynamic_stepping): lift-off once the CoM and its capture point are over the stance
+  // sole; the pelvis shift that brings the CoM there moves the planted feet against the trunk,
+  // so the feet are ~4 cm off the mapped targets (frame by frame: < 1.6 cm, with the lean)
+  const ImitationRun dynamic = imitate(rec);
+  print("one-leg (dynamic stepping)", dynamic.summary);
+  EXPECT_EQ(dynamic.summary.unstable_frames, 0u);
+  EXPECT_EQ(dynamic.summary.held_frames, 0u);
+  EXPECT_GE(dynamic.summary.single_support_frames, 70u);
+  EXPECT_EQ(dynamic.summary.support_changes, 2u);
+  EXPECT_LT(dynamic.summary.hand_err_cm, 1.4);
+  EXPECT_LT(dynamic.summary.foot_err_cm, 5.0);
+  const im::ImitationParams params = im::ImitationParams::frameByFrame();
+  const ImitationRun run = imitate(rec, params);
   print("one-leg", run.summary);
   EXPECT_EQ(run.summary.unstable_frames, 0u);
   EXPECT_EQ(run.summary.held_frames, 0u);
@@ -391,7 +422,6 @@ TEST(ImitationPipeline, OneLegBalanceEntersAndLeavesSingleSupport) {
   EXPECT_GE(run.summary.single_support_frames, 70u);
   EXPECT_EQ(run.summary.support_changes, 2u);
   size_t left_frames = 0;
-  const im::ImitationParams params;
   double previous_offset = 1.0;
   for (const im::FrameResult& f : run.frames) {
     EXPECT_NE(f.robot_support, im::SupportMode::Right);
@@ -604,12 +634,12 @@ TrunkTilt trunkTilt(const im::MocapRecording& recording, const im::ImitationPara
 TEST(ImitationPipeline, UprightTrunkKeepsTheTrunkLevelAndTheFeetPlanted) {
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
   if (!walk) GTEST_SKIP() << "shared recording not available";
-  im::ImitationParams upright;
+  im::ImitationParams upright = im::ImitationParams::frameByFrame();
   upright.upright_trunk = true;
   upright.trunk_tilt_speed = 0.0;  // vertical throughout (the default 0.5 rad/s leans in single
                                    // support)
   const TrunkTilt level = trunkTilt(*walk, upright);
-  const TrunkTilt seed_rule = trunkTilt(*walk, {});
+  const TrunkTilt seed_rule = trunkTilt(*walk, im::ImitationParams::frameByFrame());
   print("cmu walk, upright trunk", level.summary);
   for (const auto& [name, t] : {std::pair{"upright", &level}, std::pair{"default", &seed_rule}})
     std::cout << name << ": trunk tilt over the soles at most " << t->max_tilt_deg
@@ -628,7 +658,8 @@ TEST(ImitationPipeline, UprightTrunkKeepsTheTrunkLevelAndTheFeetPlanted) {
 // emitted frame stays stable (imitate() re-checks it); bad values are clear errors.
 TEST(ImitationPipeline, OffsetAccelerationLimitSmoothsTheCoMShift) {
   const im::MocapRecording balance = oneLegBalance();
-  im::ImitationParams params;
+  im::ImitationParams params =
+      im::ImitationParams::frameByFrame();  // dynamic_stepping overrides it
   params.upright_trunk = true;
   params.limit_offset_acceleration = true;
   const ImitationRun limited = imitate(balance, params);
@@ -654,7 +685,7 @@ TEST(ImitationPipeline, OffsetAccelerationLimitSmoothsTheCoMShift) {
   EXPECT_LE(with_limit, params.offset_acceleration * (1.0 + 1e-6) + 1e-6);
   EXPECT_GT(without, 5.0 * params.offset_acceleration);
   EXPECT_GT(limited.summary.single_support_frames, 20u);  // it still stands on one leg
-  im::ImitationParams bad;
+  im::ImitationParams bad = im::ImitationParams::frameByFrame();
   bad.limit_offset_acceleration = true;
   bad.offset_acceleration = 0.0;
   EXPECT_THROW(im::ImitationPipeline(robot().model, robot().semantic, robot().config, bad),
@@ -774,21 +805,30 @@ DynamicCheck dynamicCheck(const im::MocapRecording& recording, const im::Imitati
 }
 }  // namespace
 
-// dynamic_stepping (experimental, off by default): on the CMU walk the feet stay planted in
-// double support, the cart-table ZMP of the emitted CoM leaves the support polygon in far fewer
-// frames than with the seed's velocity limit (which reverses the offset within a frame: the ZMP
-// then leaves it by metres), a foot is lifted only with the CoM over the shrunk stance sole and
-// its capture point over the sole, the robot still steps, and every frame passes the
-// independent check (imitate()).
+// dynamic_stepping (default): on the CMU walk the feet stay planted in double support, the
+// cart-table ZMP of the emitted CoM leaves the support polygon in far fewer frames than with the
+// seed's velocity limit (frame by frame, which reverses the offset within a frame: the ZMP then
+// leaves it by metres). With a fast capture point (rate 1, where the robot steps during the
+// walk) a foot is lifted only with the CoM over the shrunk stance sole and its capture point
+// over the sole; at the default rate the walk's single supports are too short to lift a foot.
+// Every frame passes the independent check (imitate()).
 TEST(ImitationPipeline, DynamicSteppingKeepsTheZmpInsideTheSupport) {
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
   if (!walk) GTEST_SKIP() << "shared recording not available";
   im::ImitationParams params;
-  params.dynamic_stepping = true;
+  params.capture_point_rate = 1.0;
   const DynamicCheck dynamic = dynamicCheck(*walk, params);
-  const DynamicCheck seed_rule = dynamicCheck(*walk, {});
-  print("cmu walk, dynamic stepping", dynamic.run.summary);
-  for (const auto& [name, c] : {std::pair{"dynamic", &dynamic}, std::pair{"default", &seed_rule}})
+  const DynamicCheck slow = dynamicCheck(*walk, {});
+  const DynamicCheck seed_rule = dynamicCheck(*walk, im::ImitationParams::frameByFrame());
+  print("cmu walk, dynamic stepping at rate 1", dynamic.run.summary);
+  print("cmu walk, default (rate 0.25)", slow.run.summary);
+  EXPECT_EQ(slow.run.summary.unstable_frames, 0u);
+  EXPECT_EQ(slow.run.summary.held_frames, 0u);
+  EXPECT_EQ(slow.lift_offs, 0);
+  EXPECT_LT(slow.max_slide_m, 0.005);
+  EXPECT_LT(4 * slow.zmp_outside, seed_rule.zmp_outside);
+  for (const auto& [name, c] : {std::pair{"rate 1", &dynamic}, std::pair{"rate 0.25", &slow},
+                                std::pair{"frame by frame", &seed_rule}})
     std::cout << name << ": cart-table ZMP outside the support polygon by up to "
               << -1e2 * c->worst_zmp_m << " cm, " << c->zmp_outside << " of " << c->frames_checked
               << " frames more than 5 mm; " << c->lift_offs << " lift-offs, CoM at least "

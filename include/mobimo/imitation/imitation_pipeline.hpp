@@ -148,25 +148,32 @@ struct ImitationParams {
   /// point off the CoM projection (at 1/s^2 and 10 cm between the feet: 0.25 cm).
   bool limit_offset_acceleration = false;
   double offset_acceleration = 1.0;  ///< [1/s^2]
-  /// Experimental (default off; see docs/imitation.md "The CMU walk in the physics replay"):
+  /// Improvement (default on; false = the frame-by-frame variant, frameByFrame(), and the seed's):
   /// capture-point / ZMP-aware stepping. The feet are planted in double support and the pelvis
   /// shifts (as upright_trunk, whose trunk_tilt_speed applies). The CoM along the line between
   /// the feet is a linear inverted pendulum (omega = sqrt(g / z), z the CoM height from FK);
   /// instead of the quadratic velocity limit (Fig. 2.4) its zero-moment point is chosen so that
-  /// the capture point converges to the target at the pendulum's own rate, clamped into the
-  /// support polygon shrunk by `stability_margin` (both soles in double support, the stance
-  /// sole in single support). The robot lifts a foot only when the human stands on the other
-  /// and the CoM and its capture point lie over the stance sole (shrunk by the margin); in
-  /// single support the CoM goes to the stance sole's centre until the swing foot is down.
-  /// Why: the velocity limit lets the offset reverse from full speed within a frame; the
-  /// cart-table ZMP of the emitted CMU walk then leaves the double-support polygon by up to
-  /// 20 cm at every reversal, and the MuJoCo replay rocks from foot to foot and falls. The
-  /// limits here follow from the sole geometry and the CoM height, not from a tuned constant.
-  /// Overrides limit_offset_acceleration and early_single_support.
-  bool dynamic_stepping = false;
+  /// the capture point converges to the target at `capture_point_rate` times the pendulum's
+  /// rate, clamped into the support polygon shrunk by `stability_margin` (both soles in double
+  /// support, the stance sole in single support). The robot lifts a foot only when the human
+  /// stands on the other and the CoM and its capture point lie over the stance sole (shrunk by
+  /// the margin); in single support the CoM goes to the stance sole's centre until the swing
+  /// foot is down.
+  /// Why: the frame-by-frame variant lets the feet slide against each other in double support
+  /// (up to 10 cm per frame on the CMU walk) and lets the offset reverse from full speed within a
+  /// frame; the cart-table ZMP then leaves the support polygon by up to 20 cm and the MuJoCo
+  /// replay of the walk rocks from foot to foot and falls (frame 118). With this rule every
+  /// shared recording and the one-leg balance stay up in the replay; a walking human's single
+  /// supports (~0.4 s) are shorter than the CoM transfer, so the robot keeps its feet planted and
+  /// shifts its weight instead of stepping (docs/imitation.md). Overrides
+  /// limit_offset_acceleration and early_single_support.
+  bool dynamic_stepping = true;
   /// dynamic_stepping: the capture point converges to the target at this multiple of the
-  /// pendulum's own rate omega (1: xi_dot = -omega (xi - target)); > 0.
-  double capture_point_rate = 1.0;
+  /// pendulum's own rate omega (xi_dot = -rate omega (xi - target)); > 0. At 0.25 the CoM
+  /// transfer's time constant is ~0.65 s for the NAO (omega ~6.1 /s), longer than a walking
+  /// human's single support: the replays stay up for 0.15-0.35; at 0.5 and above the robot
+  /// starts steps during the CMU walk and falls.
+  double capture_point_rate = 0.25;
   int stabilization_passes = 3;  ///< retarget + foot IK rounds (the CoM moves with the legs)
   /// [rad] a human reference limb further than this from the configured robot T-pose limb turns
   /// the robot reference limb onto it (calibration on non-T-pose references, e.g. BVH rest
@@ -213,6 +220,15 @@ struct ImitationParams {
   /// before it is held.
   bool retry_unstable = true;
 
+  /// The improved variant before dynamic_stepping: the seed's frame-by-frame offset control
+  /// (Fig. 2.4 velocity limit, Eq. 2.12 lean) with every other improvement. Lower end-effector
+  /// errors against the mapped targets, but feet that slide in double support; the CMU walk
+  /// falls in the MuJoCo replay.
+  static ImitationParams frameByFrame() {
+    ImitationParams p;
+    p.dynamic_stepping = false;
+    return p;
+  }
   /// The seed's variant: every improvement above off (DLS feet, DLS-only arms, no clamp).
   static ImitationParams faithful() {
     ImitationParams p;

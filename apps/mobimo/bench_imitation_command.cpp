@@ -1,5 +1,6 @@
-// mobimo bench imitation: the imitation pipeline on every shared recording (improved and seed
-// variants) plus one fault-injected live run over loopback; the benchmark JSON.
+// mobimo bench imitation: the imitation pipeline on every shared recording (improved,
+// frame-by-frame and seed variants) plus one fault-injected live run over loopback; the issue's
+// benchmark JSON.
 #if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_IMITATE_COMMAND)
 #include "cli.hpp"
 #include "imitation_json.hpp"
@@ -304,10 +305,13 @@ int runBenchImitation(const BenchImitationOptions& o) {
         benchRecording(robot, im::ImitationParams{}, file, o.repeat, !o.no_floor);
     for (const auto& [key, value] : improved.items()) entry[key] = value;
     entry["variant"] = "improved";
+    entry["frame_by_frame"] =
+        benchRecording(robot, im::ImitationParams::frameByFrame(), file, o.repeat, false);
+    entry["frame_by_frame"]["variant"] = "frame_by_frame";
     entry["seed"] = benchRecording(robot, im::ImitationParams::faithful(), file, o.repeat, false);
     entry["seed"]["variant"] = "seed";
     ok = ok && entry["unstable_frames"] == 0 && entry["recheck_unstable_frames"] == 0 &&
-         entry["seed"]["unstable_frames"] == 0;
+         entry["frame_by_frame"]["unstable_frames"] == 0 && entry["seed"]["unstable_frames"] == 0;
     recordings.push_back(entry);
   }
   nlohmann::json out = {
@@ -317,10 +321,12 @@ int runBenchImitation(const BenchImitationOptions& o) {
       "and thread CPU time (cpu_*); one core";
   out["error_definitions"] = imitationSummaryJson(im::ImitationSummary{})["error_definitions"];
   out["error_definitions"]["variant"] =
-      "improved: ImitationParams{} (LM finish for arms, LM foot IK, workspace clamp, leg "
-      "levelling, the foot that missed sets the support plane, retry from the last stable legs, "
-      "gentle touch-down, early single-support entry, hand speed limit in single support only); "
-      "seed: ImitationParams::faithful()";
+      "improved: ImitationParams{} (capture-point stepping with planted feet, LM finish for "
+      "arms, LM foot IK, workspace clamp, leg levelling, the foot that missed sets the support "
+      "plane, retry from the last stable legs, gentle touch-down, hand speed limit in single "
+      "support only); frame_by_frame: ImitationParams::frameByFrame() (the same with the seed's "
+      "frame-by-frame offset control and Eq. 2.12 lean, early single-support entry); seed: "
+      "ImitationParams::faithful()";
   out["error_definitions"]["hand_floor_cm"] =
       "certified joint-limit floor of hand_err_cm: mean over frames and both arms of the "
       "distance from the mapped target to the nearest tip position over the arm's joint limits "
@@ -349,9 +355,12 @@ int runBenchImitation(const BenchImitationOptions& o) {
                 "cpu_mean", "cpu_p99", "cpu_max", "hand_cm", "floor_cm", "foot_cm", "hand_rch",
                 "unstab", "held");
     for (const nlohmann::json& r : out["recordings"])
-      for (const nlohmann::json* v : {&r, &r["seed"]})
+      for (const nlohmann::json* v : {&r, &r["frame_by_frame"], &r["seed"]})
         std::printf("%-28s %6d %8.3f %8.3f %8.3f %8.2f %8.2f %8.2f %8.2f %6d %6d\n",
-                    (r["file"].get<std::string>() + (v == &r ? "" : " (seed)")).c_str(),
+                    (r["file"].get<std::string>() + (v == &r                     ? ""
+                                                     : v == &r["frame_by_frame"] ? " (fbf)"
+                                                                                 : " (seed)"))
+                        .c_str(),
                     (*v)["frames"].get<int>(), (*v)["cpu_mean_ms"].get<double>(),
                     (*v)["cpu_p99_ms"].get<double>(), (*v)["cpu_max_ms"].get<double>(),
                     (*v)["hand_err_cm"].get<double>(), r.value("hand_floor_cm", -1.0),
@@ -374,8 +383,9 @@ void addBenchImitationCommand(CLI::App& app, Context& context) {
   auto options = std::make_shared<BenchImitationOptions>();
   CLI::App* cmd = bench->add_subcommand(
       "imitation",
-      "The imitation pipeline on every recording (.mvnx, .bvh) of a folder, improved and seed\n"
-      "variants, plus a live run over loopback with 20% loss, 10% reordering, 5% duplicates and\n"
+      "The imitation pipeline on every recording (.mvnx, .bvh) of a folder, improved,\n"
+      "frame-by-frame and seed variants, plus a live run over loopback with 20% loss, 10% "
+      "reordering, 5% duplicates and\n"
       "5% garbage. Per recording the `mobimo imitate --json` fields; exit 1 on an unstable frame.\n"
       "Example: mobimo bench imitation --json");
   cmd->add_option("--data", options->data,

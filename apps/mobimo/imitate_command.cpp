@@ -44,6 +44,8 @@ struct ImitateOptions {
   bool no_resume_blend = false;
   bool no_postprocess = false;
   bool faithful = false;
+  bool frame_by_frame = false;
+  double capture_point_rate = 0.25;
   bool no_keep_leg_height = false;
   bool no_retry = false;
   bool arm_branch_seeds = false;
@@ -271,6 +273,27 @@ void addImitateCommand(CLI::App& app, Context& context) {
                     "touch-down, single support only at offset 0/1, hand speed limit also while "
                     "the CoM shifts in double support, foot targets pushed apart along their "
                     "difference (see docs/imitation.md, Improvements)");
+  imitate->add_flag("--frame-by-frame", o->frame_by_frame,
+                    "improved variant with the seed's frame-by-frame offset control (Fig. 2.4 "
+                    "velocity limit, Eq. 2.12 lean) instead of the default capture-point stepping: "
+                    "smaller end-effector errors, but the feet slide against each other in double "
+                    "support and a walk falls in the physics replay (see docs/imitation.md)");
+  imitate
+      ->add_option("--capture-point-rate", o->capture_point_rate,
+                   "default stepping: the capture point converges at this multiple of the "
+                   "pendulum's rate; <= 0.35 keeps a walking NAO's feet planted (it steps when "
+                   "the human stands on one leg long enough), >= 0.5 steps with a walk and "
+                   "falls in the replay")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& value) {
+            try {
+              if (std::stod(value) > 0.0) return std::string();
+            } catch (const std::exception&) {
+            }
+            return "must be a number > 0, got '" + value + "'";
+          },
+          "> 0"));
   imitate->add_flag("--no-keep-leg-height", o->no_keep_leg_height,
                     "improved variant without the leg levelling (double-support feet height "
                     "follows the human's support foot at <= 5 cm/s; see docs/imitation.md)");
@@ -294,7 +317,11 @@ void addImitateCommand(CLI::App& app, Context& context) {
     const std::string config_path = o->config.empty() ? defaultConfigFor(o->robot) : o->config;
     const im::RobotImitationConfig config = im::loadRobotImitationConfig(config_path);
     im::ImitationParams params;
+    if (o->faithful && o->frame_by_frame)
+      throw InputError("imitate: --faithful and --frame-by-frame exclude each other");
     if (o->faithful) params = im::ImitationParams::faithful();
+    if (o->frame_by_frame) params = im::ImitationParams::frameByFrame();
+    params.capture_point_rate = o->capture_point_rate;
     params.postprocess = !o->no_postprocess;
     if (o->no_keep_leg_height) params.keep_leg_height = false;
     if (o->no_retry) params.retry_unstable = false;

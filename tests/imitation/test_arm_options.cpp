@@ -9,21 +9,14 @@
 #include <iostream>
 #include <optional>
 
+#include "nao_test_robot.hpp"
+
 namespace im = mobimo::imitation;
 namespace core = mobimo::core;
 
 namespace {
 
-const std::string kSource = MOBIMO_SOURCE_DIR;
-const std::string kShared = MOBIMO_SHARED_DIR;
-
-struct Robot {
-  core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  im::RobotImitationConfig config =
-      im::loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
-};
+using Robot = im::test::NaoTestRobot;
 
 struct ArmRun {
   im::ImitationSummary summary;
@@ -62,9 +55,7 @@ ArmRun run(const Robot& robot, const im::MocapRecording& recording,
 }
 
 std::optional<im::MocapRecording> shared(const std::string& name) {
-  const std::string path = kShared + "/data/mocap/" + name;
-  if (!std::filesystem::exists(path)) return std::nullopt;
-  return im::loadMocapFile(path);
+  return im::test::sharedRecording(name);
 }
 
 void print(const std::string& name, const ArmRun& r) {
@@ -79,7 +70,7 @@ void print(const std::string& name, const ArmRun& r) {
 TEST(ArmOptions, JointSpeedLimitHoldsOnTheCmuWalk) {
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
   if (!walk) GTEST_SKIP() << "shared recording not available";
-  const Robot robot;
+  const Robot& robot = im::test::naoTestRobot();
   im::ImitationParams limited;
   limited.limit_arm_joint_speed = true;
   const ArmRun free_run = run(robot, *walk, im::ImitationParams{});
@@ -97,7 +88,7 @@ TEST(ArmOptions, JointSpeedLimitHoldsOnTheCmuWalk) {
 TEST(ArmOptions, BranchSeedsBringTheHandsCloserOnTheCmuWalk) {
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
   if (!walk) GTEST_SKIP() << "shared recording not available";
-  const Robot robot;
+  const Robot& robot = im::test::naoTestRobot();
   im::ImitationParams seeded;
   seeded.arm_branch_seeds = true;
   const ArmRun local = run(robot, *walk, im::ImitationParams{});
@@ -109,7 +100,7 @@ TEST(ArmOptions, BranchSeedsBringTheHandsCloserOnTheCmuWalk) {
 }
 
 TEST(ArmOptions, BadSeedCountIsAClearError) {
-  const Robot robot;
+  const Robot& robot = im::test::naoTestRobot();
   im::ImitationParams bad;
   bad.arm_branch_seeds = true;
   bad.branch_seed_count = 0;

@@ -11,21 +11,14 @@
 #include <iostream>
 #include <optional>
 
+#include "nao_test_robot.hpp"
+
 namespace im = mobimo::imitation;
 namespace core = mobimo::core;
 
 namespace {
 
-const std::string kSource = MOBIMO_SOURCE_DIR;
-const std::string kShared = MOBIMO_SHARED_DIR;
-
-struct Robot {
-  core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  im::RobotImitationConfig config =
-      im::loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
-};
+using Robot = im::test::NaoTestRobot;
 
 struct HandFloor {
   double error_cm = 0.0;  ///< pipeline: mean over frames and both hands of |generated - mapped|
@@ -78,9 +71,7 @@ HandFloor handFloor(const Robot& robot, const im::MocapRecording& recording,
 }
 
 std::optional<im::MocapRecording> shared(const std::string& name) {
-  const std::string path = kShared + "/data/mocap/" + name;
-  if (!std::filesystem::exists(path)) return std::nullopt;
-  return im::loadMocapFile(path);
+  return im::test::sharedRecording(name);
 }
 
 }  // namespace
@@ -95,7 +86,7 @@ void print(const std::string& name, const HandFloor& improved, const HandFloor& 
 // error in both variants, and the improved variant's arm IK ends within 0.03 cm (mean) of the
 // nearest reachable points (the seed variant's DLS stops 0.14-0.31 cm short).
 TEST(HandFloor, TestMocapHandsEndAtTheJointLimitFloor) {
-  const Robot robot;
+  const Robot& robot = im::test::naoTestRobot();
   int recordings = 0;
   for (const char* name : {"test_mocap.mvnx", "test_mocap.bvh"}) {
     const std::optional<im::MocapRecording> recording = shared(name);
@@ -112,7 +103,7 @@ TEST(HandFloor, TestMocapHandsEndAtTheJointLimitFloor) {
 
 // The CMU walk, every third frame: the floor holds on every searched frame.
 TEST(HandFloor, CmuWalkHandsStayAboveTheJointLimitFloor) {
-  const Robot robot;
+  const Robot& robot = im::test::naoTestRobot();
   const std::optional<im::MocapRecording> recording = shared("cmu_131_01_walk.bvh");
   if (!recording) GTEST_SKIP() << "shared recording not available";
   const HandFloor improved = handFloor(robot, *recording, im::ImitationParams{}, 3);

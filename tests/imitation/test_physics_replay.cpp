@@ -22,23 +22,14 @@
 #include <vector>
 
 #include "mocap_test_support.hpp"
+#include "nao_test_robot.hpp"
 #include "one_leg_balance.hpp"
 
 namespace mobimo::imitation {
 namespace {
 
-const std::string kSource = MOBIMO_SOURCE_DIR;
-
-struct Robot {
-  core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  RobotImitationConfig config =
-      loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
-};
-const Robot& robot() {
-  static const Robot r;
-  return r;
+const test::NaoTestRobot& robot() {
+  return test::naoTestRobot();
 }
 
 struct Trajectory {

@@ -20,6 +20,7 @@
 #include <span>
 #include <sstream>
 
+#include "nao_test_robot.hpp"
 #include "one_leg_balance.hpp"
 
 namespace im = mobimo::imitation;
@@ -27,20 +28,11 @@ namespace core = mobimo::core;
 
 namespace {
 
-const std::string kSource = MOBIMO_SOURCE_DIR;
 const std::string kShared = MOBIMO_SHARED_DIR;
 
-struct Robot {
-  core::Model model = core::buildModelFromUrdfFile(kSource + "/models/nao.urdf");
-  core::SemanticDescription semantic =
-      core::loadSemanticDescriptionFor(kSource + "/models/nao.urdf");
-  im::RobotImitationConfig config =
-      im::loadRobotImitationConfig(kSource + "/config/robots/nao_imitation.yaml");
-};
-
+using Robot = im::test::NaoTestRobot;
 const Robot& robot() {
-  static const Robot r;
-  return r;
+  return im::test::naoTestRobot();
 }
 
 struct ImitationRun {
@@ -85,9 +77,7 @@ void print(const std::string& name, const im::ImitationSummary& s) {
 }
 
 std::optional<im::MocapRecording> shared(const std::string& name) {
-  const std::string path = kShared + "/data/mocap/" + name;
-  if (!std::filesystem::exists(path)) return std::nullopt;
-  return im::loadMocapFile(path);
+  return im::test::sharedRecording(name);
 }
 
 using mobimo::imitation::test::oneLegBalance;

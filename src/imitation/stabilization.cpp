@@ -135,10 +135,6 @@ FootRetarget translateDoubleSupport(const Eigen::Vector3d& com, const Eigen::Vec
   return out;
 }
 
-}  // namespace mobimo::imitation
-
-namespace mobimo::imitation {
-
 double capturePoint(const PendulumState& state, const double omega) {
   return state.position + state.velocity / omega;
 }

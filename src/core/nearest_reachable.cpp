@@ -12,7 +12,7 @@ namespace mobimo::core {
 Eigen::VectorXd tipLipschitzConstants(const Chain& chain) {
   const std::vector<ChainElement>& elements = chain.elements();
   const std::size_t count = elements.size();
-  // reach_after[k]: summed lengths of the offsets after element k's successor
+  // later_lengths[k]: summed lengths of the offsets from element k + 1 on (and the tip's)
   std::vector<double> later_lengths(count + 1, 0.0);
   for (std::size_t k = count; k-- > 0;) {
     const Eigen::Vector3d& next =

@@ -303,7 +303,7 @@ void addImitateCommand(CLI::App& app, Context& context) {
   imitate->add_flag("--arm-branch-seeds", o->arm_branch_seeds,
                     "when an arm's IK stops more than 5 mm from its target, also start it from "
                     "the 3 grid configurations whose hands lie nearest to the target and take "
-                    "a better branch (CMU walk: hands 1.53 -> 1.49 cm, certified floor 1.44; the "
+                    "a better branch (CMU walk: hands 1.51 -> 1.48 cm, certified floor 1.44; the "
                     "switch is a jump in joint space unless --limit-arm-joint-speed is given)");
   imitate->add_flag("--limit-arm-joint-speed", o->limit_arm_joint_speed,
                     "arm joints move at most at their URDF velocity limits (a trajectory a servo "

@@ -62,7 +62,7 @@ struct ImitationParams {
   /// (core::TipSeedTable, `branch_seed_samples` values per joint), and the arm takes that answer
   /// when it is at least `branch_gain` closer. A local solve stays in its branch: on the CMU walk
   /// the right arm hangs at its shoulder-pitch limit while the hand target rises beside the
-  /// shoulder (hands 1.53 cm against a certified joint-limit floor of 1.44; with the seeds 1.49).
+  /// shoulder (hands 1.51 cm against a certified joint-limit floor of 1.44; with the seeds 1.48).
   /// Off by default because the switch to the other branch is a jump in joint space (up to 60
   /// times a joint's URDF velocity limit in one frame); with `limit_arm_joint_speed` the switch
   /// takes several frames instead (docs/imitation.md has the numbers).

@@ -74,15 +74,12 @@ std::vector<std::string> recordingsIn(const std::string& dir) {
   return files;
 }
 
-// Figures of one pass that need more than the FrameResults: how fast the joints move against
-// their URDF velocity limits, and (optional, ~10 ms per hand and frame) the hands' certified
-// joint-limit floor, the mean over frames and both arms of the nearest reachable point's
-// distance to the mapped target (core::nearestReachablePosition): no pose does better.
+// The hands' certified joint-limit floor of one pass (optional, ~10 ms per hand and frame): the
+// mean over frames and both arms of the nearest reachable point's distance to the mapped target
+// (core::nearestReachablePosition); no pose does better.
 struct PassAnalysis {
-  bool floor = false;            ///< compute the hands' floor (in)
-  double hand_floor_cm = 0.0;    ///< mean certified lower bound [cm]
-  std::size_t speed_frames = 0;  ///< frames with a joint faster than its URDF limit
-  double max_speed_ratio = 0.0;  ///< max over frames and joints of |dq / dt| / limit
+  bool floor = false;          ///< compute the hands' floor (in)
+  double hand_floor_cm = 0.0;  ///< mean certified lower bound [cm]
 };
 
 // One pass over a recording; frames re-checked for stability from scratch by the caller.
@@ -116,8 +113,7 @@ std::vector<im::FrameResult> runOnce(const Robot& robot, const im::ImitationPara
   }
   core::NearestReachableParams floor_search;
   floor_search.tolerance = 2e-4;
-  Eigen::VectorXd previous_q;
-  double previous_time = 0.0, floor_sum = 0.0;
+  double floor_sum = 0.0;
   const auto step = [&](const im::MocapFrame& f) {
     results.push_back(pipeline.process(f));
     const Eigen::VectorXd& q = pipeline.configuration();
@@ -127,18 +123,6 @@ std::vector<im::FrameResult> runOnce(const Robot& robot, const im::ImitationPara
              .stable)
       ++recheck_failures;
     if (analysis == nullptr) return;
-    const double dt = f.time - previous_time;
-    if (previous_q.size() == q.size() && dt > 0.0) {
-      double ratio = 0.0;
-      for (Eigen::Index v = 0; v < q.size(); ++v)
-        if (robot.model.velocity_limits[v] > 0.0)
-          ratio =
-              std::max(ratio, std::abs(q[v] - previous_q[v]) / dt / robot.model.velocity_limits[v]);
-      if (ratio > 1.0) ++analysis->speed_frames;
-      analysis->max_speed_ratio = std::max(analysis->max_speed_ratio, ratio);
-    }
-    previous_q = q;
-    previous_time = f.time;
     for (std::size_t a = 0; a < arms.size(); ++a)
       floor_sum += core::nearestReachablePosition(arms[a], arm_data[a], arm_search[a],
                                                   pipeline.mappedTargets()[a], floor_search)
@@ -181,8 +165,6 @@ nlohmann::json benchRecording(const Robot& robot, const im::ImitationParams& par
   nlohmann::json out = imitationSummaryJson(im::summarize(merged, rate));
   out.erase("error_definitions");
   out["recheck_unstable_frames"] = recheck_failures;
-  out["joint_speed_violation_frames"] = analysis.speed_frames;
-  out["max_joint_speed_ratio"] = analysis.max_speed_ratio;
   if (floor) out["hand_floor_cm"] = analysis.hand_floor_cm;
   return out;
 }
@@ -331,10 +313,6 @@ int runBenchImitation(const BenchImitationOptions& o) {
       "certified joint-limit floor of hand_err_cm: mean over frames and both arms of the "
       "distance from the mapped target to the nearest tip position over the arm's joint limits "
       "(branch and bound, lower bounds within 0.02 cm); no pose does better";
-  out["error_definitions"]["joint_speed_violation_frames"] =
-      "frames in which a joint moves faster than its URDF velocity limit (|dq / dt| > limit)";
-  out["error_definitions"]["max_joint_speed_ratio"] =
-      "max over frames and joints of |dq / dt| / limit";
   if (!o.no_live) {
     // the largest MVNX recording (MXTP carries MVN segments)
     std::string mvnx;

@@ -96,6 +96,8 @@ nlohmann::json imitationSummaryJson(const im::ImitationSummary& s) {
           {"min_stability_margin_cm", s.min_stability_margin_cm},
           {"support_changes", s.support_changes},
           {"single_support_frames", s.single_support_frames},
+          {"joint_speed_violation_frames", s.joint_speed_violation_frames},
+          {"max_joint_speed_ratio", s.max_joint_speed_ratio},
           {"error_definitions",
            {{"hand_err_cm", "seed: |generated - mapped target|, mean over frames and both hands"},
             {"foot_err_cm", "seed: |generated - mapped target|, mean over frames and both feet"},
@@ -109,7 +111,11 @@ nlohmann::json imitationSummaryJson(const im::ImitationSummary& s) {
             {"foot_crossing_cm",
              "half the amount by which the mapped left sole is less than a sole width (SRDF "
              "rectangle) left of the right one: floor of foot_err_cm for soles that do not "
-             "overlap side by side"}}}};
+             "overlap side by side"},
+            {"joint_speed_violation_frames",
+             "frames in which a joint moves faster than its URDF velocity limit (|dq / dt| > "
+             "limit, against the previous output)"},
+            {"max_joint_speed_ratio", "max over frames and joints of |dq / dt| / limit"}}}};
 }
 
 namespace {

@@ -962,7 +962,8 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
   }
   if (params_.postprocess) postprocessTargets(dt);
   int iterations = 0;
-  q_frame_start_ = q_;
+  q_frame_start_ = q_;  // the previous output
+  const bool continues_output = !first_ik_frame_;
   for (size_t l = 0; l < kLimbCount; ++l) {
     const bool arm = !isLeg(static_cast<Limb>(l));
     iterations += solveLimb(l, arm ? params_.arm_ik : params_.leg_ik);
@@ -1005,6 +1006,12 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
     result.error[l] = (previous_tips_[l] - mapped_[l]).norm();
     result.reachable_error[l] = (previous_tips_[l] - reachable_[l]).norm();
   }
+  if (continues_output && dt > 0.0)
+    for (Eigen::Index v = 0; v < q_.size(); ++v)
+      if (model_.velocity_limits[v] > 0.0)
+        result.joint_speed_ratio =
+            std::max(result.joint_speed_ratio,
+                     std::abs(q_[v] - q_frame_start_[v]) / (model_.velocity_limits[v] * dt));
   result.ik_iterations = iterations;
   result.stabilization_ms = millisecondsSince(stabilization_start);
   result.total_ms = millisecondsSince(start);
@@ -1045,6 +1052,8 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
     if (f.held) ++s.held_frames;
     if (f.retries > 0) ++s.retried_frames;
     if (f.legs_held) ++s.legs_held_frames;
+    if (f.joint_speed_ratio > 1.0 + 1e-6) ++s.joint_speed_violation_frames;  // 1e-6: rounding
+    s.max_joint_speed_ratio = std::max(s.max_joint_speed_ratio, f.joint_speed_ratio);
     s.min_stability_margin_cm = std::min(s.min_stability_margin_cm, 100.0 * f.stability.margin_m);
     if (i > 0 && f.robot_support != frames[i - 1].robot_support) ++s.support_changes;
     if (f.robot_support != SupportMode::Double) ++s.single_support_frames;

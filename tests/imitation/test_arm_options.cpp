@@ -21,6 +21,8 @@ using Robot = im::test::NaoTestRobot;
 struct ArmRun {
   im::ImitationSummary summary;
   double max_arm_speed_ratio = 0.0;  ///< max over frames >= 2 and arm joints of |dq/dt| / limit
+  double max_speed_ratio = 0.0;      ///< the same over every joint
+  std::size_t speed_violation_frames = 0;
   int unstable = 0;
 };
 
@@ -42,11 +44,19 @@ ArmRun run(const Robot& robot, const im::MocapRecording& recording,
     frames.push_back(pipeline.process(frame));
     if (!frames.back().stability.stable) ++out.unstable;
     const Eigen::VectorXd& q = pipeline.configuration();
-    if (frames.size() >= 2)
+    if (frames.size() >= 2) {
+      const auto ratio = [&](Eigen::Index v) {
+        return std::abs(q[v] - previous[v]) / (frame.time - previous_time) /
+               robot.model.velocity_limits[v];
+      };
       for (const int v : arm_variables)
-        out.max_arm_speed_ratio = std::max(
-            out.max_arm_speed_ratio, std::abs(q[v] - previous[v]) / (frame.time - previous_time) /
-                                         robot.model.velocity_limits[v]);
+        out.max_arm_speed_ratio = std::max(out.max_arm_speed_ratio, ratio(v));
+      double frame_ratio = 0.0;
+      for (Eigen::Index v = 0; v < q.size(); ++v)
+        if (robot.model.velocity_limits[v] > 0.0) frame_ratio = std::max(frame_ratio, ratio(v));
+      out.max_speed_ratio = std::max(out.max_speed_ratio, frame_ratio);
+      out.speed_violation_frames += frame_ratio > 1.0 + 1e-6 ? 1 : 0;
+    }
     previous = q;
     previous_time = frame.time;
   }
@@ -78,6 +88,11 @@ TEST(ArmOptions, JointSpeedLimitHoldsOnTheCmuWalk) {
   print("default", free_run);
   print("limit_arm_joint_speed", limited_run);
   EXPECT_GT(free_run.max_arm_speed_ratio, 2.0);
+  // the summary's joint speeds (FrameResult::joint_speed_ratio) agree with the emitted frames
+  for (const ArmRun* r : {&free_run, &limited_run}) {
+    EXPECT_NEAR(r->summary.max_joint_speed_ratio, r->max_speed_ratio, 1e-6);
+    EXPECT_EQ(r->summary.joint_speed_violation_frames, r->speed_violation_frames);
+  }
   EXPECT_LE(limited_run.max_arm_speed_ratio, 1.0 + 1e-9);
   EXPECT_EQ(limited_run.unstable, 0);
   EXPECT_EQ(free_run.unstable, 0);

@@ -297,6 +297,9 @@ struct FrameResult {
   bool held = false;           ///< the frame failed the check; the last stable pose was emitted
   int retries = 0;             ///< stabilizations repeated from the last stable legs
   bool legs_held = false;      ///< passed only with the last stable feet (arms of this frame)
+  /// max over joints of |q - previous output| / (URDF velocity limit * dt): above 1 a servo
+  /// cannot follow the step within the frame; 0 on the first frame after start()
+  double joint_speed_ratio = 0.0;
 };
 
 class ImitationPipeline {
@@ -458,8 +461,10 @@ struct ImitationSummary {
   std::size_t retried_frames = 0;    ///< frames stabilized again from the last stable legs
   std::size_t legs_held_frames = 0;  ///< of those, frames that kept the last stable feet
   double min_stability_margin_cm = 0.0;
-  std::size_t support_changes = 0;        ///< robot support-mode changes
-  std::size_t single_support_frames = 0;  ///< robot frames in single support
+  std::size_t support_changes = 0;               ///< robot support-mode changes
+  std::size_t single_support_frames = 0;         ///< robot frames in single support
+  std::size_t joint_speed_violation_frames = 0;  ///< frames with joint_speed_ratio > 1 (+1e-6)
+  double max_joint_speed_ratio = 0.0;            ///< max FrameResult::joint_speed_ratio
 };
 ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_hz);
 

@@ -237,7 +237,9 @@ void addImitateCommand(CLI::App& app, Context& context) {
       "imitate",
       "Whole-body imitation of a motion-capture recording (MVNX, BVH) or a live MXTP stream:\n"
       "posture mapping, DLS IK, CoM offset control, support-mode FSM and foot retargeting\n"
-      "(seed Chapter 2); every emitted frame is checked for static stability.\n"
+      "(seed Chapter 2); by default the CoM moves as an inverted pendulum on planted feet and a\n"
+      "foot lifts only when the CoM and its capture point are over the other one (a walk stays\n"
+      "up in a physics replay). Every emitted frame is checked for static stability.\n"
       "Example: mobimo imitate walk.bvh --out traj.csv --report report.html --json");
   auto o = std::make_shared<ImitateOptions>();
   imitate->add_option("FILE", o->file, "recording (.mvnx, .bvh)");

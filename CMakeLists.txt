@@ -34,7 +34,7 @@ include(GNUInstallDirs)
 get_filename_component(MOBIMO_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
 
 # Modules, lowest first; each folder owns its CMakeLists.txt.
-set(MOBIMO_MODULES core collision scene imitation motor reach plan control assist bci)
+set(MOBIMO_MODULES core collision scene world imitation motor reach plan control nav manip assist bci)
 foreach(module IN LISTS MOBIMO_MODULES)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})

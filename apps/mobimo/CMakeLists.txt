@@ -17,7 +17,7 @@ foreach(module IN LISTS MOBIMO_MODULES)
   endif()
 endforeach()
 # Command groups whose file is present (a module may grow commands over time).
-foreach(group imitate motor plan bench_plan bench_imitation kb)
+foreach(group imitate motor plan bench_plan bench_imitation kb world nav manip bci executor)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}_command.cpp)
     string(TOUPPER ${group} group_upper)
     target_compile_definitions(mobimo PRIVATE MOBIMO_HAS_${group_upper}_COMMAND=1)

@@ -57,5 +57,20 @@ void addBenchImitationCommand(CLI::App& app, Context& context);  // `bench imita
 #if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_KB_COMMAND)
 void addKbCommand(CLI::App& app, Context& context);
 #endif
+#if defined(MOBIMO_HAS_WORLD) && defined(MOBIMO_HAS_WORLD_COMMAND)
+void addWorldCommand(CLI::App& app, Context& context);  // `world map|info`
+#endif
+#if defined(MOBIMO_HAS_NAV) && defined(MOBIMO_HAS_NAV_COMMAND)
+void addNavCommand(CLI::App& app, Context& context);  // `nav plan|run|bench`
+#endif
+#if defined(MOBIMO_HAS_MANIP) && defined(MOBIMO_HAS_MANIP_COMMAND)
+void addManipCommand(CLI::App& app, Context& context);  // `ptrm build|bench`, `manip run`
+#endif
+#if defined(MOBIMO_HAS_BCI) && defined(MOBIMO_HAS_BCI_COMMAND)
+void addBciCommand(CLI::App& app, Context& context);  // `bci info|synth|train|decode|bench|study`
+#endif
+#if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_EXECUTOR_COMMAND)
+void addExecutorCommand(CLI::App& app, Context& context);  // `assist experiment`, after `assist`
+#endif
 
 }  // namespace mobimo::cli

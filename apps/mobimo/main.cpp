@@ -39,6 +39,21 @@ int main(int argc, char** argv) {
 #if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_KB_COMMAND)
   mobimo::cli::addKbCommand(app, context);
 #endif
+#if defined(MOBIMO_HAS_WORLD) && defined(MOBIMO_HAS_WORLD_COMMAND)
+  mobimo::cli::addWorldCommand(app, context);
+#endif
+#if defined(MOBIMO_HAS_NAV) && defined(MOBIMO_HAS_NAV_COMMAND)
+  mobimo::cli::addNavCommand(app, context);
+#endif
+#if defined(MOBIMO_HAS_MANIP) && defined(MOBIMO_HAS_MANIP_COMMAND)
+  mobimo::cli::addManipCommand(app, context);
+#endif
+#if defined(MOBIMO_HAS_BCI) && defined(MOBIMO_HAS_BCI_COMMAND)
+  mobimo::cli::addBciCommand(app, context);
+#endif
+#if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_EXECUTOR_COMMAND)
+  mobimo::cli::addExecutorCommand(app, context);  // extends the `assist` group
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

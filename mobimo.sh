@@ -5,7 +5,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$here"
 build_dir="${MOBIMO_BUILD_DIR:-$here/build}"
 
-# Debian packages the project needs (ARCHITECTURE.md); checked with dpkg -s first.
+# Debian packages the project needs (docs/architecture.md); checked with dpkg -s first.
 packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeigen3-dev libfcl-dev
   libccd-dev libompl-dev libboost-dev libboost-serialization-dev libboost-filesystem-dev
   libboost-system-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev liburdfdom-headers-dev

@@ -1,4 +1,4 @@
-# Every dependency is a Debian package (see ARCHITECTURE.md).
+# Every dependency is a Debian package (see docs/architecture.md).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- NAO H25 V4.0, written by mobimo from design/facts/nao_h25_v4.md.
+<!-- NAO H25 V4.0, written by mobimo from Aldebaran's V4.0 numbers (docs/robots.md).
      Kinematics, limits and inertias: Aldebaran generated V40 URDF (ros-naoqi/nao_robot).
      Collision/visual geometry: mobimo primitives (boxes, cylinders, spheres) hugging the
      links; no meshes. Finger links are omitted. Total mass 5.19535 kg. -->

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- KUKA omniRob: omnidirectional base (planar x, y, theta joints) + LWR 4 arm + Schunk SDH,
-     written by mobimo from design/facts/omnirob.md. Collision/visual geometry: primitives
+     written by mobimo from the numbers in docs/robots.md. Collision/visual geometry: primitives
      (boxes, cylinders, spheres) hugging the links; no meshes. -->
 <robot name="omnirob">
   <material name="omnirob_base"><color rgba="0.6 0.6 0.65 1"/></material>

@@ -144,7 +144,7 @@ void addBenchPlanCommand(CLI::App& app, Context& context) {
       "plan",
       "Our tree planners against OMPL's RRTConnect, RRTstar, InformedRRTstar, BITstar on a "
       "scene (OMPL benchmark log)");
-  cmd->add_option("--scene", options->scene, "scene file (YAML, SCENES.md)")->required();
+  cmd->add_option("--scene", options->scene, "scene file (YAML, docs/scenes.md)")->required();
   cmd->add_option("--planners", options->planners,
                   "comma-separated: bi2rrtstar (improved, with shortcuts), bi2rrtstar_faithful "
                   "(seed Alg. 7-9 as the reference code), bi2rrtstar_noshortcut, birrtstar, "

@@ -129,7 +129,7 @@ void addPlanCommand(CLI::App& app, Context& context) {
   auto options = std::make_shared<PlanOptions>();
   CLI::App* cmd = app.add_subcommand(
       "plan", "Plan a (task-constrained) path on a scene with BI²RRT* or one of its variants");
-  cmd->add_option("--scene", options->scene, "scene file (YAML, SCENES.md)")->required();
+  cmd->add_option("--scene", options->scene, "scene file (YAML, docs/scenes.md)")->required();
   cmd->add_option("--planner", options->planner,
                   "bi2rrtstar | birrtstar | informed_rrtstar | rrtstar | rrt_connect | rrt");
   cmd->add_option("--time", options->time_s, "planning time [s]");

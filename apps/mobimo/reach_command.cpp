@@ -60,7 +60,7 @@ std::function<void(double)> progressBar() {
 }
 
 // Scene obstacles: the `obstacles` list of a scene YAML (box, sphere, cylinder), read without
-// a YAML library: one flow mapping per line, as in SCENES.md.
+// a YAML library: one flow mapping per line, as in docs/scenes.md.
 void addSceneObstacles(const std::string& path, collision::CollisionWorld& world) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the scene");

@@ -10,6 +10,6 @@ cmake -S "$source_dir/docs/examples/01_forward_kinematics" -B "$work/example" -G
 cmake --build "$work/example" >/dev/null
 out="$("$work/example/forward_kinematics")"
 echo "$out"
-# the zero-pose gripper position from facts/nao_h25_v4.md section 5
+# the zero-pose gripper position from Aldebaran's V4.0 numbers (docs/robots.md)
 echo "$out" | grep -Eq "r_gripper at q=0: +0.2187 +-0.113 +0.08787" || { echo "unexpected output"; exit 1; }
 echo "1 passed, 0 failed"

@@ -1,6 +1,6 @@
 #pragma once
 // Shared helpers of the IK tests: the LWR arm (models/omnirob.urdf when present, else a URDF
-// string built from design/facts/omnirob.md), the NAO right arm, seeded random configurations.
+// string built from the LWR 4 numbers of docs/robots.md), the NAO right arm, seeded random configurations.
 #include <mobimo/core/chain.hpp>
 #include <mobimo/core/ik.hpp>
 #include <mobimo/core/model.hpp>

@@ -50,7 +50,7 @@ TEST(CoreModels, OmnirobModel) {
   const std::vector<std::string> expected = {
       "base_x",      "base_y",      "base_theta",  "lwr_joint_1", "lwr_joint_2",
       "lwr_joint_3", "lwr_joint_4", "lwr_joint_5", "lwr_joint_6", "lwr_joint_7"};
-  EXPECT_EQ(model.variable_names, expected);  // SCENES.md: config vectors use this order
+  EXPECT_EQ(model.variable_names, expected);  // docs/scenes.md: config vectors use this order
   EXPECT_EQ(model.variable_types[0], mobimo::core::JointType::Prismatic);
   EXPECT_EQ(model.variable_types[2], mobimo::core::JointType::Revolute);
   EXPECT_NEAR(model.total_mass, 270.0 + 15.0 + 1.95, 1e-9);

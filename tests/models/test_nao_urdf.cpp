@@ -1,4 +1,4 @@
-// models/nao.urdf against design/facts/nao_h25_v4.md, read with urdfdom and KDL (not mobimo core).
+// models/nao.urdf against Aldebaran's NAO V4.0 numbers (docs/robots.md), read with urdfdom and KDL (not mobimo core).
 #include <gtest/gtest.h>
 
 #include <kdl/chain.hpp>
@@ -23,7 +23,7 @@ struct JointFact {
   double lower, upper, effort, velocity;
 };
 
-// facts/nao_h25_v4.md section 1, copied row by row.
+// Aldebaran's NAO V4.0 joint table (docs/robots.md), copied row by row.
 const std::vector<JointFact> kJoints = {
     {"HeadYaw", "torso", "Neck", 0, 0, 0.1265, 0, 0, 1, -2.08567, 2.08567, 1.547, 8.26797},
     {"HeadPitch", "Neck", "Head", 0, 0, 0, 0, 1, 0, -0.671952, 0.514872, 1.532, 7.19407},

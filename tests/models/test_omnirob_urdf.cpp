@@ -1,4 +1,4 @@
-// models/omnirob.urdf against design/facts/omnirob.md and SCENES.md, read with urdfdom and KDL.
+// models/omnirob.urdf against the numbers of docs/robots.md and docs/scenes.md, read with urdfdom and KDL.
 #include <gtest/gtest.h>
 
 #include <kdl/chain.hpp>
@@ -21,7 +21,7 @@ struct LwrJointFact {
   double lower, upper, velocity;
 };
 
-// facts/omnirob.md, "LWR 4 joints"
+// the LWR 4 joint table (docs/robots.md)
 const std::vector<LwrJointFact> kLwr = {
     {0, 0, 0.1105, 0, -2.9670, 2.9670, 1.9634},
     {0, 0, 0.1915, kHalfPi, -2.0943, 2.0943, 1.9634},
@@ -36,7 +36,7 @@ TEST(OmnirobUrdf, NamesFromScenesMd) {
   const auto model = loadUrdf("omnirob.urdf");
   EXPECT_EQ(model->getName(), "omnirob");
   EXPECT_EQ(model->getRoot()->name, "world");
-  // SCENES.md: the joint order of the URDF is the order of a scene's config vector
+  // docs/scenes.md: the joint order of the URDF is the order of a scene's config vector
   const std::vector<std::string> expected = {
       "base_x",      "base_y",      "base_theta",  "lwr_joint_1", "lwr_joint_2",
       "lwr_joint_3", "lwr_joint_4", "lwr_joint_5", "lwr_joint_6", "lwr_joint_7"};

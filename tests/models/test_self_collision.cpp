@@ -209,7 +209,7 @@ TEST(SelfCollision, OmnirobFreeAtZero) {
 }
 
 TEST(SelfCollision, OmnirobFreeAtSceneStart) {
-  // the start configuration of the SCENES.md example: arm bent over the base
+  // the start configuration of the docs/scenes.md example: arm bent over the base
   SelfCollision omnirob("omnirob");
   expectCollisionFree(omnirob, {{"lwr_joint_2", 0.5}, {"lwr_joint_4", -1.2}, {"lwr_joint_6", 0.6}},
                       "omnirob scene start");

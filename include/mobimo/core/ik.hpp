@@ -146,7 +146,7 @@ enum class DlsMode {
   ToTolerance,      ///< stop at the tolerances, at most max_iterations steps
 };
 
-/// Parameters of solveDls; defaults are the seed's arm settings (ALGORITHMS.md section 1).
+/// Parameters of solveDls; defaults are the seed's arm settings (docs/algorithms.md §1).
 struct DlsParams {
   DlsMode mode = DlsMode::FixedIterations;
   int max_iterations = 30;
@@ -194,7 +194,7 @@ IkResult dlsStep(const Chain& chain, ChainData& data, IkWorkspace& ws, const IkT
 // ---------------------------------------------------------------------------------------------
 // Eq. 3.7-3.16: weighted DLS, variable damping, null-space joint-limit task
 
-/// Parameters of the weighted DLS controller and solver; defaults from ALGORITHMS.md section 2.
+/// Parameters of the weighted DLS controller and solver; defaults from docs/algorithms.md §2.
 struct WeightedDlsParams {
   double max_damping = 0.04;                 ///< lambda_max of Eq. 3.9
   double manipulability_threshold = 0.0008;  ///< epsilon of Eq. 3.9 (on sqrt(det(Jw Jw^T)))

@@ -33,7 +33,7 @@
 
 namespace mobimo::imitation {
 
-/// Parameters with the seed's values (ALGORITHMS.md section 1) as defaults.
+/// Parameters with the seed's values (docs/algorithms.md §1) as defaults.
 struct ImitationParams {
   core::DlsParams arm_ik = core::DlsParams::arm();              ///< 30 fixed iterations
   core::DlsParams leg_ik = core::DlsParams::leg();              ///< 5 fixed iterations (mapping)

@@ -44,7 +44,7 @@ enum class RrtVariant { Rrt, RrtStar, InformedRrtStar, BiRrtStar, RrtConnect, Bi
 const char* toString(RrtVariant variant);
 std::optional<RrtVariant> rrtVariantFromString(const std::string& name);
 
-/// Feature flags and numbers; defaults are the seed author's planner (ALGORITHMS.md 4, facts).
+/// Feature flags and numbers; defaults are the seed author's planner (docs/algorithms.md §4, docs/robots.md).
 struct Bi2RrtStarParams {
   bool bidirectional = true;  ///< two trees, greedy connect, tree swap (Alg. 7 lines 20-32)
   bool informed = true;       ///< two informed ellipsoids after the first solution (Alg. 8)

@@ -49,7 +49,7 @@ struct StepRule {
 /// Parse "legs=0.2,arms=0.3" (or a bare number for every joint). Throws std::invalid_argument.
 std::vector<StepRule> parseStepSpec(const std::string& spec);
 
-/// Parameters of the map build (Alg. 3). Defaults follow ALGORITHMS.md section 3.
+/// Parameters of the map build (Alg. 3). Defaults follow docs/algorithms.md §3.
 struct BuildParams {
   std::string root, tip;  ///< chain root and tip links
   ReachMode mode = ReachMode::Arm;

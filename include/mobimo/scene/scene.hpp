@@ -1,5 +1,5 @@
 #pragma once
-// Scene files (YAML, format of SCENES.md): robot, world obstacles, attached objects, start and goal
+// Scene files (YAML, format in docs/scenes.md): robot, world obstacles, attached objects, start and goal
 // (configuration or end-effector pose) and an optional task constraint.
 //
 //   scene::Scene s = scene::loadScene("scenes/plan/liquid_transport.yaml");
@@ -47,7 +47,7 @@ struct Endpoint {
   std::optional<core::Transform> ee_pose;  ///< world pose of task.ee_link
 };
 
-/// Task constraint of SCENES.md (seed Eqs. 5.5-5.6).
+/// Task constraint of docs/scenes.md (seed Eqs. 5.5-5.6).
 struct ConstraintSpec {
   bool frame_is_start = true;  ///< task frame = end-effector pose at the start
   core::Transform frame;       ///< task frame (world) when frame_is_start is false

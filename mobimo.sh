@@ -12,7 +12,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeig
   liboctomap-dev libnanoflann-dev libhdf5-dev nlohmann-json3-dev libpugixml-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev libsqlite3-dev curl libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
-  libmujoco-dev libqhull-dev libedf-dev libtorch-dev clang-format)
+  libmujoco-dev libqhull-dev libedf-dev libtorch-dev clang-format nodejs npm chromium)
 
 usage() {
   cat <<'TXT'
@@ -44,6 +44,17 @@ setup() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 }
 
+# The browser front end's packages (web/package-lock.json, from the npm registry); no browser
+# download: the tests drive Debian's chromium.
+web_setup() {
+  [ -f web/package-lock.json ] || return 0
+  if [ ! -f web/node_modules/.package-lock.json ] ||
+    [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
+    echo "mobimo setup: npm ci in web/" >&2
+    (cd web && npm ci --no-audit --no-fund --loglevel=error) >&2
+  fi
+}
+
 build() {
   local werror="${MOBIMO_WERROR:-ON}"
   if [ ! -f "$build_dir/build.ninja" ]; then
@@ -61,15 +72,15 @@ needs_build() {
 cmd="${1:-help}"
 shift || true
 case "$cmd" in
-  setup) setup ;;
-  build) setup; build ;;
+  setup) setup; web_setup ;;
+  build) setup; web_setup; build ;;
   run) needs_build && { setup; build; }; exec "$build_dir/bin/mobimo" "$@" ;;
   test)
-    setup; build
+    setup; web_setup; build
     ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "$@"
     ;;
   demo)
-    setup; build
+    setup; web_setup; build
     m="$build_dir/bin/mobimo"
     echo "== mobimo model info models/nao.urdf"; "$m" model info models/nao.urdf
     echo "== mobimo model info models/omnirob.urdf"; "$m" model info models/omnirob.urdf

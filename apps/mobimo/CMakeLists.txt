@@ -23,5 +23,7 @@ foreach(group imitate motor plan bench_plan bench_imitation kb world nav manip b
     target_compile_definitions(mobimo PRIVATE MOBIMO_HAS_${group_upper}_COMMAND=1)
   endif()
 endforeach()
+# The bundled browser front end (web/, built by the `web` target) that `kb serve` serves at /.
+target_compile_definitions(mobimo PRIVATE MOBIMO_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 mobimo_set_warnings(mobimo)
 install(TARGETS mobimo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

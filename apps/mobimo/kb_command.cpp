@@ -52,6 +52,12 @@ struct KbArgs {
   std::string out;
   bool json = false;
   bool menu = true;
+#ifdef MOBIMO_WEB_DIR
+  std::string web = MOBIMO_WEB_DIR;  // the build's bundle of web/
+#else
+  std::string web;
+#endif
+  std::string models = "models";
   std::vector<int> menu_objects;  // bench: generated problem sizes for the goal-menu runs
 };
 
@@ -122,6 +128,15 @@ void runServe(const KbArgs& args, Context& context) {
   options.token = token;
   options.domain_text = domain_text;
   options.menu = args.menu;
+  if (!args.web.empty()) {
+    if (std::filesystem::is_regular_file(std::filesystem::path(args.web) / "index.html"))
+      options.web_root = args.web;
+    else
+      std::cerr << "mobimo kb: no browser front end in '" << args.web
+                << "' (build it with ./mobimo.sh build); serving the API only" << std::endl;
+  }
+  if (!args.models.empty() && std::filesystem::is_directory(args.models))
+    options.models_root = args.models;
   assist::KbServer server(kb, options);
   server.start();
   if (args.menu && server.menu() == nullptr) {
@@ -144,6 +159,9 @@ void runServe(const KbArgs& args, Context& context) {
   if (server.wsPort() >= 0)
     std::cerr << " and ws://" << args.bind << ":" << server.wsPort() << "/changes";
   std::cerr << "; SIGINT or SIGTERM stops" << std::endl;
+  if (!options.web_root.empty())
+    std::cerr << "mobimo kb: the assistant screen is http://" << args.bind << ":" << server.port()
+              << "/#token=TOKEN (arrows, Enter, Backspace, Space)" << std::endl;
 
   const int received = stop_signals.wait();
   std::cerr << "mobimo kb: " << (received == SIGINT ? "SIGINT" : "SIGTERM")
@@ -367,6 +385,11 @@ void addKbCommand(CLI::App& app, Context& context) {
   serve->add_flag("--menu,!--no-menu", args->menu,
                   "serve the goal menu (GET /menu, POST /menu/command {\"command\":\"select\"});\n"
                   "each write updates it before the reply; on by default");
+  serve->add_option("--web", args->web,
+                    "folder of the bundled browser front end, served at / (the assistant screen)")
+      ->capture_default_str();
+  serve->add_option("--models", args->models, "robot models served under /models/ for the 3-D view")
+      ->capture_default_str();
   serve->add_flag("--json", args->json,
                   "print one JSON object {port, ws_port, revision, objects, menu} once serving");
   serve->callback([args, &context] { runServe(*args, context); });

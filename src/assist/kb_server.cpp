@@ -5,7 +5,10 @@
 
 #include <atomic>
 #include <charconv>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -211,9 +214,40 @@ struct KbServer::Impl {
     });
   }
 
+  // A static file of the front end; 404 when the build did not produce it.
+  static void serveFile(httplib::Response& res, const std::filesystem::path& file,
+                        const char* mime) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) {
+      replyError(res, 404, "the browser front end is not built (" + file.filename().string() +
+                               " missing); build it with ./mobimo.sh build");
+      return;
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    res.status = 200;
+    res.set_content(text.str(), mime);
+  }
+
+  void staticRoutes() {
+    // set_mount_point serves files read-only and refuses paths that leave the folder
+    if (!options.web_root.empty() &&
+        !http.set_mount_point("/web", (std::filesystem::path(options.web_root) / "web").string()))
+      throw std::runtime_error("web front end folder '" + options.web_root + "/web' is missing");
+    if (!options.models_root.empty() && !http.set_mount_point("/models", options.models_root))
+      throw std::runtime_error("models folder '" + options.models_root + "' is missing");
+  }
+
   void routes() {
+    staticRoutes();
     menuRoutes();
-    http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
+    http.Get("/", [this](const httplib::Request& req, httplib::Response& res) {
+      // a browser asks for HTML: the assistant screen; every other client gets the JSON summary
+      if (!options.web_root.empty() &&
+          req.get_header_value("Accept").find("text/html") != std::string::npos) {
+        serveFile(res, std::filesystem::path(options.web_root) / "index.html", "text/html");
+        return;
+      }
       guarded(res, [&] {
         reply(res, 200,
               {{"service", "mobimo knowledge base"},

@@ -29,6 +29,11 @@ struct KbServerOptions {
   /// menu endpoints answer 404 with the reason.
   bool menu = false;
   MenuServiceOptions menu_options;
+  /// The browser front end (web/, bundled by the build): GET / with `Accept: text/html` serves
+  /// its index.html, /web/... its assets. Empty: no front end (GET / answers JSON only).
+  std::string web_root;
+  /// Robot descriptions served read-only under /models/ for the 3-D view. Empty: none.
+  std::string models_root;
 };
 
 class KbServer {

@@ -1,0 +1,12 @@
+# The browser front end in a real browser: Debian's Chromium driven by playwright-core.
+# Skipped (CTest SKIPPED, exit 77) when Node.js, web/node_modules or Chromium is missing.
+find_program(MOBIMO_NODE node)
+if(NOT MOBIMO_NODE)
+  set(MOBIMO_NODE node)
+endif()
+add_test(NAME web_assistant_screen
+  COMMAND ${MOBIMO_NODE} ${CMAKE_SOURCE_DIR}/web/tests/assistant.test.mjs
+          --mobimo $<TARGET_FILE:mobimo> --web ${CMAKE_BINARY_DIR}/web
+          --artifacts ${CMAKE_BINARY_DIR}/web-artifacts
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(web_assistant_screen PROPERTIES LABELS web SKIP_RETURN_CODE 77 TIMEOUT 240)

@@ -1,0 +1,22 @@
+// Bundles the front end into one folder the server serves: node build.mjs [--out DIR]
+import { build } from 'esbuild';
+import { copyFileSync, mkdirSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const outIndex = process.argv.indexOf('--out');
+const out = resolve(outIndex > 0 ? process.argv[outIndex + 1] : join(here, 'dist'));
+mkdirSync(join(out, 'web'), { recursive: true });
+await build({
+  entryPoints: [join(here, 'src', 'assistant.js')],
+  bundle: true,
+  minify: true,
+  format: 'iife',
+  target: ['chrome110'],
+  outfile: join(out, 'web', 'assistant.js'),
+  logLevel: 'warning',
+});
+copyFileSync(join(here, 'src', 'index.html'), join(out, 'index.html'));
+copyFileSync(join(here, 'src', 'style.css'), join(out, 'web', 'style.css'));
+console.error(`mobimo web: bundled into ${out}`);

@@ -1,0 +1,143 @@
+// The 3-D view: the household and the omniRob (three.js; the robot from models/omnirob.urdf through
+// urdf-loader), moved live by pose events; objects follow the knowledge base.
+import * as THREE from 'three';
+import URDFLoader from 'urdf-loader';
+import { layoutHousehold } from './layout.js';
+
+const COLORS = { red: 0xd62828, white: 0xf0f0f0, yellow: 0xffd400, green: 0x2a9d3f, blue: 0x2b6cd6 };
+const TYPE_SIZE = {
+  table: [1.2, 0.8, 0.72], shelf: [0.4, 1.0, 1.6], flowerbed: [1.5, 1.0, 0.2], person: [0.4, 0.4, 1.7],
+};
+
+export class View3d {
+  constructor(container, { modelsUrl = 'models/' } = {}) {
+    this.container = container;
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0x101418);
+    this.camera = new THREE.PerspectiveCamera(50, 1, 0.05, 200);
+    this.camera.up.set(0, 0, 1);
+    this.renderer = null;
+    try {
+      this.renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+    } catch (error) {
+      container.textContent = `No 3-D view: WebGL is not available (${error.message}).`;
+      return;
+    }
+    container.append(this.renderer.domElement);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404040, 2.0));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+    sun.position.set(5, -5, 10);
+    this.scene.add(sun);
+    this.meshes = new Map();  // object name -> THREE.Object3D
+    this.roomGroup = new THREE.Group();
+    this.scene.add(this.roomGroup);
+    this.robot = null;
+    this.robotPose = [0, 0, 0];
+    this.frames = [];
+    const loader = new URDFLoader();
+    loader.load(`${modelsUrl}omnirob.urdf`, (robot) => {
+      this.robot = robot;
+      this.scene.add(robot);
+      this.applyRobotPose();
+    }, undefined, (error) => { this.robotError = String(error); });
+    this.resize();
+    window.addEventListener('resize', () => this.resize());
+    const loop = (t) => {
+      this.frames.push(t);
+      while (this.frames.length && t - this.frames[0] > 2000) this.frames.shift();
+      this.renderer.render(this.scene, this.camera);
+      requestAnimationFrame(loop);
+    };
+    requestAnimationFrame(loop);
+  }
+
+  resize() {
+    if (!this.renderer) return;
+    const w = Math.max(this.container.clientWidth, 320);
+    const h = Math.max(this.container.clientHeight, 240);
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  /** Frames per second over the last two seconds. */
+  fps() {
+    if (this.frames.length < 2) return 0;
+    return ((this.frames.length - 1) * 1000) / (this.frames[this.frames.length - 1] - this.frames[0]);
+  }
+
+  /** The robot's base pose (x, y, theta), e.g. from the executor's pose events. */
+  setRobotPose(x, y, theta) {
+    this.robotPose = [x, y, theta];
+    this.applyRobotPose();
+  }
+
+  applyRobotPose() {
+    if (!this.robot) return;
+    const [x, y, theta] = this.robotPose;
+    this.robot.setJointValue('base_x', x);
+    this.robot.setJointValue('base_y', y);
+    this.robot.setJointValue('base_theta', theta);
+  }
+
+  robotJoint(name) {
+    return this.robot && this.robot.joints[name] ? this.robot.joints[name].angle : null;
+  }
+
+  /** The knowledge base's objects (GET /objects): rebuild what changed. */
+  setObjects(objects) {
+    if (!this.renderer) return;
+    const { rooms, positions } = layoutHousehold(objects);
+    this.roomGroup.clear();
+    for (const room of rooms) {
+      const floor = new THREE.Mesh(new THREE.PlaneGeometry(room.size, room.size),
+        new THREE.MeshLambertMaterial({ color: 0x2a3038 }));
+      floor.position.set(room.origin[0] + room.size / 2, room.origin[1] + room.size / 2, 0);
+      floor.name = `room:${room.name}`;
+      this.roomGroup.add(floor);
+    }
+    const seen = new Set();
+    for (const o of objects) {
+      if (o.type === 'robot') {
+        const p = positions.get(o.name);
+        const pose = o.properties && o.properties.pose;
+        if (p && !this.poseEventsSeen) this.setRobotPose(p[0], p[1], Array.isArray(pose) && pose.length >= 3 ? pose[2] : 0);
+        continue;
+      }
+      const p = positions.get(o.name);
+      if (!p) continue;
+      seen.add(o.name);
+      let mesh = this.meshes.get(o.name);
+      const color = COLORS[o.attributes && o.attributes.color] ?? 0x9aa5b1;
+      if (!mesh) {
+        const size = TYPE_SIZE[o.type] || [0.08, 0.08, 0.16];
+        mesh = new THREE.Mesh(new THREE.BoxGeometry(...size), new THREE.MeshLambertMaterial({ color }));
+        mesh.userData.height = size[2];
+        mesh.name = o.name;
+        this.scene.add(mesh);
+        this.meshes.set(o.name, mesh);
+      }
+      mesh.material.color.setHex(color);
+      mesh.position.set(p[0], p[1], p[2] + mesh.userData.height / 2);
+    }
+    for (const [name, mesh] of this.meshes) {
+      if (!seen.has(name)) { this.scene.remove(mesh); this.meshes.delete(name); }
+    }
+    this.frameAll(rooms);
+  }
+
+  frameAll(rooms) {
+    if (!rooms.length) { this.camera.position.set(-4, -6, 5); this.camera.lookAt(0, 0, 0); return; }
+    const xs = rooms.map((r) => r.origin[0]);
+    const cx = (Math.min(...xs) + Math.max(...xs) + rooms[0].size) / 2;
+    const span = Math.max(...xs) - Math.min(...xs) + rooms[0].size;
+    this.camera.position.set(cx, -span * 0.55, span * 0.55);
+    this.camera.lookAt(cx, rooms[0].size / 2, 0);
+  }
+
+  /** Where an object is drawn (its centre), for tests and tooltips. */
+  objectPosition(name) {
+    const mesh = this.meshes.get(name);
+    return mesh ? [mesh.position.x, mesh.position.y, mesh.position.z] : null;
+  }
+}

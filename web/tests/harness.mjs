@@ -1,0 +1,86 @@
+// Test harness for the browser front end: a knowledge-base server of our own (mobimo kb serve on a
+// free port, fresh database), Debian's Chromium through playwright-core, and small assertions.
+// Exit code 77 tells CTest the test was skipped (a missing tool), anything else non-zero failed.
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+
+export const SKIP = 77;
+
+export function parseArgs(argv) {
+  const args = {};
+  for (let i = 2; i < argv.length; i += 2) args[argv[i].replace(/^--/, '')] = argv[i + 1];
+  return args;
+}
+
+export function skip(reason) {
+  console.log(`SKIPPED: ${reason}`);
+  process.exit(SKIP);
+}
+
+export function check(condition, message) {
+  if (!condition) throw new Error(`check failed: ${message}`);
+  console.log(`ok - ${message}`);
+}
+
+export const CHROMIUM = process.env.MOBIMO_CHROMIUM || '/usr/bin/chromium';
+
+export async function loadPlaywright() {
+  try {
+    return await import('playwright-core');
+  } catch {
+    return skip('playwright-core is not installed (run ./mobimo.sh setup: npm ci in web/)');
+  }
+}
+
+export async function launchChromium(playwright) {
+  if (!existsSync(CHROMIUM)) skip(`${CHROMIUM} missing (run ./mobimo.sh setup: Debian chromium)`);
+  return playwright.chromium.launch({
+    executablePath: CHROMIUM,
+    headless: true,
+    // The machine has no network and no GPU: no background connections, WebGL on SwiftShader.
+    args: ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--use-angle=swiftshader',
+      '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
+  });
+}
+
+/** Starts `mobimo kb serve` on free ports with a fresh database; resolves to {port, ws_port, stop}. */
+export async function startServer({ mobimo, web, problem, token }) {
+  const dir = mkdtempSync(join(tmpdir(), 'mobimo-web-'));
+  const child = spawn(mobimo, ['kb', 'serve', '--db', join(dir, 'kb.sqlite'), '--port', '0',
+    '--token', token, '--problem', problem, '--web', web, '--json'], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let stderr = '';
+  child.stderr.on('data', (d) => { stderr += d; });
+  const ready = await new Promise((resolve, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error(`kb serve did not start: ${stderr}`)), 30000);
+    child.stdout.on('data', (d) => {
+      out += d;
+      try { const j = JSON.parse(out); clearTimeout(timer); resolve(j); } catch { /* incomplete */ }
+    });
+    child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`kb serve exited ${code}: ${stderr}`)); });
+  });
+  return {
+    ...ready,
+    stderr: () => stderr,
+    stop: async () => {
+      const exited = new Promise((resolve) => child.once('exit', resolve));
+      child.kill('SIGTERM');
+      await exited;
+      rmSync(dir, { recursive: true, force: true });
+    },
+  };
+}
+
+export function ensureDir(dir) { mkdirSync(dir, { recursive: true }); return dir; }
+
+export async function http(port, method, path, { token, body } = {}) {
+  const headers = { Accept: 'application/json' };
+  if (token) headers.Authorization = `Bearer ${token}`;
+  if (body !== undefined) headers['Content-Type'] = 'application/json';
+  const r = await fetch(`http://127.0.0.1:${port}${path}`, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
+  const text = await r.text();
+  return { status: r.status, json: text ? JSON.parse(text) : null };
+}

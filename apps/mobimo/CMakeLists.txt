@@ -17,12 +17,16 @@ foreach(module IN LISTS MOBIMO_MODULES)
   endif()
 endforeach()
 # Command groups whose file is present (a module may grow commands over time).
-foreach(group imitate motor plan bench_plan bench_imitation kb world nav manip bci executor)
+foreach(group imitate motor plan bench_plan bench_imitation kb world nav manip bci executor view)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}_command.cpp)
     string(TOUPPER ${group} group_upper)
     target_compile_definitions(mobimo PRIVATE MOBIMO_HAS_${group_upper}_COMMAND=1)
   endif()
 endforeach()
+# `mobimo view` serves its page with cpp-httplib (as the knowledge base server does).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MOBIMO_CLI_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(mobimo PRIVATE PkgConfig::MOBIMO_CLI_HTTPLIB)
 # The bundled browser front end (web/, built by the `web` target) that `kb serve` serves at /.
 target_compile_definitions(mobimo PRIVATE MOBIMO_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 mobimo_set_warnings(mobimo)

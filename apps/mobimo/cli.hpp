@@ -69,6 +69,9 @@ void addManipCommand(CLI::App& app, Context& context);  // `ptrm build|bench`, `
 #if defined(MOBIMO_HAS_BCI) && defined(MOBIMO_HAS_BCI_COMMAND)
 void addBciCommand(CLI::App& app, Context& context);  // `bci info|synth|train|decode|bench|study`
 #endif
+#if defined(MOBIMO_HAS_PLAN) && defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_VIEW_COMMAND)
+void addViewCommand(CLI::App& app, Context& context);  // `view FILE`: outputs in 3-D in the browser
+#endif
 #if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_EXECUTOR_COMMAND)
 void addExecutorCommand(CLI::App& app, Context& context);  // `assist experiment`, after `assist`
 #endif

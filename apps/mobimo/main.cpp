@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
 #if defined(MOBIMO_HAS_BCI) && defined(MOBIMO_HAS_BCI_COMMAND)
   mobimo::cli::addBciCommand(app, context);
 #endif
+#if defined(MOBIMO_HAS_PLAN) && defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_VIEW_COMMAND)
+  mobimo::cli::addViewCommand(app, context);
+#endif
 #if defined(MOBIMO_HAS_ASSIST) && defined(MOBIMO_HAS_EXECUTOR_COMMAND)
   mobimo::cli::addExecutorCommand(app, context);  // extends the `assist` group
 #endif

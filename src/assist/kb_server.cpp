@@ -5,9 +5,11 @@
 
 #include <atomic>
 #include <charconv>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -99,6 +101,12 @@ struct KbServer::Impl {
   std::atomic<bool> stopping{false};
   bool started = false;
   bool stopped = false;
+  // Events from clients (the BCI training screen's cues and actions): sequence-numbered, the
+  // newest kEventCapacity kept for GET /events?since=.
+  static constexpr std::size_t kEventCapacity = 10000;
+  std::mutex events_mutex;
+  std::deque<json> events;
+  std::int64_t event_sequence = 0;
 
   Impl(KnowledgeBase& knowledge_base, KbServerOptions server_options)
       : kb(knowledge_base), options(std::move(server_options)) {}
@@ -236,10 +244,47 @@ struct KbServer::Impl {
       throw std::runtime_error("web front end folder '" + options.web_root + "/web' is missing");
     if (!options.models_root.empty() && !http.set_mount_point("/models", options.models_root))
       throw std::runtime_error("models folder '" + options.models_root + "' is missing");
+    if (!options.web_root.empty())
+      http.Get("/training", [this](const httplib::Request&, httplib::Response& res) {
+        serveFile(res, std::filesystem::path(options.web_root) / "training.html", "text/html");
+      });
+  }
+
+  void eventRoutes() {
+    http.Post("/events", [this](const httplib::Request& req, httplib::Response& res) {
+      if (!authorized(req, res)) return;
+      guarded(res, [&] {
+        json event = parseBody(req);
+        if (!event.is_object() || !event.contains("type") || !event["type"].is_string())
+          throw KbError(KbError::Kind::BadRequest, "an event is a JSON object with a string 'type'");
+        const std::lock_guard lock(events_mutex);
+        event["sequence"] = ++event_sequence;
+        events.push_back(event);
+        if (events.size() > kEventCapacity) events.pop_front();
+        reply(res, 201, {{"sequence", event_sequence}});
+      });
+    });
+    http.Get("/events", [this](const httplib::Request& req, httplib::Response& res) {
+      guarded(res, [&] {
+        std::int64_t since = 0;
+        if (req.has_param("since")) {
+          const std::string text = req.get_param_value("since");
+          const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), since);
+          if (ec != std::errc() || end != text.data() + text.size() || since < 0)
+            throw KbError(KbError::Kind::BadRequest, "since must be a sequence number >= 0");
+        }
+        const std::lock_guard lock(events_mutex);
+        json list = json::array();
+        for (const json& e : events)
+          if (e["sequence"].get<std::int64_t>() > since) list.push_back(e);
+        reply(res, 200, {{"sequence", event_sequence}, {"events", list}});
+      });
+    });
   }
 
   void routes() {
     staticRoutes();
+    eventRoutes();
     menuRoutes();
     http.Get("/", [this](const httplib::Request& req, httplib::Response& res) {
       // a browser asks for HTML: the assistant screen; every other client gets the JSON summary

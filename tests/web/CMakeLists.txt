@@ -10,3 +10,10 @@ add_test(NAME web_assistant_screen
           --artifacts ${CMAKE_BINARY_DIR}/web-artifacts
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(web_assistant_screen PROPERTIES LABELS web SKIP_RETURN_CODE 77 TIMEOUT 240)
+add_test(NAME web_viewers
+  COMMAND ${MOBIMO_NODE} ${CMAKE_SOURCE_DIR}/web/tests/viewer.test.mjs
+          --mobimo $<TARGET_FILE:mobimo> --web ${CMAKE_BINARY_DIR}/web
+          --artifacts ${CMAKE_BINARY_DIR}/web-artifacts
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(web_viewers PROPERTIES LABELS web SKIP_RETURN_CODE 77 TIMEOUT 300
+  ENVIRONMENT "MOBIMO_SHARED_DIR=${MOBIMO_SHARED_DIR}")

@@ -122,6 +122,21 @@ try {
         figures.fps_s1 = await page.evaluate(() => window.mobimo.view3d.fps());
         await page.screenshot({ path: join(artifacts, 'assistant-3d.png') });
         check(errors.length === 0, `no page errors (${errors.join('; ')})`);
+        // the BCI training paradigm: cue and action events reach the server, in order
+        for (const errorRate of [0, 1]) {
+          const training = await browser.newPage();
+          const before = (await http(server.port, 'GET', '/events')).json.sequence;
+          await training.goto(`http://127.0.0.1:${server.port}/training?trials=6&error=${errorRate}&seed=3&scale=0.01#token=${token}`);
+          const plan = await training.evaluate(() => window.mobimoTraining.done);
+          const events = (await http(server.port, 'GET', `/events?since=${before}`)).json.events;
+          check(events.length === 12 && events.every((e, i) => e.type === (i % 2 ? 'action' : 'cue')),
+            `training (error rate ${errorRate}): 6 cues and 6 actions reached the server in order`);
+          check(plan.every((t) => t.correct === (errorRate === 0)) &&
+            events.filter((e) => e.type === 'action').every((e) => e.correct === (errorRate === 0)),
+            `training (error rate ${errorRate}): every action ${errorRate === 0 ? 'follows' : 'differs from'} its cue`);
+          check(plan.every((t) => t.task_s >= 1 && t.task_s <= 7), 'training: every mental task lasts 1-7 s');
+          await training.close();
+        }
       }
       await page.close();
     } finally {

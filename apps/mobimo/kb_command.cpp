@@ -385,8 +385,9 @@ void addKbCommand(CLI::App& app, Context& context) {
   serve->add_flag("--menu,!--no-menu", args->menu,
                   "serve the goal menu (GET /menu, POST /menu/command {\"command\":\"select\"});\n"
                   "each write updates it before the reply; on by default");
-  serve->add_option("--web", args->web,
-                    "folder of the bundled browser front end, served at / (the assistant screen)")
+  serve
+      ->add_option("--web", args->web,
+                   "folder of the bundled browser front end, served at / (the assistant screen)")
       ->capture_default_str();
   serve->add_option("--models", args->models, "robot models served under /models/ for the 3-D view")
       ->capture_default_str();

@@ -4,9 +4,8 @@
 // (path.json) on the omniRob in its scene with the task-constraint deviation. The kinematics
 // (FK, CoM, support polygon, constraint deviation) is mobimo's own, computed here once; the page
 // only draws it, so what it shows is what the library computed.
-#include <httplib.h>
-
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +19,9 @@
 #include "mobimo/imitation/mocap_frame.hpp"
 #include "mobimo/plan/task_constraint.hpp"
 #include "mobimo/scene/scene.hpp"
+
+// after Eigen: httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen's products
+#include <httplib.h>
 
 namespace mobimo::cli {
 namespace {
@@ -52,7 +54,9 @@ json matrixJson(const core::Transform& t) {
   return m;
 }
 
-json pointJson(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+json pointJson(const Eigen::Vector3d& p) {
+  return {p.x(), p.y(), p.z()};
+}
 
 std::vector<std::string> splitCsv(const std::string& line) {
   std::vector<std::string> cells;
@@ -85,7 +89,8 @@ json trajectoryView(const ViewOptions& o) {
   if (!std::getline(in, line)) throw InputError(o.file + ":1: empty file, expected a CSV header");
   const std::vector<std::string> header = splitCsv(line);
   if (header.empty() || header[0] != "time")
-    throw InputError(o.file + ":1: the header must start with 'time' (a trajectory CSV of imitate)");
+    throw InputError(o.file +
+                     ":1: the header must start with 'time' (a trajectory CSV of imitate)");
   std::vector<std::pair<int, std::string>> columns;  // variable, joint name
   for (std::size_t c = 1; c < header.size(); ++c) {
     const auto variable = model.findVariable(header[c]);
@@ -146,10 +151,10 @@ json trajectoryView(const ViewOptions& o) {
               {"support_mode", support.size() >= 2 ? "double" : "single"},
               {"com", {stability.com.x(), stability.com.y()}},
               {"stable", stability.stable},
+              {"margin_m", stability.margin_m},
               {"links", links}};
     if (human && !human->frames.empty()) {
-      while (human_k + 1 < human->frames.size() && human->frames[human_k + 1].time <= t)
-        ++human_k;
+      while (human_k + 1 < human->frames.size() && human->frames[human_k + 1].time <= t) ++human_k;
       // the human at the robot's scale, 0.6 m to its left, feet on the floor
       const imitation::MocapFrame& h = human->frames[human_k];
       double h_lo = 1e9, h_hi = -1e9;
@@ -158,8 +163,8 @@ json trajectoryView(const ViewOptions& o) {
         h_hi = std::max(h_hi, s.position.z());
       }
       const double scale = 0.55 / std::max(0.5, h_hi - h_lo);
-      const Eigen::Vector3d pelvis = h.segments.empty() ? Eigen::Vector3d::Zero()
-                                                        : h.segments[0].position;
+      const Eigen::Vector3d pelvis =
+          h.segments.empty() ? Eigen::Vector3d::Zero() : h.segments[0].position;
       json points = json::array();
       for (const auto& s : h.segments)
         points.push_back(pointJson(Eigen::Vector3d((s.position.x() - pelvis.x()) * scale,
@@ -190,11 +195,10 @@ json trajectoryView(const ViewOptions& o) {
         bones.push_back({human->metadata.segment_parents[i], static_cast<int>(i)});
     view["human_bones"] = bones;
   }
-  json deviation_lines = json::array();
-  json stable_margin = json::array();
-  for (const auto& f : frames) stable_margin.push_back(f["stable"].get<bool>() ? 0.0 : 1.0);
-  view["plot"] = {{"title", "unstable frames (1)"},
-                  {"lines", {{{"label", "unstable"}, {"values", stable_margin}}}}};
+  json margins = json::array();
+  for (const auto& f : frames) margins.push_back(f["margin_m"]);
+  view["plot"] = {{"title", "CoM projection inside the support polygon [m] (< 0: outside)"},
+                  {"lines", {{{"label", "margin"}, {"values", margins}}}}};
   return view;
 }
 
@@ -207,9 +211,14 @@ json shapeJson(const collision::Shape& shape, const core::Transform& pose) {
     j["type"] = "sphere";
     j["radius"] = s->radius;
   } else if (const auto* c = std::get_if<collision::Cylinder>(&shape)) {
-    j = {{"matrix", matrixJson(pose)}, {"type", "cylinder"}, {"radius", c->radius}, {"length", c->length}};
+    j = {{"matrix", matrixJson(pose)},
+         {"type", "cylinder"},
+         {"radius", c->radius},
+         {"length", c->length}};
   } else if (const auto* k = std::get_if<collision::Capsule>(&shape)) {
-    j = {{"matrix", matrixJson(pose)}, {"type", "capsule"}, {"radius", k->radius},
+    j = {{"matrix", matrixJson(pose)},
+         {"type", "capsule"},
+         {"radius", k->radius},
          {"length", k->length + 2 * k->radius}};
   } else {
     j["type"] = "unsupported";
@@ -245,7 +254,8 @@ json pathView(const ViewOptions& o) {
                         Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
                            .toRotationMatrix();
     for (int i = 0; i < 6; ++i) {
-      c.t_cc[static_cast<std::size_t>(i)] = file["t_cc"][static_cast<std::size_t>(i)].get<int>() != 0;
+      c.t_cc[static_cast<std::size_t>(i)] =
+          file["t_cc"][static_cast<std::size_t>(i)].get<int>() != 0;
       c.lower[i] = file["bounds"][static_cast<std::size_t>(i)][0].get<double>();
       c.upper[i] = file["bounds"][static_cast<std::size_t>(i)][1].get<double>();
     }
@@ -273,13 +283,17 @@ json pathView(const ViewOptions& o) {
     for (int k = 0; k < steps; ++k, t += 0.1) {
       const Eigen::VectorXd q =
           i + 1 < waypoints.size()
-              ? Eigen::VectorXd(waypoints[i] + (waypoints[i + 1] - waypoints[i]) * (double(k) / steps))
+              ? Eigen::VectorXd(waypoints[i] +
+                                (waypoints[i + 1] - waypoints[i]) * (double(k) / steps))
               : waypoints[i];
       core::forwardKinematics(model, data, q);
       const core::Transform ee_pose = core::framePose(model, data, ee);
       json joints = json::object();
-      for (int v = 0; v < model.nq; ++v) joints[model.variable_names[static_cast<std::size_t>(v)]] = q[v];
-      json f = {{"time", t}, {"joints", joints}, {"links", {{s.ee_link, pointJson(ee_pose.translation)}}}};
+      for (int v = 0; v < model.nq; ++v)
+        joints[model.variable_names[static_cast<std::size_t>(v)]] = q[v];
+      json f = {{"time", t},
+                {"joints", joints},
+                {"links", {{s.ee_link, pointJson(ee_pose.translation)}}}};
       if (constraint) {
         const core::Vector6d dx = plan::taskDisplacement(constraint->frame, ee_pose);
         f["deviation"] = plan::constraintViolation(*constraint, dx);
@@ -313,7 +327,8 @@ json buildView(ViewOptions& o) {
   if (fs::is_directory(o.file)) throw InputError(o.file + ": is a directory, expected a file");
   if (!fs::exists(o.file)) throw InputError(o.file + ": no such file");
   std::string ext = fs::path(o.file).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (ext == ".csv") {
     if (o.robot.empty()) o.robot = "models/nao.urdf";
     return trajectoryView(o);
@@ -366,7 +381,8 @@ void addViewCommand(CLI::App& app, Context& context) {
   view->add_option("--robot", o->robot, "URDF of a trajectory (default models/nao.urdf)");
   view->add_option("--recording", o->recording, "the MVNX/BVH recording of a trajectory");
   view->add_option("--scene", o->scene, "the scene of a path");
-  view->add_option("--port", o->port, "HTTP port (0: any free port, printed on stderr)")->capture_default_str();
+  view->add_option("--port", o->port, "HTTP port (0: any free port, printed on stderr)")
+      ->capture_default_str();
   view->add_option("--bind", o->bind, "address to listen on")->capture_default_str();
   view->add_option("--web", o->web, "folder of the bundled front end")->capture_default_str();
   view->add_option("--models", o->models, "robot models served to the page")->capture_default_str();

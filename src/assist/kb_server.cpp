@@ -227,8 +227,9 @@ struct KbServer::Impl {
                         const char* mime) {
     std::ifstream in(file, std::ios::binary);
     if (!in) {
-      replyError(res, 404, "the browser front end is not built (" + file.filename().string() +
-                               " missing); build it with ./mobimo.sh build");
+      replyError(res, 404,
+                 "the browser front end is not built (" + file.filename().string() +
+                     " missing); build it with ./mobimo.sh build");
       return;
     }
     std::ostringstream text;
@@ -256,7 +257,8 @@ struct KbServer::Impl {
       guarded(res, [&] {
         json event = parseBody(req);
         if (!event.is_object() || !event.contains("type") || !event["type"].is_string())
-          throw KbError(KbError::Kind::BadRequest, "an event is a JSON object with a string 'type'");
+          throw KbError(KbError::Kind::BadRequest,
+                        "an event is a JSON object with a string 'type'");
         const std::lock_guard lock(events_mutex);
         event["sequence"] = ++event_sequence;
         events.push_back(event);

@@ -8,22 +8,17 @@ cd "$root"
 # The patterns are assembled from pieces so that this file does not match itself.
 design='\.\./shared/''design'
 machine='(^|[[:space:]("`'"'"'=:])/(w''ork|h''ome|r''oot)/'
+binary_globs=(':!*.png' ':!*.jpg' ':!*.h5' ':!*.bin' ':!*.stl' ':!*.dae' ':!*.pgm' ':!*.bt' ':!*.gz')
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
-  files=$(git ls-files)
+  hits=$(git grep -n -I -E -e "$design" -e "$machine" -- . "${binary_globs[@]}" || true)
 else
-  files=$(find . -path ./build -prune -o -path './build-*' -prune -o -path ./node_modules -prune \
-    -o -type f -print | sed 's#^\./##')
+  hits=$(grep -rnI -E -e "$design" -e "$machine" --exclude-dir=build --exclude-dir='build-*' \
+    --exclude-dir=node_modules --exclude-dir=.git . || true)
 fi
-status=0
-while IFS= read -r file; do
-  [ -f "$file" ] || continue
-  case "$file" in *.png|*.jpg|*.h5|*.bin|*.stl|*.dae|*.pgm|*.bt|*.gz) continue ;; esac
-  if hits=$(grep -n -E -e "$design" -e "$machine" -- "$file" 2>/dev/null); then
-    while IFS= read -r hit; do
-      echo "$file:$hit: points outside the repository (write it into docs/ instead)" >&2
-    done <<<"$hits"
-    status=1
-  fi
-done <<<"$files"
-[ "$status" -eq 0 ] && echo "self-contained: no tracked file points at the design notes or a machine path"
-exit "$status"
+if [ -n "$hits" ]; then
+  while IFS= read -r hit; do
+    echo "$hit: points outside the repository (write it into docs/ instead)" >&2
+  done <<<"$hits"
+  exit 1
+fi
+echo "self-contained: no tracked file points at the design notes or a machine path"

@@ -1,0 +1,1 @@
+mobimo_add_module_tests(control LIBS mobimo::control)

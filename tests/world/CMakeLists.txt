@@ -1,0 +1,1 @@
+mobimo_add_module_tests(world LIBS mobimo::world)

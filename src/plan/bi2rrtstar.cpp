@@ -760,6 +760,15 @@ bool Bi2RrtStar::hasSolution() const {
   return impl_ && impl_->best >= 0;
 }
 
+std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> Bi2RrtStar::treeEdges(int tree) const {
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> edges;
+  if (!impl_ || tree < 0 || tree > 1) return edges;
+  const auto& nodes = impl_->trees[static_cast<std::size_t>(tree)].nodes;
+  for (const Node& n : nodes)
+    if (n.parent >= 0) edges.emplace_back(nodes[static_cast<std::size_t>(n.parent)].q, n.q);
+  return edges;
+}
+
 std::vector<Eigen::VectorXd> Bi2RrtStar::path() const {
   if (!hasSolution()) return {};
   if (impl_->short_cost < impl_->best_cost) return impl_->short_path;

@@ -127,6 +127,9 @@ class Bi2RrtStar {
   std::vector<Eigen::VectorXd> path() const;
   const PlannerStatistics& statistics() const;
   const Bi2RrtStarParams& params() const { return params_; }
+  /// Edges (parent state, child state) of tree 0 (rooted at the start) or 1 (at the goal; empty
+  /// for unidirectional variants), for pictures. Empty before setup.
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> treeEdges(int tree) const;
 
  private:
   struct Impl;

@@ -1,0 +1,1 @@
+mobimo_add_module_tests(nav LIBS mobimo::nav)

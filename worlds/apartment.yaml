@@ -46,7 +46,7 @@ doors:
 # Furniture frames sit on the floor at the footprint centre, x towards the front.
 furniture:
   - {name: dining-table, type: table, room: kitchen, pose: [3.5, 11, 0], size: [1.6, 0.9, 0.75]}
-  - {name: couch-table, type: table, room: living-room, pose: [11, 11.5, 0], size: [1.2, 0.6, 0.45]}
+  - {name: couch-table, type: table, room: living-room, pose: [11.5, 11.5, 0], size: [1.2, 0.6, 0.45]}
   - {name: couch, type: couch, room: living-room, pose: [11, 13.3, -1.5707963], size: [0.8, 2.2, 0.8]}
   # the two shelves of Fig. 6.7, open towards the room (x), boards at 0.4, 0.8 and 1.2 m
   - {name: shelf-left, type: shelf, room: pantry, pose: [0.45, 16, 0], size: [0.4, 1.0, 1.6], boards: [0.4, 0.8, 1.2]}
@@ -55,7 +55,7 @@ furniture:
   - {name: flowerbed, type: flowerbed, room: garden, pose: [5, 3, 0], size: [3.0, 1.0, 0.3]}
 
 persons:
-  - {name: me, room: living-room, pose: [10.2, 12.75, -1.5707963], seated: true}
+  - {name: me, room: living-room, pose: [10.1, 12.75, -1.5707963], seated: true}
   - {name: friend, room: garden, pose: [12, 4, -1.5707963], seated: false}
 
 robot:
@@ -84,11 +84,11 @@ objects:
   - {name: g3, type: glass, on: dining-table, xy: [3.8, 11.2], shape: beer-mug, geometry: {type: cylinder, radius: 0.045, length: 0.15}}
   - {name: v1, type: vase, on: dining-table, xy: [4.1, 11.0], color: white, geometry: {type: cylinder, radius: 0.06, length: 0.25}}
   # couch table (living room)
-  - {name: b5, type: bottle, on: couch-table, xy: [10.55, 11.5], content: lemonade, fill: 0.8, geometry: {type: cylinder, radius: 0.04, length: 0.28}}
-  - {name: c2, type: cup, on: couch-table, xy: [10.85, 11.35], color: green, geometry: {type: cylinder, radius: 0.04, length: 0.1}}
-  - {name: g4, type: glass, on: couch-table, xy: [11.1, 11.65], shape: white-wine-glass, content: white-wine, fill: 0.5, geometry: {type: cylinder, radius: 0.035, length: 0.18}}
-  - {name: g5, type: glass, on: couch-table, xy: [11.4, 11.35], shape: balloon, content: water, fill: 0.5, geometry: {type: cylinder, radius: 0.045, length: 0.17}}
-  - {name: v3, type: vase, on: couch-table, xy: [11.45, 11.65], color: red, geometry: {type: cylinder, radius: 0.06, length: 0.25}}
+  - {name: b5, type: bottle, on: couch-table, xy: [11.05, 11.5], content: lemonade, fill: 0.8, geometry: {type: cylinder, radius: 0.04, length: 0.28}}
+  - {name: c2, type: cup, on: couch-table, xy: [11.35, 11.35], color: green, geometry: {type: cylinder, radius: 0.04, length: 0.1}}
+  - {name: g4, type: glass, on: couch-table, xy: [11.60, 11.65], shape: white-wine-glass, content: white-wine, fill: 0.5, geometry: {type: cylinder, radius: 0.035, length: 0.18}}
+  - {name: g5, type: glass, on: couch-table, xy: [11.90, 11.35], shape: balloon, content: water, fill: 0.5, geometry: {type: cylinder, radius: 0.045, length: 0.17}}
+  - {name: v3, type: vase, on: couch-table, xy: [11.95, 11.65], color: red, geometry: {type: cylinder, radius: 0.06, length: 0.25}}
   # shelves (pantry)
   - {name: b3, type: bottle, on: shelf-left, surface: board2, xy: [0.5, 15.8], content: beer, fill: 0.9, geometry: {type: cylinder, radius: 0.04, length: 0.28}}
   - {name: c3, type: cup, on: shelf-left, surface: board2, xy: [0.5, 16.2], color: blue, content: orange-juice, fill: 0.6, geometry: {type: cylinder, radius: 0.04, length: 0.1}}

@@ -200,7 +200,8 @@ const char* toString(ApproachPurpose p) {
 
 reach::StanceParams ApproachParams::defaultStance() {
   reach::StanceParams p;
-  p.roll_pitch_tolerance = 0.2;
+  // generous: the refinement (exact IK onto the 6-D pose) closes what the stored pose misses
+  p.roll_pitch_tolerance = 0.3;
   p.refine = true;
   p.scene = true;
   return p;
@@ -220,11 +221,14 @@ double objectRadius(const world::Object& o) {
   return 0.05;
 }
 
-// Free placements of `held` on the surfaces of `f`, nearest each surface's centre first.
+// Free placements of `held` on the surfaces of `f` for a tool pointing along `phi`: the ones
+// nearest the edge the robot works from first (the centre of a deep table is out of reach).
 std::vector<Eigen::Vector3d> dropSpots(const world::WorldState& state, const world::Furniture& f,
-                                       const world::Object& held, const ApproachParams& params) {
+                                       const world::Object& held, double phi,
+                                       const ApproachParams& params) {
   const world::WorldDescription& w = state.description();
   const double r = objectRadius(held);
+  const Eigen::Vector2d toward(std::cos(phi), std::sin(phi));
   std::vector<Eigen::Vector3d> spots;
   for (const world::SupportSurface& s : f.surfaces) {
     std::vector<std::pair<double, Eigen::Vector3d>> free;
@@ -232,6 +236,7 @@ std::vector<Eigen::Vector3d> dropSpots(const world::WorldState& state, const wor
     const double hy = s.size.y() / 2 - r - params.drop_margin;
     if (hx < 0 || hy < 0) continue;
     constexpr double kStep = 0.05;
+    const Eigen::Vector3d centre = f.toWorld({s.center.x(), s.center.y(), 0.0});
     for (double lx = -hx; lx <= hx + 1e-9; lx += kStep)
       for (double ly = -hy; ly <= hy + 1e-9; ly += kStep) {
         const Eigen::Vector3d p = f.toWorld({s.center.x() + lx, s.center.y() + ly, 0.0});
@@ -242,8 +247,12 @@ std::vector<Eigen::Vector3d> dropSpots(const world::WorldState& state, const wor
           clear = (o.position.head<2>() - p.head<2>()).norm() >
                   r + objectRadius(w.objects[i]) + params.drop_margin;
         }
+        // near side first, then near the middle of that side
+        const Eigen::Vector2d d = (p - centre).head<2>();
+        const double along = toward.dot(d),
+                     across = std::abs(toward.x() * d.y() - toward.y() * d.x());
         if (clear)
-          free.emplace_back(std::hypot(lx, ly),
+          free.emplace_back(along + 0.5 * across,
                             Eigen::Vector3d(p.x(), p.y(), s.height + held.height / 2 + 0.01));
       }
     std::sort(free.begin(), free.end(),
@@ -268,18 +277,23 @@ world::SkillResult approach(world::WorldState& state, std::string_view target, c
   std::vector<double> directions;
   if (const world::Person* person = w.findPerson(target)) {
     rep.purpose = ApproachPurpose::HandOver;
-    goals.emplace_back(person->toWorld(person->hand), person->pose.z() + std::numbers::pi);
+    // from the front, or up to 90 deg from either side (furniture may stand in front)
+    for (const double side : {0.0, 0.7854, -0.7854, 1.5708, -1.5708})
+      goals.emplace_back(person->toWorld(person->hand), person->pose.z() + std::numbers::pi + side);
   } else if (const world::Furniture* f = w.findFurniture(target)) {
     if (f->type == "shelf") {
       directions = {f->pose.z() + std::numbers::pi};
     } else {
-      for (int k = 0; k < 4; ++k) directions.push_back(f->pose.z() + k * std::numbers::pi / 2);
+      for (int k = 0; k < 8; ++k) directions.push_back(f->pose.z() + k * std::numbers::pi / 4);
     }
     std::vector<Eigen::Vector3d> positions;
     if (state.attached()) {
       rep.purpose = ApproachPurpose::Drop;
-      positions = dropSpots(state, *f, *w.findObject(*state.attached()), params);
-      if (positions.empty())
+      for (double phi : directions)
+        for (const Eigen::Vector3d& p :
+             dropSpots(state, *f, *w.findObject(*state.attached()), phi, params))
+          goals.emplace_back(p, phi);
+      if (goals.empty())
         return failure(world::SkillStatus::kUnreachable,
                        "no free place for " + *state.attached() + " on " + f->name);
     } else if (!object.empty()) {
@@ -307,14 +321,18 @@ world::SkillResult approach(world::WorldState& state, std::string_view target, c
   std::optional<reach::StanceResult> best;
   core::Transform best_goal;
   double best_distance = 1e300;
-  rep.candidates_tried = 0;
+  rep.candidates_tried = rep.stances_found = rep.stances_blocked = 0;
   for (const auto& [position, phi] : goals) {
     const core::Transform tcp = sideGrasp(position, phi);
     ++rep.candidates_tried;
     const reach::StanceResult s = stances.selector().select(tcp, params.stance);
     if (!s.found) continue;
+    ++rep.stances_found;
     const Eigen::Vector3d stance(s.x, s.y, control::wrapAngle(s.yaw));
-    if (!nav.checker().isValid(stance)) continue;
+    if (!nav.checker().isValid(stance)) {
+      ++rep.stances_blocked;
+      continue;
+    }
     const double d = (stance.head<2>() - state.base_pose.head<2>()).norm() +
                      0.3 * std::abs(control::wrapAngle(stance.z() - state.base_pose.z()));
     if (d < best_distance) {
@@ -330,7 +348,10 @@ world::SkillResult approach(world::WorldState& state, std::string_view target, c
   if (!best)
     return failure(world::SkillStatus::kUnreachable,
                    "no base pose from the inverse reachability map reaches the " +
-                       std::string(toString(rep.purpose)) + " pose at " + std::string(target),
+                       std::string(toString(rep.purpose)) + " pose at " + std::string(target) +
+                       " (" + std::to_string(rep.candidates_tried) + " tcp poses, " +
+                       std::to_string(rep.stances_found) + " stances, " +
+                       std::to_string(rep.stances_blocked) + " of them blocked for the base)",
                    select_ms);
   rep.tcp_goal = best_goal;
   rep.stance = {best->x, best->y, control::wrapAngle(best->yaw)};

@@ -96,7 +96,7 @@ const char* toString(ApproachPurpose purpose);
 
 struct ApproachParams {
   reach::StanceParams stance = defaultStance();
-  int drop_spots = 6;         ///< free placements tried per surface, nearest the centre first
+  int drop_spots = 3;  ///< free placements tried per surface and tool direction, near side first
   double drop_margin = 0.03;  ///< [m] kept between the dropped object and others / the edge
   static reach::StanceParams defaultStance();
 };
@@ -108,6 +108,8 @@ struct ApproachReport {
   Eigen::VectorXd arm;  ///< whole-body configuration of the IRM entry (dim nq)
   double manipulability = 0.0;
   int candidates_tried = 0;  ///< tcp poses queried
+  int stances_found = 0;     ///< of those, with a stance from the map
+  int stances_blocked = 0;   ///< of those, whose base pose is blocked on the grid
   MoveReport move;
 };
 
@@ -117,7 +119,8 @@ struct ApproachReport {
 ///  - furniture, gripper full: a free placement of the held object on a support surface (drop);
 ///  - furniture and `object` given: the object's grasp pose (side grasp, tool horizontal);
 ///  - furniture otherwise: the centre of its first support surface.
-/// Tool directions tried: into a shelf from its front; from the four sides of other furniture.
+/// Tool directions tried: into a shelf from its front; every 45 deg around other furniture;
+/// for a person from the front and up to 90 deg from either side.
 /// Among the stances found whose base pose is free, the nearest to the robot is driven to (move).
 /// kBadInput: unknown target, object not on that furniture; kUnreachable: no stance.
 world::SkillResult approach(world::WorldState& state, std::string_view target, const Navigator& nav,

@@ -1,10 +1,11 @@
 # The seed's experimental room (Fig. 6.7): two shelves and a table the robot manipulates at, and
-# the seat of the user who selects goals through the BCI. 6 m x 5 m.
+# the seat of the user who selects goals through the BCI. 6 m x 5 m. The room is called
+# living-room: rooms are constants of the domestic domain, so the knowledge base knows it.
 name: lab
 bounds: {min: [0, 0], max: [6, 5]}
 
 rooms:
-  - {name: lab, polygon: [[0, 0], [6, 0], [6, 5], [0, 5]]}
+  - {name: living-room, polygon: [[0, 0], [6, 0], [6, 5], [0, 5]]}
 
 walls:
   - {name: wall-south, from: [0.1, 0.1], to: [5.9, 0.1], thickness: 0.15}
@@ -13,18 +14,18 @@ walls:
   - {name: wall-east, from: [5.9, 0.1], to: [5.9, 4.9], thickness: 0.15}
 
 furniture:
-  - {name: shelf-left, type: shelf, room: lab, pose: [0.45, 1.3, 0], size: [0.4, 1.0, 1.6], boards: [0.4, 0.8, 1.2]}
-  - {name: shelf-right, type: shelf, room: lab, pose: [0.45, 3.7, 0], size: [0.4, 1.0, 1.6], boards: [0.4, 0.8, 1.2]}
-  - {name: table, type: table, room: lab, pose: [3.2, 4.3, -1.5707963], size: [0.8, 1.4, 0.75]}
-  - {name: seat, type: seat, room: lab, pose: [5.2, 2.5, 3.1415927], size: [0.7, 0.7, 0.5]}
+  - {name: shelf-left, type: shelf, room: living-room, pose: [0.45, 1.3, 0], size: [0.4, 1.0, 1.6], boards: [0.4, 0.8, 1.2]}
+  - {name: shelf-right, type: shelf, room: living-room, pose: [0.45, 3.7, 0], size: [0.4, 1.0, 1.6], boards: [0.4, 0.8, 1.2]}
+  - {name: table, type: table, room: living-room, pose: [3.2, 4.3, -1.5707963], size: [0.8, 1.4, 0.75]}
+  - {name: seat, type: seat, room: living-room, pose: [5.2, 2.5, 3.1415927], size: [0.7, 0.7, 0.5]}
 
 persons:
-  - {name: me, room: lab, pose: [5.2, 2.5, 3.1415927], seated: true}
+  - {name: me, room: living-room, pose: [5.2, 2.5, 3.1415927], seated: true}
 
 robot:
   name: omnirob
   urdf: models/omnirob.urdf
-  room: lab
+  room: living-room
   pose: [2.5, 1.5, 0]
   travel_pose: [0, -0.3, 0, 1.9, 0, -1.2, 0]
 

@@ -18,6 +18,10 @@
 #include <string>
 
 #include "cli.hpp"
+
+#ifdef MOBIMO_HAS_WORLD
+#include <mobimo/world/world_pddl.hpp>
+#endif
 #include "mobimo/assist/domestic_generator.hpp"
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/kb_websocket.hpp"
@@ -42,6 +46,7 @@ struct KbArgs {
   std::string db;
   std::string domain = "scenes/assist/domestic.pddl";
   std::string problem;
+  std::string world;  // world file whose symbols seed the database (docs/world.md)
   int port = 8710;
   int ws_port = -2;  // -2: port + 1
   std::string bind = "127.0.0.1";
@@ -109,6 +114,17 @@ void runServe(const KbArgs& args, Context& context) {
       assist::parseDomain(domain_text, std::filesystem::path(args.domain).filename());
   std::optional<assist::Problem> problem;
   if (!args.problem.empty()) problem = assist::loadProblem(args.problem, domain);
+#ifdef MOBIMO_HAS_WORLD
+  if (!args.world.empty()) {  // the world's objects and their places, typed by the domain
+    if (problem) throw InputError("give either --problem or --world");
+    const world::WorldState state(
+        std::make_shared<const world::WorldDescription>(world::loadWorld(args.world)));
+    const auto known = [&](const std::string& type) { return domain.findType(type).has_value(); };
+    problem = assist::parseProblem(
+        world::pddlProblem(state, state.description().name, domain.name, "", known), domain,
+        args.world);
+  }
+#endif
 
   // block the stop signals before any thread exists so that every server thread inherits it
   const BlockedStopSignals stop_signals;
@@ -357,6 +373,10 @@ void addKbCommand(CLI::App& app, Context& context) {
       ->capture_default_str();
   serve->add_option("--problem", args->problem,
                     "PDDL problem whose objects and :init seed an empty database");
+#ifdef MOBIMO_HAS_WORLD
+  serve->add_option("--world", args->world,
+                    "world file (worlds/*.yaml) whose objects and places seed an empty database");
+#endif
   auto* token = serve->add_option("--token", args->token, "bearer token for writes");
   serve->add_option("--token-file", args->token_file, "file whose first line is the token")
       ->excludes(token);

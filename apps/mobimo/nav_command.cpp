@@ -5,6 +5,7 @@
 
 #include <mobimo/nav/nav_bench.hpp>
 #include <mobimo/nav/nav_svg.hpp>
+#include <mobimo/reach/map_io.hpp>
 
 #include <cstdio>
 #include <memory>
@@ -15,6 +16,8 @@ namespace {
 
 struct NavOptions {
   std::string map, world, robot = "models/omnirob.urdf", from, to, svg, travel_pose;
+  std::string irm, target, object, holding;
+  double resolution = 0.05;
   int pairs = 20;
   std::uint64_t seed = 1;
   double time_limit = 1.0, refine = 0.0, clearance = 0.04;
@@ -139,6 +142,7 @@ int runPlanOrRun(const NavOptions& o, bool execute) {
   if (solved) check = nav::validatePath(s.nav->grid(), s.nav->footprint().polygon, plan.path);
   result = {{"solved", solved && check.valid},
             {"plan_ms", plan.plan_ms},
+            {"plan_cpu_ms", plan.plan_cpu_ms},
             {"path_length_m", solved ? plan.path_length_m : 0.0},
             {"waypoints", plan.path.size()},
             {"raw_waypoints", plan.raw_path.size()},
@@ -221,6 +225,8 @@ int runBench(const NavOptions& o) {
                                  {"plan_ms_p50", r.plan_ms_p50},
                                  {"plan_ms_p99", r.plan_ms_p99},
                                  {"plan_ms_max", r.plan_ms_max},
+                                 {"plan_cpu_ms_p50", r.plan_cpu_ms_p50},
+                                 {"plan_cpu_ms_p99", r.plan_cpu_ms_p99},
                                  {"final_error_m_max", r.final_error_m_max},
                                  {"final_error_m_p50", r.final_error_m_p50},
                                  {"final_error_rad_max", r.final_error_rad_max},
@@ -238,6 +244,58 @@ int runBench(const NavOptions& o) {
   else
     std::cout << result.dump(2) << "\n";
   return 0;
+}
+
+int runApproach(const NavOptions& o) {
+  std::shared_ptr<const world::WorldDescription> w;
+  try {
+    w = std::make_shared<const world::WorldDescription>(world::loadWorld(o.world));
+  } catch (const world::WorldError& e) {
+    throw InputError(e.what());
+  }
+  if (!w->findFurniture(o.target) && !w->findPerson(o.target))
+    throw InputError(o.world + ": unknown target '" + o.target + "' (furniture or person)");
+  for (const std::string* name : {&o.object, &o.holding})
+    if (!name->empty() && !w->findObject(*name))
+      throw InputError(o.world + ": unknown object '" + *name + "'");
+  world::WorldState state(w);
+  if (!o.holding.empty()) state.attach(o.holding);
+  nav::NavParams params;
+  params.clearance = o.clearance;
+  params.tracker.carrot = o.carrot;
+  const nav::Navigator navigator = nav::Navigator::fromWorld(state, o.resolution, params);
+  std::fprintf(stderr, "loading %s\n", o.irm.c_str());
+  reach::InverseReachabilityMap irm;
+  try {
+    irm = reach::loadInverseReachabilityMap(o.irm);
+  } catch (const std::exception& e) {
+    throw InputError(e.what());
+  }
+  nav::StancePlanner stances(irm);
+  stances.setWorld(state);
+  nav::ApproachReport rep;
+  const world::SkillResult r =
+      nav::approach(state, o.target, navigator, stances, {}, o.object, &rep);
+  const Eigen::Vector3d& t = rep.tcp_goal.translation;
+  nlohmann::json result = {
+      {"status", std::string(world::toString(r.status))},
+      {"succeeded", r.ok()},
+      {"purpose", nav::toString(rep.purpose)},
+      {"tcp_goal", {t.x(), t.y(), t.z()}},
+      {"stance", {rep.stance.x(), rep.stance.y(), rep.stance.z()}},
+      {"base_pose", {state.base_pose.x(), state.base_pose.y(), state.base_pose.z()}},
+      {"tcp_poses_tried", rep.candidates_tried},
+      {"stances_found", rep.stances_found},
+      {"plan_ms", r.plan_ms},
+      {"duration_s", r.duration_s},
+      {"final_error_m", rep.move.track.final_error_m},
+      {"final_error_rad", rep.move.track.final_error_rad}};
+  if (!r.ok()) result["reason"] = r.reason;
+  if (o.json)
+    printJson(result);
+  else
+    std::cout << world::toString(r.status) << (r.ok() ? "" : ": " + r.reason) << "\n";
+  return r.ok() ? 0 : 1;
 }
 
 void commonOptions(CLI::App* cmd, NavOptions& o) {
@@ -289,6 +347,21 @@ void addNavCommand(CLI::App& app, Context& context) {
   commonOptions(bench, *o);
   bench->add_option("--pairs", o->pairs, "number of random pairs (20)");
   bench->callback([o, &context] { context.exit_code = runBench(*o); });
+
+  CLI::App* approach = group->add_subcommand(
+      "approach",
+      "The approach skill: a base pose from the inverse reachability map (`reach invert`) for "
+      "the grasp (--object), drop (--holding) or hand-over pose, then move there");
+  approach->add_option("--world", o->world, "world file")->required();
+  approach->add_option("--irm", o->irm, "omniRob inverse reachability map (HDF5)")->required();
+  approach->add_option("--target", o->target, "furniture or person to approach")->required();
+  approach->add_option("--object", o->object, "object to grasp next (on the target)");
+  approach->add_option("--holding", o->holding, "object in the gripper (to drop or hand over)");
+  approach->add_option("--resolution", o->resolution, "grid cell size [m] (0.05)");
+  approach->add_option("--clearance", o->clearance, "extra distance from obstacles [m] (0.04)");
+  approach->add_flag("--carrot", o->carrot, "improved target selection of the tracker");
+  approach->add_flag("--json", o->json, "print one JSON object");
+  approach->callback([o, &context] { context.exit_code = runApproach(*o); });
 }
 
 }  // namespace mobimo::cli

@@ -63,6 +63,7 @@ BasePlan planBasePath(const GridChecker& checker, const Eigen::Vector3d& start,
                       const Eigen::Vector3d& goal, const BasePlannerParams& params,
                       const PoseValidity& valid_override, bool keep_trees) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = plan::threadCpuSeconds();
   const PoseValidity valid =
       valid_override ? valid_override
                      : [&checker](const Eigen::Vector3d& q) { return checker.isValid(q); };
@@ -109,6 +110,7 @@ BasePlan planBasePath(const GridChecker& checker, const Eigen::Vector3d& start,
     out.path_length_m = pathLength(out.path);
   }
   out.plan_ms = elapsed() * 1e3;
+  out.plan_cpu_ms = (plan::threadCpuSeconds() - cpu0) * 1e3;
   return out;
 }
 

@@ -41,7 +41,7 @@ NavBenchResult runNavBench(const Navigator& nav, const NavBenchParams& params) {
   NavBenchResult r;
   r.pairs = params.pairs;
   std::uint64_t rng = params.seed;
-  std::vector<double> plan_ms, errors;
+  std::vector<double> plan_ms, plan_cpu_ms, errors;
   int solved = 0, arrived = 0;
   double length_sum = 0, duration_sum = 0;
   // one world state per pair: only the base pose, time and noise matter here
@@ -55,6 +55,7 @@ NavBenchResult runNavBench(const Navigator& nav, const NavBenchParams& params) {
     // plan and execute exactly as the move skill does
     BasePlan plan = planBasePath(nav.checker(), start, goal, np.planner);
     plan_ms.push_back(plan.plan_ms);
+    plan_cpu_ms.push_back(plan.plan_cpu_ms);
     if (plan.status != plan::PlannerStatus::Solved) continue;
     const ValidationResult pc = validatePath(nav.grid(), nav.footprint().polygon, plan.path,
                                              np.validate_step_m, np.validate_step_rad);
@@ -92,6 +93,8 @@ NavBenchResult runNavBench(const Navigator& nav, const NavBenchParams& params) {
   r.plan_ms_p50 = percentile(plan_ms, 50);
   r.plan_ms_p99 = percentile(plan_ms, 99);
   r.plan_ms_max = percentile(plan_ms, 100);
+  r.plan_cpu_ms_p50 = percentile(plan_cpu_ms, 50);
+  r.plan_cpu_ms_p99 = percentile(plan_cpu_ms, 99);
   r.final_error_m_p50 = percentile(errors, 50);
   if (solved > 0) {
     r.path_length_m_mean = length_sum / solved;

@@ -19,7 +19,8 @@ struct NavBenchResult {
   int pairs = 0;
   double solved_rate = 0.0;   ///< planner found a path the validator accepts
   double arrived_rate = 0.0;  ///< tracked to the goal within the tight thresholds
-  double plan_ms_p50 = 0.0, plan_ms_p99 = 0.0, plan_ms_max = 0.0;
+  double plan_ms_p50 = 0.0, plan_ms_p99 = 0.0, plan_ms_max = 0.0;  ///< wall time
+  double plan_cpu_ms_p50 = 0.0, plan_cpu_ms_p99 = 0.0;             ///< thread CPU time
   double final_error_m_max = 0.0, final_error_rad_max = 0.0;  ///< over arrived pairs
   double final_error_m_p50 = 0.0;
   double max_tracking_error_m = 0.0;

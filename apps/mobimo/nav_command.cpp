@@ -319,8 +319,17 @@ void commonOptions(CLI::App* cmd, NavOptions& o) {
 void addNavCommand(CLI::App& app, Context& context) {
   CLI::App* group = app.add_subcommand(
       "nav",
-      "Base navigation on a grid map: plan (BI²RRT* + shortcut), run (track on the "
-      "simulated base), bench (random pairs); see docs/navigation.md");
+      "Base navigation on a grid map: plan (BI²RRT* + shortcut), run (track on the simulated "
+      "base), bench (random pairs), approach (base pose from the IRM); see docs/navigation.md");
+  group->footer(
+      "Examples:\n"
+      "  mobimo world map worlds/apartment.yaml --resolution 0.05 --out map.yaml\n"
+      "  mobimo nav plan --map map.yaml --from 5.5,12.6,0 --to 12,6,1.57 --json --svg plan.svg\n"
+      "  mobimo nav run --map map.yaml --world worlds/apartment.yaml --from 5.5,12.6,0 "
+      "--to 12,6,1.57 --json\n"
+      "  mobimo nav bench --map map.yaml --world worlds/apartment.yaml --pairs 1000 --seed 1 "
+      "--json\n"
+      "Poses are x,y,theta in the map frame [m, m, rad]; the arm is checked in its travel pose.");
   group->require_subcommand(1);
   auto o = std::make_shared<NavOptions>();
   for (const bool execute : {false, true}) {

@@ -139,6 +139,12 @@ int runInfo(const WorldOptions& o) {
 void addWorldCommand(CLI::App& app, Context& context) {
   CLI::App* group = app.add_subcommand(
       "world", "The simulated household: world files (docs/world.md) and their grid maps");
+  group->footer(
+      "Examples:\n"
+      "  mobimo world info worlds/apartment.yaml --json\n"
+      "  mobimo world map worlds/apartment.yaml --resolution 0.05 --out map.yaml --json\n"
+      "World files hold rooms, walls, doors, furniture, objects (knowledge-base names), persons,\n"
+      "the robot's start and the simulation noise; docs/world.md describes the format.");
   group->require_subcommand(1);
   auto o = std::make_shared<WorldOptions>();
 

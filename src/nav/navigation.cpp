@@ -322,27 +322,28 @@ world::SkillResult approach(world::WorldState& state, std::string_view target, c
   core::Transform best_goal;
   double best_distance = 1e300;
   rep.candidates_tried = rep.stances_found = rep.stances_blocked = 0;
-  for (const auto& [position, phi] : goals) {
-    const core::Transform tcp = sideGrasp(position, phi);
-    ++rep.candidates_tried;
-    const reach::StanceResult s = stances.selector().select(tcp, params.stance);
-    if (!s.found) continue;
-    ++rep.stances_found;
-    const Eigen::Vector3d stance(s.x, s.y, control::wrapAngle(s.yaw));
-    if (!nav.checker().isValid(stance)) {
-      ++rep.stances_blocked;
-      continue;
+  for (const auto& [position, phi] : goals)
+    for (const double roll : params.tool_rolls) {
+      // the hand may turn about its approach axis (a side grasp of an upright vessel)
+      const core::Transform tcp = sideGrasp(position, phi) *
+                                  core::transformFromXyzRpy(Eigen::Vector3d::Zero(), {0, 0, roll});
+      ++rep.candidates_tried;
+      const reach::StanceResult s = stances.selector().select(tcp, params.stance);
+      if (!s.found) continue;
+      ++rep.stances_found;
+      const Eigen::Vector3d stance(s.x, s.y, control::wrapAngle(s.yaw));
+      if (!nav.checker().isValid(stance)) {
+        ++rep.stances_blocked;
+        continue;
+      }
+      const double d = (stance.head<2>() - state.base_pose.head<2>()).norm() +
+                       0.3 * std::abs(control::wrapAngle(stance.z() - state.base_pose.z()));
+      if (d < best_distance) {
+        best_distance = d;
+        best = s;
+        best_goal = tcp;
+      }
     }
-    const double d = (stance.head<2>() - state.base_pose.head<2>()).norm() +
-                     0.3 * std::abs(control::wrapAngle(stance.z() - state.base_pose.z()));
-    if (d < best_distance) {
-      best_distance = d;
-      best = s;
-      best_goal = tcp;
-    }
-    // grasp and hand-over: the first reachable direction of the nearest placement will do for
-    // drops too; keep looking only among the directions of the same tcp position
-  }
   const double select_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!best)

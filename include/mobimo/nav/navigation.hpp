@@ -98,6 +98,9 @@ struct ApproachParams {
   reach::StanceParams stance = defaultStance();
   int drop_spots = 3;  ///< free placements tried per surface and tool direction, near side first
   double drop_margin = 0.03;  ///< [m] kept between the dropped object and others / the edge
+  /// [rad] turns of the hand about its approach axis tried for every tcp position and direction
+  std::vector<double> tool_rolls = {0.0, 1.5707963267948966, -1.5707963267948966,
+                                    3.141592653589793};
   static reach::StanceParams defaultStance();
 };
 

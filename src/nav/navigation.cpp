@@ -120,9 +120,7 @@ world::SkillResult move(world::WorldState& state, const Eigen::Vector3d& goal, c
   // safety monitor: brake before a pose that overlaps a blocked cell
   bool blocked = false;
   world::SkillHooks inner = hooks;
-  Eigen::Vector3d last_pose = start;
   inner.pose = [&](const Eigen::Vector3d& pose, double t) {
-    last_pose = pose;
     if (hooks.pose) hooks.pose(pose, state.time_s + t);
   };
   inner.stop_requested = [&] {

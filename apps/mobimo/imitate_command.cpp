@@ -1,7 +1,6 @@
 // mobimo imitate: real-time whole-body imitation of a recording or a live MXTP stream (seed
 // Chapter 2), one statically stable robot configuration per motion-capture frame.
 #include "cli.hpp"
-#include "imitation_json.hpp"
 
 #ifdef MOBIMO_HAS_IMITATION
 
@@ -9,6 +8,7 @@
 #include <mobimo/core/semantic.hpp>
 #include <mobimo/imitation/bvh_reader.hpp>
 #include <mobimo/imitation/imitation_config.hpp>
+#include <mobimo/imitation/imitation_json.hpp>
 #include <mobimo/imitation/imitation_pipeline.hpp>
 #include <mobimo/imitation/imitation_report.hpp>
 #include <mobimo/imitation/live_imitation.hpp>
@@ -66,60 +66,6 @@ std::string defaultConfigFor(const std::string& urdf) {
       .string();
 }
 
-}  // namespace
-
-nlohmann::json imitationSummaryJson(const im::ImitationSummary& s) {
-  return {{"frames", s.frames},
-          {"rate_hz", s.rate_hz},
-          {"mean_ms", s.mean_ms},
-          {"p50_ms", s.p50_ms},
-          {"p99_ms", s.p99_ms},
-          {"max_ms", s.max_ms},
-          {"mapping_mean_ms", s.mapping_mean_ms},
-          {"stabilization_mean_ms", s.stabilization_mean_ms},
-          {"cpu_mean_ms", s.cpu_mean_ms},
-          {"cpu_p99_ms", s.cpu_p99_ms},
-          {"cpu_max_ms", s.cpu_max_ms},
-          {"ik_iters_mean", s.ik_iters_mean},
-          {"ik_iters_max", s.ik_iters_max},
-          {"hand_err_cm", s.hand_err_cm},
-          {"foot_err_cm", s.foot_err_cm},
-          {"hand_err_reachable_cm", s.hand_err_reachable_cm},
-          {"foot_err_reachable_cm", s.foot_err_reachable_cm},
-          {"hand_unreachable_cm", s.hand_unreachable_cm},
-          {"foot_unreachable_cm", s.foot_unreachable_cm},
-          {"foot_crossing_cm", s.foot_crossing_cm},
-          {"unstable_frames", s.unstable_frames},
-          {"held_frames", s.held_frames},
-          {"retried_frames", s.retried_frames},
-          {"legs_held_frames", s.legs_held_frames},
-          {"min_stability_margin_cm", s.min_stability_margin_cm},
-          {"support_changes", s.support_changes},
-          {"single_support_frames", s.single_support_frames},
-          {"joint_speed_violation_frames", s.joint_speed_violation_frames},
-          {"max_joint_speed_ratio", s.max_joint_speed_ratio},
-          {"error_definitions",
-           {{"hand_err_cm", "seed: |generated - mapped target|, mean over frames and both hands"},
-            {"foot_err_cm", "seed: |generated - mapped target|, mean over frames and both feet"},
-            {"hand_err_reachable_cm",
-             "|generated - mapped target clamped into the arm's reachable shell|"},
-            {"foot_err_reachable_cm",
-             "|generated - mapped target clamped into the leg's reachable shell|"},
-            {"hand_unreachable_cm",
-             "|mapped - clamped target|: floor of hand_err_cm that no IK can remove"},
-            {"foot_unreachable_cm", "|mapped - clamped target| for the feet"},
-            {"foot_crossing_cm",
-             "half the amount by which the mapped left sole is less than a sole width (SRDF "
-             "rectangle) left of the right one: floor of foot_err_cm for soles that do not "
-             "overlap side by side"},
-            {"joint_speed_violation_frames",
-             "frames in which a joint moves faster than its URDF velocity limit (|dq / dt| > "
-             "limit, against the previous output)"},
-            {"max_joint_speed_ratio", "max over frames and joints of |dq / dt| / limit"}}}};
-}
-
-namespace {
-
 std::unique_ptr<im::MocapReader> openRecording(const ImitateOptions& o) {
   const std::string ext = std::filesystem::path(o.file).extension().string();
   const bool bvh = ext == ".bvh" || ext == ".BVH";
@@ -147,7 +93,7 @@ void finish(const ImitateOptions& o, const std::string& title,
   if (outputs.writer) outputs.writer->close();
   const im::ImitationSummary summary = im::summarize(results, rate);
   if (!o.report.empty()) im::writeImitationReport(o.report, title, results, summary);
-  nlohmann::json out = imitationSummaryJson(summary);
+  nlohmann::json out = im::toJson(summary);
   for (const auto& [key, value] : extra.items()) out[key] = value;
   if (o.json) {
     printJson(out);

@@ -3,13 +3,12 @@
 #include "cli.hpp"
 
 #include <mobimo/imitation/mocap_frame.hpp>
+#include <mobimo/motor/motor_benchmark.hpp>
 #include <mobimo/motor/study.hpp>
 #include <mobimo/motor/synthetic_cohort.hpp>
 
 #include <unistd.h>
 #include <algorithm>
-#include <chrono>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -62,17 +61,6 @@ nlohmann::json resultJson(const motor::WeightLearningResult& r) {
           {"joint_rmse_per_joint_rad", weightsJson(r.joint_rmse)},
           {"iterations", r.iterations},
           {"controller_runs", r.controller_runs}};
-}
-
-// A synthetic pouring trial (10 s at 120 Hz by default) mapped like a recording.
-motor::MappedMotion benchmarkMotion(const motor::UpperBodyModel& model, double duration_s,
-                                    double rate, std::uint64_t seed) {
-  motor::MappedMotion motion;
-  motion.dt = 1.0 / rate;
-  motion.q = motor::synthesizeTrial(model, motor::profileWeights(motor::WeightProfile::Proximal),
-                                    duration_s, rate, 0.004, seed);
-  motor::computeHandTrajectory(model, motion);
-  return motion;
 }
 
 double finiteOrZero(double v) {
@@ -140,58 +128,29 @@ void addMotorCommand(CLI::App& app, Context& context) {
       "of the given length and rate: CPU time of this process per learning, median of the\n"
       "repetitions (the goal: 10 s at 120 Hz in <= 2 s on one core).\n"
       "Example: mobimo motor bench --duration 10 --rate 120 --repeat 3 --json");
-  auto bench_duration = std::make_shared<double>(10.0);
-  auto bench_rate = std::make_shared<double>(120.0);
-  auto bench_repeat = std::make_shared<int>(3);
+  auto bench_options = std::make_shared<motor::MotorBenchmarkOptions>();
   auto bench_learner = std::make_shared<std::string>("refined");
   auto bench_json = std::make_shared<bool>(false);
-  bench->add_option("--duration", *bench_duration, "trial length [s] (default 10)");
-  bench->add_option("--rate", *bench_rate, "frame rate [Hz] (default 120)");
-  bench->add_option("--repeat", *bench_repeat, "repetitions (default 3)");
+  bench->add_option("--duration", bench_options->duration_s, "trial length [s] (default 10)");
+  bench->add_option("--rate", bench_options->rate_hz, "frame rate [Hz] (default 120)");
+  bench->add_option("--repeat", bench_options->repeat, "repetitions (default 3)");
   bench->add_option("--learner", *bench_learner, "refined (default, as motor learn) or seed");
   bench->add_flag("--json", *bench_json, "print one JSON object");
-  bench->callback([bench_duration, bench_rate, bench_repeat, bench_learner, bench_json, &context] {
-    if (!(*bench_duration > 0.05) || !(*bench_rate > 0.0) || *bench_repeat < 1)
-      throw InputError("--duration, --rate and --repeat must be positive");
-    motor::WeightLearningParams params;
-    params.method = parseLearner(*bench_learner);
-    const motor::UpperBodyModel model = motor::buildUpperBodyModel(
-        motor::BodyDimensions::standard(motor::Side::Left), motor::Side::Left);
-    const motor::MappedMotion motion = benchmarkMotion(model, *bench_duration, *bench_rate, 3);
-    std::vector<double> cpu, wall;
-    motor::WeightLearningResult result;
-    for (int r = 0; r < *bench_repeat; ++r) {
-      motor::TrackingController controller(model, motion);
-      const std::clock_t cpu_start = std::clock();
-      const auto start = std::chrono::steady_clock::now();
-      result = motor::learnJointWeights(controller, params);
-      wall.push_back(
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      cpu.push_back(static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+  bench->callback([bench_options, bench_learner, bench_json, &context] {
+    motor::MotorBenchmarkOptions options = *bench_options;
+    options.method = parseLearner(*bench_learner);
+    motor::MotorBenchmark result;
+    try {
+      result = motor::benchmark(options);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
     }
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      const size_t m = v.size() / 2;
-      return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-    };
-    const double runs = std::max(1, result.controller_runs);
-    const nlohmann::json out = {{"frames", motion.frames()},
-                                {"rate_hz", *bench_rate},
-                                {"learner", *bench_learner},
-                                {"repeat", *bench_repeat},
-                                {"cpu_s_median", median(cpu)},
-                                {"wall_s_median", median(wall)},
-                                {"cpu_s", cpu},
-                                {"controller_runs", result.controller_runs},
-                                {"cpu_ms_per_controller_run", 1e3 * median(cpu) / runs},
-                                {"ee_tracking_error_cm", result.tracking_error_m * 100.0},
-                                {"joint_rmse_rad", result.joint_rmse_rad}};
     if (*bench_json)
-      printJson(out);
+      printJson(motor::toJson(result));
     else
-      std::cout << motion.frames() << " frames, learner " << *bench_learner << ": " << median(cpu)
-                << " s CPU (median of " << *bench_repeat << "), " << result.controller_runs
-                << " controller runs\n";
+      std::cout << result.frames << " frames, learner " << *bench_learner << ": "
+                << result.cpu_s_median << " s CPU (median of " << options.repeat << "), "
+                << result.result.controller_runs << " controller runs\n";
     context.exit_code = 0;
   });
 

@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <vector>
 
 #include <filesystem>
@@ -18,9 +17,8 @@
 #include <string>
 
 #include "cli.hpp"
-#include "mobimo/assist/domestic_generator.hpp"
+#include "mobimo/assist/kb_benchmark.hpp"
 #include "mobimo/assist/kb_server.hpp"
-#include "mobimo/assist/kb_websocket.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
 #include "mobimo/assist/pddl.hpp"
 
@@ -152,158 +150,27 @@ void runServe(const KbArgs& args, Context& context) {
   context.exit_code = 0;
 }
 
-// Median and 95th percentile of `values` (sorted in place).
-nlohmann::json summary(std::vector<double>& values) {
-  std::sort(values.begin(), values.end());
-  const auto at = [&](double q) {
-    return values[std::min(values.size() - 1, static_cast<std::size_t>(q * values.size()))];
-  };
-  return {{"median_ms", at(0.5)}, {"p95_ms", at(0.95)}, {"max_ms", values.back()}};
-}
-
-// A vessel moving between two pieces of furniture on a generated problem of `objects` objects
-// (synchronous=normal, so the commit's fsync does not hide the menu), with and without the goal
-// menu applying each change inside the write.
-nlohmann::json benchMenu(const assist::Domain& domain, const std::filesystem::path& dir,
-                         int objects, int writes) {
-  assist::DomesticGeneratorOptions g;
-  g.objects = objects;
-  const assist::Problem problem =
-      assist::parseProblem(assist::generateDomesticProblem(g), domain, "generated");
-  using Clock = std::chrono::steady_clock;
-  const auto ms = [](Clock::duration d) {
-    return std::chrono::duration<double, std::milli>(d).count();
-  };
-  nlohmann::json run = {{"objects", objects}, {"writes", writes}};
-  for (const bool menu : {false, true}) {
-    const std::filesystem::path db = dir / ("menu-" + std::to_string(objects) + ".sqlite");
-    std::filesystem::remove(db);
-    assist::KnowledgeBaseOptions o;
-    o.synchronous_full = false;
-    assist::KnowledgeBase kb(domain, db, o);
-    kb.importProblem(problem);
-    std::vector<std::string> furniture;
-    for (const assist::KbObject& f : kb.query({"furniture", "", "", ""})) {
-      if (f.type != "flowerbed") furniture.push_back(f.name);
-    }
-    std::string vessel;
-    for (const assist::KbObject& v : kb.query({"vessel", "position", "", ""})) {
-      for (const assist::KbFact& fact : v.facts) {
-        if (fact.predicate == "position" &&
-            std::find(furniture.begin(), furniture.end(), fact.args.back()) != furniture.end())
-          vessel = v.name;
-      }
-      if (!vessel.empty()) break;
-    }
-    if (vessel.empty() || furniture.size() < 2)
-      throw std::runtime_error("kb bench: no vessel on furniture in the generated problem");
-    assist::KbServerOptions so;
-    so.token = "bench";
-    so.ws_port = -1;
-    so.menu = menu;
-    const auto build_start = Clock::now();
-    assist::KbServer server(kb, so);
-    const double build_ms = ms(Clock::now() - build_start);
-    if (menu && server.menu() == nullptr)
-      throw std::runtime_error("kb bench: no menu: " + server.menuError());
-    std::vector<double> write_ms;
-    std::vector<double> update_ms;
-    for (int i = 0; i < writes; ++i) {
-      assist::KbPatch patch;
-      patch.attributes.emplace_back("position", furniture[static_cast<std::size_t>(i % 2)]);
-      const auto start = Clock::now();
-      kb.patch(vessel, patch);
-      write_ms.push_back(ms(Clock::now() - start));
-      if (menu) update_ms.push_back(server.menu()->lastChangeMs());
-    }
-    if (menu) {
-      run["build_ms"] = build_ms;
-      run["write_with_menu"] = summary(write_ms);
-      run["menu_update"] = summary(update_ms);
-    } else {
-      run["write_without_menu"] = summary(write_ms);
-    }
-  }
-  return run;
-}
-
-// Acknowledged write latency of the knowledge base (commit included) for both synchronous
-// settings, and the delay until a WebSocket subscriber has the change.
+// Write latency, subscriber delay and the goal menu (assist::benchmarkKnowledgeBase).
 void runBench(const KbArgs& args, int writes) {
   if (writes < 1) throw InputError("--writes must be at least 1");
   const assist::Domain domain = assist::loadDomain(args.domain);
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("mobimo-kb-bench-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  nlohmann::json runs = nlohmann::json::array();
-  using Clock = std::chrono::steady_clock;
-  const auto ms = [](Clock::duration d) {
-    return std::chrono::duration<double, std::milli>(d).count();
-  };
-  for (const bool full : {true, false}) {
-    const std::filesystem::path db = dir / (full ? "full.sqlite" : "normal.sqlite");
-    std::filesystem::remove(db);
-    assist::KnowledgeBaseOptions o;
-    o.synchronous_full = full;
-    assist::KnowledgeBase kb(domain, db, o);
-    kb.add({"bench-table",
-            "table",
-            {{"in-room", {"bench-table", "kitchen"}}},
-            nlohmann::json::object()});
-    assist::KbServerOptions so;
-    so.token = "bench";
-    so.port = 0;
-    so.ws_port = 0;
-    assist::KbServer server(kb, so);
-    server.start();
-    assist::WebSocketClient subscriber("127.0.0.1", server.wsPort(), "/changes");
-    subscriber.receiveText(std::chrono::seconds(5));  // hello
-    std::vector<double> write_ms;
-    std::vector<double> notify_ms;
-    const auto begin = Clock::now();
-    for (int i = 0; i < writes; ++i) {
-      assist::KbPatch patch;
-      patch.properties = {{"i", i}};
-      const auto start = Clock::now();
-      kb.patch("bench-table", patch);
-      write_ms.push_back(ms(Clock::now() - start));
-      if (!subscriber.receiveText(std::chrono::seconds(5))) {
-        throw std::runtime_error("kb bench: the subscriber missed change " + std::to_string(i));
-      }
-      notify_ms.push_back(ms(Clock::now() - start));
-    }
-    const double total_s = ms(Clock::now() - begin) / 1000.0;
-    runs.push_back({{"synchronous", full ? "full" : "normal"},
-                    {"writes", writes},
-                    {"writes_per_s", writes / total_s},
-                    {"write", summary(write_ms)},
-                    {"write_to_subscriber", summary(notify_ms)}});
-    subscriber.close();
-    server.stop();
-  }
-  nlohmann::json menu_runs = nlohmann::json::array();
-  for (const int objects : args.menu_objects)
-    menu_runs.push_back(benchMenu(domain, dir, objects, writes));
-  std::filesystem::remove_all(dir);
-  nlohmann::json result = {{"domain", domain.name}, {"runs", runs}};
-  if (!args.menu_objects.empty()) result["menu"] = menu_runs;
+  assist::KbBenchmarkOptions options;
+  options.writes = writes;
+  options.menu_objects = args.menu_objects;
+  const assist::KbBenchmark result = assist::benchmarkKnowledgeBase(domain, options);
   if (args.json) {
-    printJson(result);
-  } else {
-    for (const auto& r : runs) {
-      std::cout << "synchronous=" << r["synchronous"].get<std::string>() << ": "
-                << r["writes_per_s"].get<double>() << " writes/s, write median "
-                << r["write"]["median_ms"].get<double>() << " ms, to subscriber median "
-                << r["write_to_subscriber"]["median_ms"].get<double>() << " ms\n";
-    }
-    for (const auto& r : menu_runs) {
-      std::cout << "menu at " << r["objects"].get<int>() << " objects: built in "
-                << r["build_ms"].get<double>() << " ms; a move with the menu "
-                << r["write_with_menu"]["median_ms"].get<double>() << " ms median (without "
-                << r["write_without_menu"]["median_ms"].get<double>() << " ms), menu update "
-                << r["menu_update"]["median_ms"].get<double>() << " ms median\n";
-    }
+    printJson(assist::toJson(result));
+    return;
   }
+  for (const assist::KbWriteRun& r : result.runs)
+    std::cout << "synchronous=" << (r.synchronous_full ? "full" : "normal") << ": "
+              << r.writes_per_s << " writes/s, write median " << r.write.median_ms
+              << " ms, to subscriber median " << r.write_to_subscriber.median_ms << " ms\n";
+  for (const assist::KbMenuRun& r : result.menu)
+    std::cout << "menu at " << r.objects << " objects: built in " << r.build_ms
+              << " ms; a move with the menu " << r.write_with_menu.median_ms
+              << " ms median (without " << r.write_without_menu.median_ms << " ms), menu update "
+              << r.menu_update.median_ms << " ms median\n";
 }
 
 void runExport(const KbArgs& args) {

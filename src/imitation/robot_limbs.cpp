@@ -86,34 +86,6 @@ RobotLimbs::RobotLimbs(const core::Model& model, const core::SemanticDescription
   q_ = q_config_reference_;
 }
 
-void RobotLimbs::forward() {
-  core::forwardKinematics(model_, data_, q_);
-  root_pose_inverse_ = core::framePose(model_, data_, root_frame_).inverse();
-}
-
-core::Transform RobotLimbs::tipPose(std::size_t limb) const {
-  return root_pose_inverse_ * core::framePose(model_, data_, tip_frames_[limb]);
-}
-
-Eigen::Vector3d RobotLimbs::basePoint(std::size_t limb) const {
-  return root_pose_inverse_ * core::framePose(model_, data_, base_frames_[limb]).translation;
-}
-
-Eigen::Vector3d RobotLimbs::soleCentre(int side) const {
-  const auto s = static_cast<size_t>(side);
-  return root_pose_inverse_ *
-         (core::framePose(model_, data_, sole_frames_[s]) * sole_centre_local_[s]);
-}
-
-Eigen::Vector3d RobotLimbs::centerOfMass() const {
-  return root_pose_inverse_ * core::centerOfMass(model_, data_);
-}
-
-Eigen::Matrix3d RobotLimbs::soleRotation(int side) const {
-  return root_pose_inverse_.rotation *
-         core::framePose(model_, data_, sole_frames_[static_cast<size_t>(side)]).rotation;
-}
-
 Eigen::VectorBlock<Eigen::VectorXd> RobotLimbs::gatherLimb(std::size_t limb) {
   const auto& variables = chains_[limb].variables();
   const auto n = static_cast<Eigen::Index>(variables.size());

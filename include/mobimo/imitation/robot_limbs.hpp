@@ -8,6 +8,7 @@
 // that move q and solve IK through it allocate nothing.
 #include <mobimo/core/data.hpp>
 #include <mobimo/core/ik.hpp>
+#include <mobimo/core/kinematics.hpp>
 #include <mobimo/core/semantic.hpp>
 #include <mobimo/core/stability.hpp>
 #include <mobimo/imitation/imitation_config.hpp>
@@ -41,19 +42,37 @@ class RobotLimbs {
   Eigen::VectorXd& q() { return q_; }
   const Eigen::VectorXd& q() const { return q_; }
   /// Forward kinematics of q() (and the inverse pose of the chain root).
-  void forward();
+  void forward() {
+    core::forwardKinematics(model_, data_, q_);
+    root_pose_inverse_ = core::framePose(model_, data_, root_frame_).inverse();
+  }
   const core::Data& data() const { return data_; }
   /// Inverse world pose of the chain root after forward() (world -> root frame).
   const core::Transform& rootPoseInverse() const { return root_pose_inverse_; }
 
-  /// After forward(), in the chain root frame: a limb's tip pose, its base (shoulder / hip)
-  /// point, a sole's rectangle centre and the CoM.
-  core::Transform tipPose(std::size_t limb) const;
-  Eigen::Vector3d basePoint(std::size_t limb) const;
-  Eigen::Vector3d soleCentre(int side) const;
-  Eigen::Vector3d centerOfMass() const;
-  /// Rotation of a sole frame in the chain root frame.
-  Eigen::Matrix3d soleRotation(int side) const;
+  // After forward(), in the chain root frame (inline: the stages call them in their loops).
+  /// A limb's tip pose.
+  core::Transform tipPose(std::size_t limb) const {
+    return root_pose_inverse_ * core::framePose(model_, data_, tip_frames_[limb]);
+  }
+  /// A limb's base (shoulder / hip) point.
+  Eigen::Vector3d basePoint(std::size_t limb) const {
+    return root_pose_inverse_ * core::framePose(model_, data_, base_frames_[limb]).translation;
+  }
+  /// A sole's rectangle centre, by side (0 left, 1 right).
+  Eigen::Vector3d soleCentre(int side) const {
+    const auto s = static_cast<std::size_t>(side);
+    return root_pose_inverse_ *
+           (core::framePose(model_, data_, sole_frames_[s]) * sole_centre_local_[s]);
+  }
+  Eigen::Vector3d centerOfMass() const {
+    return root_pose_inverse_ * core::centerOfMass(model_, data_);
+  }
+  /// Rotation of a sole frame.
+  Eigen::Matrix3d soleRotation(int side) const {
+    return root_pose_inverse_.rotation *
+           core::framePose(model_, data_, sole_frames_[static_cast<std::size_t>(side)]).rotation;
+  }
 
   /// Solver state of one limb (chain kinematics scratch, IK workspace).
   core::ChainData& chainData(std::size_t limb) { return chain_data_[limb]; }

@@ -195,10 +195,13 @@ TEST(ImitationGolden, OutputsAreUnchanged) {
       else
         EXPECT_EQ(it->second, line) << name << ' ' << variant;
     }
-  // the cases pass through stepping, retries and holds (else the hashes would miss those paths)
+  // the cases pass through stepping, retries and holds (else the hashes would miss those paths;
+  // without the shared recordings only single support is required)
   EXPECT_GT(single_support, 0u);
-  EXPECT_GT(retried, 0u);
-  EXPECT_GT(held, 0u);
+  if (absent == 0) {
+    EXPECT_GT(retried, 0u);
+    EXPECT_GT(held, 0u);
+  }
   if (update != nullptr) std::ofstream(update) << table.str();
   if (absent > 0) std::cout << absent << " shared recordings absent: only their lines unchecked\n";
 }

@@ -301,6 +301,10 @@ std::optional<NetKind> parseNetKind(std::string_view name) {
   return std::nullopt;
 }
 
+void setTorchThreads(int threads) {
+  torch::set_num_threads(std::max(1, threads));
+}
+
 struct ConvNet::Impl {
   Net net;
   explicit Impl(const NetOptions& o) : net(o) {}

@@ -79,20 +79,23 @@ Resampler::Resampler(int channels, double from_hz, double to_hz) : channels_(cha
   taps_per_phase_ = 2 * static_cast<int>(std::ceil(8.0 * std::max(1.0, double(down_) / up_)));
   const int n = up_ * taps_per_phase_;
   filter_.resize(static_cast<std::size_t>(n));
-  const double beta = 5.65, centre = (n - 1) / 2.0;
+  // centre the sinc on a multiple of `down` so the delay is a whole number of output samples
+  delay_ = (n - 1) / (2 * down_);
+  const double beta = 5.65, centre = static_cast<double>(delay_) * down_;
+  const double half = std::min(centre, n - 1 - centre);
   for (int k = 0; k < n; ++k) {
     const double t = k - centre;
     const double sinc =
         t == 0 ? 2 * cutoff : std::sin(2 * std::numbers::pi * cutoff * t) / (std::numbers::pi * t);
-    const double r = 2.0 * k / (n - 1) - 1.0;
-    const double w = besselI0(beta * std::sqrt(std::max(0.0, 1 - r * r))) / besselI0(beta);
+    const double r = t / half;
+    const double w = std::abs(r) > 1 ? 0.0 : besselI0(beta * std::sqrt(1 - r * r)) / besselI0(beta);
     filter_[static_cast<std::size_t>(k)] = static_cast<float>(up_ * sinc * w);
   }
   history_ = Eigen::MatrixXf::Zero(channels, taps_per_phase_);
 }
 
 double Resampler::delaySamples() const {
-  return (static_cast<double>(filter_.size()) - 1.0) / (2.0 * down_);
+  return static_cast<double>(delay_);
 }
 
 Eigen::MatrixXf Resampler::process(const Eigen::MatrixXf& in) {

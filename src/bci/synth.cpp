@@ -96,17 +96,6 @@ Eigen::Vector2d electrodePosition(std::string_view name) {
   throw std::invalid_argument("unknown electrode '" + std::string(name) + "'");
 }
 
-// A cortical source: pink background or a narrow-band rhythm (a noise-driven damped oscillator),
-// with a per-task amplitude change.
-struct EegSynthesizer::Source {
-  bool pink = false;
-  double amplitude = 1.0;            // uV (standard deviation at the source)
-  double a1 = 0, a2 = 0, drive = 0;  // AR(2) resonator
-  double y1 = 0, y2 = 0;
-  std::array<double, 7> p{};                // pink filter state
-  std::array<double, kTaskCount> change{};  // relative amplitude change per task (x separability)
-};
-
 EegSynthesizer::EegSynthesizer(const SynthOptions& options, std::uint64_t noise_seed)
     : options_(options) {
   if (options.rate_hz <= 0) throw std::invalid_argument("synth: rate must be positive");

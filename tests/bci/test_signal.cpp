@@ -10,6 +10,8 @@
 
 #include <unistd.h>
 
+#include <Eigen/QR>
+
 #include "mobimo/bci/signal.hpp"
 
 namespace mobimo::bci {
@@ -78,7 +80,9 @@ TEST(Edf, WrittenHeaderMatchesTheSpecification) {
     int record_samples = 0;
     for (int s = 0; s < ns; ++s) {
       const int spr = std::stoi(field(bytes, spr_at + static_cast<std::size_t>(s) * 8, 8));
-      if (s < 3) EXPECT_EQ(spr, 250);
+      if (s < 3) {
+        EXPECT_EQ(spr, 250);
+      }
       record_samples += spr;
     }
     EXPECT_EQ(field(bytes, base + static_cast<std::size_t>(ns) * (16 + 80), 8), "uV");

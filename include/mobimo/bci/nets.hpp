@@ -88,6 +88,9 @@ struct ModelMeta {
   nlohmann::json extra = nlohmann::json::object();  ///< preprocessing, accuracy, ...
 };
 
+/// Threads libtorch may use (intra-op); 1 for one-core latency figures.
+void setTorchThreads(int threads);
+
 class ConvNet {
  public:
   explicit ConvNet(const NetOptions& options, std::uint64_t seed = 1);

@@ -23,7 +23,8 @@ std::vector<int> channelRows(const std::vector<std::string>& available,
 Recording selectChannels(const Recording& recording, const std::vector<std::string>& names);
 
 /// Rational resampling by L/M = to/from (reduced) with a Kaiser-windowed sinc low-pass
-/// (cut-off at 0.45 of the lower Nyquist rate, 60 dB stop band), polyphase, streaming.
+/// (cut-off at 0.45 of the lower Nyquist rate, 60 dB stop band) centred on a whole output
+/// sample, polyphase, streaming.
 /// Output sample n corresponds to input time n*M/L minus the filter's group delay, which
 /// `delaySamples()` reports in output samples.
 class Resampler {
@@ -40,6 +41,7 @@ class Resampler {
 
  private:
   int channels_, up_, down_, taps_per_phase_;
+  int delay_ = 0;              // output samples
   std::vector<float> filter_;  // length up_*taps_per_phase_, gain up_
   Eigen::MatrixXf history_;    // channels x taps_per_phase_ (newest last)
   long long phase_ = 0;        // next output's position on the upsampled grid

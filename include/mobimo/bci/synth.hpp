@@ -58,7 +58,16 @@ class EegSynthesizer {
   const SynthOptions& options() const { return options_; }
 
  private:
-  struct Source;
+  // A cortical source: pink background or a narrow-band rhythm (a noise-driven damped
+  // oscillator), with a per-task amplitude change.
+  struct Source {
+    bool pink = false;
+    double amplitude = 1.0;            // uV (standard deviation at the source)
+    double a1 = 0, a2 = 0, drive = 0;  // AR(2) resonator
+    double y1 = 0, y2 = 0;
+    std::array<double, 7> p{};                // pink filter state
+    std::array<double, kTaskCount> change{};  // relative amplitude change per task
+  };
   void step(MentalTask task, Eigen::Ref<Eigen::VectorXf> out);
 
   SynthOptions options_;

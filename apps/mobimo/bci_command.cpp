@@ -16,6 +16,8 @@
 #include <fstream>
 #include <thread>
 
+#include <cstdlib>
+
 namespace mobimo::cli {
 namespace {
 
@@ -431,8 +433,11 @@ void addDecode(CLI::App& bci, Context& context) {
       }
       trials_ok += first == static_cast<int>(*task);
     }
-    std::vector<double> lat;
-    for (const auto& s : decoder->steps()) lat.push_back(s.latency_ms);
+    std::vector<double> lat, cpu;
+    for (const auto& s : decoder->steps()) {
+      lat.push_back(s.latency_ms);
+      cpu.push_back(s.cpu_ms);
+    }
     const nlohmann::json out = {
         {"model", a->model},
         {"replay", a->replay},
@@ -534,9 +539,11 @@ void addBench(CLI::App& bci, Context& context) {
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (e.cols() != step || tp.cols() != step) throw std::logic_error("bench: window outputs");
     }
-    std::vector<double> lat;
-    for (std::size_t k = warm_steps; k < decoder.steps().size(); ++k)
+    std::vector<double> lat, cpu;
+    for (std::size_t k = warm_steps; k < decoder.steps().size(); ++k) {
       lat.push_back(decoder.steps()[k].latency_ms);
+      cpu.push_back(decoder.steps()[k].cpu_ms);
+    }
     const nlohmann::json out = {{"channels", net.channels},
                                 {"rate_hz", 250},
                                 {"net", a->model.empty() ? a->net : a->model},
@@ -546,6 +553,13 @@ void addBench(CLI::App& bci, Context& context) {
                                 {"step_ms_p50", percentile(lat, 0.5)},
                                 {"step_ms_p99", percentile(lat, 0.99)},
                                 {"step_ms_max", percentile(lat, 1.0)},
+                                {"step_cpu_ms_p50", percentile(cpu, 0.5)},
+                                {"step_cpu_ms_p99", percentile(cpu, 0.99)},
+                                {"load_average",
+                                 [] {
+                                   double l[1] = {0};
+                                   return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+                                 }()},
                                 {"recompute_eigen_ms_p50", percentile(eigen_ms, 0.5)},
                                 {"recompute_eigen_ms_p99", percentile(eigen_ms, 0.99)},
                                 {"recompute_torch_ms_p50", percentile(torch_ms, 0.5)},

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <time.h>
+
 namespace mobimo::bci {
 namespace {
 
@@ -63,6 +65,12 @@ void logSoftmaxColumns(Eigen::Ref<Eigen::MatrixXf> x) {
     const float lse = m + std::log((x.col(c).array() - m).exp().sum());
     x.col(c).array() -= lse;
   }
+}
+
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 int branchField(const std::vector<DenseOp>& ops) {
@@ -252,9 +260,11 @@ std::vector<DecodedCommand> OnlineDecoder::feed(const Eigen::MatrixXf& raw, doub
   }
   next_t_ = t0_s + static_cast<double>(raw.cols()) / input_rate_hz_;
   const auto t_start = std::chrono::steady_clock::now();
+  const double cpu_start = threadCpuMs();
   const Eigen::MatrixXf x = preprocess_->process(raw);
   double pre_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  double pre_cpu = threadCpuMs() - cpu_start;
   long used = 0;
   while (used < x.cols()) {
     const long take = std::min<long>(x.cols() - used, step_samples_ - pending_count_);
@@ -263,6 +273,7 @@ std::vector<DecodedCommand> OnlineDecoder::feed(const Eigen::MatrixXf& raw, doub
     used += take;
     if (pending_count_ < step_samples_) break;
     const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = threadCpuMs();
     const int m = stream_.push(pending_.leftCols(step_samples_));
     pushed_ += step_samples_;
     pending_count_ = 0;
@@ -287,7 +298,9 @@ std::vector<DecodedCommand> OnlineDecoder::feed(const Eigen::MatrixXf& raw, doub
     step.latency_ms =
         pre_ms +
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+    step.cpu_ms = pre_cpu + threadCpuMs() - c1;
     pre_ms = 0;
+    pre_cpu = 0;
     steps_.push_back(std::move(step));
   }
   return out;

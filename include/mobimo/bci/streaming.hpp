@@ -64,7 +64,8 @@ struct DecodedCommand {
 struct DecoderStep {
   double time_s = 0.0;
   Eigen::VectorXf probabilities;  ///< smoothed
-  double latency_ms = 0.0;        ///< preprocessing + network + smoothing of this step
+  double latency_ms = 0.0;        ///< preprocessing + network + smoothing of this step [wall]
+  double cpu_ms = 0.0;            ///< the same in this thread's CPU time (immune to preemption)
 };
 
 class OnlineDecoder {

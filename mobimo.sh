@@ -12,7 +12,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeig
   liboctomap-dev libnanoflann-dev libhdf5-dev nlohmann-json3-dev libpugixml-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev libsqlite3-dev curl libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
-  libmujoco-dev libqhull-dev libedf-dev libtorch-dev clang-format)
+  libmujoco-dev libqhull-dev libedf-dev libbiosig-dev libtorch-dev clang-format)
 
 usage() {
   cat <<'TXT'

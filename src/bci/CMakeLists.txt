@@ -10,5 +10,13 @@ find_library(BIOSIG_LIBRARY NAMES biosig REQUIRED)
 # libtorch (Debian libtorch-dev): its headers stay out of mobimo's public headers
 find_package(Torch REQUIRED)
 target_include_directories(mobimo_bci SYSTEM PRIVATE ${EDFLIB_INCLUDE_DIR} ${TORCH_INCLUDE_DIRS})
-target_link_libraries(mobimo_bci PRIVATE ${EDFLIB_LIBRARY} ${BIOSIG_LIBRARY} ${TORCH_LIBRARIES}
-  Threads::Threads)
+# build tree: the found libraries; an installed mobimo links the plain names (mobimoConfig.cmake
+# needs no find_dependency(Torch))
+target_link_libraries(mobimo_bci
+  PRIVATE $<BUILD_INTERFACE:${EDFLIB_LIBRARY}> $<BUILD_INTERFACE:${BIOSIG_LIBRARY}>
+          $<BUILD_INTERFACE:Threads::Threads>
+  INTERFACE $<INSTALL_INTERFACE:edf> $<INSTALL_INTERFACE:biosig> $<INSTALL_INTERFACE:torch>
+            $<INSTALL_INTERFACE:torch_cpu> $<INSTALL_INTERFACE:c10> $<INSTALL_INTERFACE:pthread>)
+foreach(lib IN LISTS TORCH_LIBRARIES)
+  target_link_libraries(mobimo_bci PRIVATE $<BUILD_INTERFACE:${lib}>)
+endforeach()

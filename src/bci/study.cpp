@@ -59,8 +59,14 @@ const char* commandName(MenuCommand c) {
 }
 
 // the instructed goal holds once the candidate's goal atoms hold (fluent values replaced)
+// `model` is built on the scene's problem (it carries the instructed goal); the user's state comes
+// from the knowledge base's export, whose object order may differ: atoms are mapped by name
 bool achieves(const assist::GoalAssistant& a, const assist::LiftedModel& model,
-              const GoalCandidate& c) {
+              const std::vector<int>& to_scene, const GoalCandidate& c) {
+  const auto map = [&](assist::GroundAtom g) {
+    for (int& x : g.args) x = to_scene[static_cast<std::size_t>(x)];
+    return g;
+  };
   assist::LiftedModel::State s;
   const auto goal = a.goalAtoms(c);
   const assist::Domain& d = a.domain();
@@ -73,9 +79,9 @@ bool achieves(const assist::GoalAssistant& a, const assist::LiftedModel& model,
         replaced = true;
       }
     }
-    if (!replaced) s.insert(g);
+    if (!replaced) s.insert(map(g));
   }
-  s.insert(goal.begin(), goal.end());
+  for (const assist::GroundAtom& h : goal) s.insert(map(h));
   return model.goalHolds(s);
 }
 
@@ -168,11 +174,23 @@ StudyResult runStudy(const DenseNet& net, const ModelMeta& meta, const StudyOpti
     // what the user sees (and plans on): a replica driven by the same applied commands
     assist::Problem seen = assist::snapshotOf(kb).problem;
     auto assistant = std::make_unique<assist::GoalAssistant>(kb.domain(), seen);
-    auto model = std::make_unique<assist::LiftedModel>(kb.domain(), seen);
+    const assist::LiftedModel model(domain, problem);
+    std::vector<int> to_scene;
+    const auto mapObjects = [&] {
+      to_scene.clear();
+      for (const auto& obj : seen.objects) {
+        const auto k = problem.findObject(obj.name);
+        if (!k) throw std::logic_error("study: object '" + obj.name + "' is not in the scene");
+        to_scene.push_back(*k);
+      }
+    };
+    mapObjects();
     auto menu = std::make_unique<assist::GoalMenu>(*assistant);
 
     std::vector<Stage> stages;
-    const auto reaches = [&](const GoalCandidate& c) { return achieves(*assistant, *model, c); };
+    const auto reaches = [&](const GoalCandidate& c) {
+      return achieves(*assistant, model, to_scene, c);
+    };
     if (goal == "s5") {
       // first fill the balloon glass (g2) with red wine, then give it to the friend
       stages.push_back({[&](const GoalCandidate& c) {
@@ -222,6 +240,10 @@ StudyResult runStudy(const DenseNet& net, const ModelMeta& meta, const StudyOpti
         }
         const MenuCommand intent = route.front();
         std::vector<DecodedCommand> got;
+        if (o.oracle) {
+          feed(taskFor(intent));
+          got.push_back({t, static_cast<int>(taskFor(intent)), 1.0});
+        }
         while (got.empty() && t - t_start <= o.max_run_s) got = feed(taskFor(intent));
         if (got.empty()) {
           failed = true;
@@ -257,11 +279,10 @@ StudyResult runStudy(const DenseNet& net, const ModelMeta& meta, const StudyOpti
         const assist::KbSnapshot snap = assist::snapshotOf(kb);
         service->resync(snap.problem, snap.revision);
         menu.reset();
-        model.reset();
         assistant.reset();
         seen = snap.problem;
         assistant = std::make_unique<assist::GoalAssistant>(kb.domain(), seen);
-        model = std::make_unique<assist::LiftedModel>(kb.domain(), seen);
+        mapObjects();
         menu = std::make_unique<assist::GoalMenu>(*assistant);
       }
     }

@@ -30,6 +30,9 @@ struct StudyOptions {
   DecoderOptions decoder;
   PreprocessOptions preprocess;
   std::uint64_t seed = 1;
+  /// A perfect decoder (every command as intended, one step after the intention): checks the
+  /// user model and the menu plumbing without EEG.
+  bool oracle = false;
 };
 
 struct StudyRun {

@@ -451,6 +451,8 @@ void addDecode(CLI::App& bci, Context& context) {
         {"trial_accuracy", trials ? static_cast<double>(trials_ok) / trials : 0.0},
         {"latency_ms_p50", percentile(lat, 0.5)},
         {"latency_ms_p99", percentile(lat, 0.99)},
+        {"latency_cpu_ms_p50", percentile(cpu, 0.5)},
+        {"latency_cpu_ms_p99", percentile(cpu, 0.99)},
         {"gaps", decoder->gaps()},
         {"threshold", d.threshold},
         {"refractory_s", d.refractory_s},

@@ -108,17 +108,21 @@ case "$cmd" in
       --step default=0.5 --voxel 0.05 --out "$out/omnirob_rm.h5" --json
     b reach invert "$out/omnirob_rm.h5" --out "$out/omnirob_irm.h5" --json
     b reach eval "$out/omnirob_irm.h5" --grasps 200 --seed 1 --json
-    # first solution on collision_free: ours, OMPL's RRTConnect, and RRTConnect with our edge check
-    b bench plan --scene scenes/plan/collision_free.yaml --runs 50 --time 0.2 --seed 1 \
-      --planners bi2rrtstar,ompl:RRTConnect,ompl:RRTConnect_culled --json
+    # first solution: ours against RRTConnect with our edge check (the reference) and with OMPL's,
+    # on the tuning scene (collision_free) and the reporting scene (chicane)
+    for scene in collision_free chicane; do
+      b bench plan --scene "scenes/plan/$scene.yaml" --runs 50 --time 0.5 --seed 1 \
+        --planners bi2rrtstar,ompl:RRTConnect_culled,ompl:RRTConnect --json
+    done
     if [ "$quick" != 1 ]; then
       b reach build --robot models/nao.urdf --root r_sole --tip r_gripper --mode double-support \
         --step legs=0.2,arms=0.3 --voxel 0.02 --out "$out/nao_rm.h5" --json
       b reach invert "$out/nao_rm.h5" --out "$out/nao_irm.h5" --json
       b reach eval "$out/nao_irm.h5" --grasps 200 --seed 1 --json
       for scene in collision_free liquid_transport cart_pulling; do
-        planners=bi2rrtstar,bi2rrtstar_faithful,ompl:RRTConnect,ompl:RRTstar
+        planners=bi2rrtstar,bi2rrtstar_faithful,ompl:RRTConnect_culled,ompl:RRTConnect,ompl:RRTstar
         [ "$scene" = collision_free ] && planners=$planners,ompl:InformedRRTstar,ompl:BITstar
+        [ "$scene" != collision_free ] && planners=$planners,ompl:RRTConnect_plain
         b bench plan --scene "scenes/plan/$scene.yaml" --planners "$planners" --runs 10 --time 10 \
           --out "$out/plan_$scene.log" --report "$out/plan_$scene.html" --json
       done

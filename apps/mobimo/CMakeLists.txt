@@ -2,7 +2,7 @@
 file(GLOB MOBIMO_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(mobimo ${MOBIMO_CLI_SOURCES})
 target_link_libraries(mobimo PRIVATE mobimo::core nlohmann_json::nlohmann_json CLI11::CLI11
-  mobimo_kdl_peer)
+  mobimo_kdl_peer mobimo_kinematics_benchmark)
 # MPI shards map builds and planner benchmarks when started by mpirun (apps/mobimo/mpi_session.hpp).
 find_package(MPI REQUIRED COMPONENTS C)
 target_link_libraries(mobimo PRIVATE MPI::MPI_C)

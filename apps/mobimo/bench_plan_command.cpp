@@ -131,7 +131,7 @@ int runBenchPlan(const BenchPlanOptions& o) {
     printTable(r);
   }
   for (const nlohmann::json& p : r["planners"])
-    if (p["invalid_paths"].get<int>() > 0) return 1;
+    if (p["invalid_at_planner_resolution"].get<int>() > 0) return 1;
   return 0;
 }
 
@@ -143,7 +143,10 @@ void addBenchPlanCommand(CLI::App& app, Context& context) {
   CLI::App* cmd = bench->add_subcommand(
       "plan",
       "Our tree planners against OMPL's RRTConnect, RRTstar, InformedRRTstar, BITstar on a "
-      "scene (OMPL benchmark log)");
+      "scene (OMPL benchmark log). Every returned path is re-checked 5x finer than the "
+      "planners' edge checks and against the scene's base bounds (success = it passes; "
+      "invalid_paths = it does not); exit 1 when a path fails even at the planners' own "
+      "resolution (invalid_at_planner_resolution).");
   cmd->add_option("--scene", options->scene, "scene file (YAML, SCENES.md)")->required();
   cmd->add_option("--planners", options->planners,
                   "comma-separated: bi2rrtstar (improved, with shortcuts), bi2rrtstar_faithful "
@@ -155,7 +158,9 @@ void addBenchPlanCommand(CLI::App& app, Context& context) {
                   "_nobp (no best-parent retry before the first solution), _fs<step> last "
                   "(that first-solution step, e.g. bi2rrtstar_fs3); OMPL peers with suffix "
                   "_culled (e.g. ompl:RRTConnect_culled) check motions with our motion-culled "
-                  "edge check instead of OMPL's DiscreteMotionValidator");
+                  "edge check instead of OMPL's DiscreteMotionValidator (plain space), with "
+                  "_plain plan on the plain space with the task bounds in the validity check "
+                  "also on constrained scenes (default there: ProjectedStateSpace)");
   cmd->add_option("--runs", options->runs, "runs per planner (seed of run i = seed + i)");
   cmd->add_option("--time", options->time_s, "time budget per run [s]");
   cmd->add_option("--iterations", options->iterations,

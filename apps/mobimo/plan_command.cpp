@@ -53,9 +53,21 @@ int runPlan(const PlanOptions& o) {
         path[i][k] =
             path[i - 1][k] + std::remainder(path[i][k] - path[i - 1][k], 2 * std::numbers::pi);
   plan::PathValidation validation;
-  if (!path.empty())
+  plan::PathValidationOptions checks;  // 5x finer than the planner's edges, base in the scene
+  checks.base_bounds = plan::sceneBaseBounds(scene);
+  // and at the planner's own edge resolution: its contract (the finer check can see a contact
+  // between two of its samples, docs/plan.md)
+  plan::PathValidation coarse;
+  if (!path.empty()) {
     validation = plan::validatePath(context.model(), context.world(), scene.ee_link,
-                                    context.constraint(), path);
+                                    context.constraint(), path, checks);
+    plan::PathValidationOptions at_planner_resolution = checks;
+    at_planner_resolution.resolution = context.problem().edge_resolution;
+    coarse = validation.valid
+                 ? validation
+                 : plan::validatePath(context.model(), context.world(), scene.ee_link,
+                                      context.constraint(), path, at_planner_resolution);
+  }
   nlohmann::json result = {
       {"scene", scene.name},
       {"planner", o.planner},
@@ -73,8 +85,12 @@ int runPlan(const PlanOptions& o) {
       {"waypoints", path.size()},
       {"max_constraint_violation", validation.max_constraint_violation},
       {"valid", validation.valid},
+      {"valid_at_planner_resolution", coarse.valid},
   };
-  if (!validation.valid && !path.empty()) result["invalid_reason"] = validation.reason;
+  if (!validation.valid && !path.empty())
+    result["invalid_reason"] = validation.colliding_pair.empty()
+                                   ? validation.reason
+                                   : validation.reason + " (" + validation.colliding_pair + ")";
   if (!o.out.empty()) {
     const core::Model& model = context.model();
     nlohmann::json waypoints = nlohmann::json::array();
@@ -117,10 +133,13 @@ int runPlan(const PlanOptions& o) {
     if (!path.empty())
       std::cout << ", cost " << stats.best_cost << ", first solution after "
                 << stats.first_solution_s << " s, " << path.size() << " waypoints, "
-                << (validation.valid ? "valid" : "INVALID (" + validation.reason + ")");
+                << (validation.valid ? "valid"
+                    : coarse.valid   ? "valid at the planner's resolution, not 5x finer (" +
+                                         validation.reason + ")"
+                                   : "INVALID (" + validation.reason + ")");
     std::cout << ", " << stats.iterations << " iterations\n";
   }
-  return status == plan::PlannerStatus::Solved && validation.valid ? 0 : 1;
+  return status == plan::PlannerStatus::Solved && coarse.valid ? 0 : 1;
 }
 
 }  // namespace

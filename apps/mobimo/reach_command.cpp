@@ -393,7 +393,14 @@ void addReachCommand(CLI::App& app, Context& context) {
     bool json = false, no_faithful = false;
   };
   auto eo = std::make_shared<EvalOptions>();
-  CLI::App* eval = reach->add_subcommand("eval", "IRM versus random RM stances (seed 4.9.2)");
+  CLI::App* eval = reach->add_subcommand(
+      "eval",
+      "IRM versus random RM stances (seed 4.9.2) on random feasible grasps; every figure is\n"
+      "verified by the same exact IK from the stance (feet fixed, stable, collision-free).\n"
+      "irm_success: first indexed stance; irm_refined_success: with refinement, up to 16\n"
+      "candidates (refined_ms_*: its total time); rm_random_success: one random stance (the\n"
+      "seed's baseline); rm_random_candidates_success: 16 random stances, like the IRM.\n"
+      "Example: mobimo reach eval omnirob_irm.h5 --grasps 200 --seed 1 --json");
   eval->add_option("map", eo->in, "inverse map (HDF5)")->required();
   eval->add_option("--grasps", eo->grasps, "number of random feasible grasps")
       ->capture_default_str();
@@ -416,10 +423,15 @@ void addReachCommand(CLI::App& app, Context& context) {
     nlohmann::json out = {{"irm_success", r.irm_success},
                           {"irm_refined_success", r.irm_refined_success},
                           {"rm_random_success", r.rm_random_success},
+                          {"rm_random_candidates_success", r.rm_random_candidates_success},
+                          {"candidates", r.candidates},
                           {"samples", r.samples},
                           {"query_ms_mean", r.query_ms_mean},
                           {"query_ms_p50", r.query_ms_p50},
                           {"query_ms_p99", r.query_ms_p99},
+                          {"refined_ms_mean", r.refined_ms_mean},
+                          {"refined_ms_p50", r.refined_ms_p50},
+                          {"refined_ms_p99", r.refined_ms_p99},
                           {"memory_bytes", irm.memoryBytes()}};
     if (p.faithful) {
       out["irm_faithful_success"] = r.irm_faithful_success;
@@ -429,9 +441,12 @@ void addReachCommand(CLI::App& app, Context& context) {
     if (eo->json)
       printJson(out);
     else
-      std::cout << "IRM " << 100 * r.irm_success << "% vs random RM " << 100 * r.rm_random_success
-                << "% of " << r.samples << " grasps; query " << r.query_ms_mean << " ms mean, "
-                << r.query_ms_p99 << " ms p99\n";
+      std::cout << "IRM " << 100 * r.irm_success << "% (refined, " << r.candidates
+                << " candidates: " << 100 * r.irm_refined_success << "%) vs random RM "
+                << 100 * r.rm_random_success << "% (" << r.candidates
+                << " candidates: " << 100 * r.rm_random_candidates_success << "%) of " << r.samples
+                << " grasps; query " << r.query_ms_mean << " ms mean, " << r.query_ms_p99
+                << " ms p99, refined query " << r.refined_ms_mean << " ms mean\n";
     context.exit_code = 0;
   });
 

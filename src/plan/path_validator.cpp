@@ -3,10 +3,16 @@
 #include <mobimo/core/kinematics.hpp>
 #include <mobimo/plan/path_validator.hpp>
 
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace mobimo::plan {
+
+BaseBounds sceneBaseBounds(const scene::Scene& scene) {
+  return {scene.bounds_min, scene.bounds_max};
+}
 
 PathValidation validatePath(const core::Model& model, const collision::CollisionWorld& world,
                             const std::string& ee_link,
@@ -18,6 +24,8 @@ PathValidation validatePath(const core::Model& model, const collision::Collision
     out.reason = "empty path";
     return out;
   }
+  if (!(options.resolution > 0))
+    throw std::invalid_argument("path validation: the resolution must be positive");
   collision::CollisionWorld w = world;
   core::Data data(model);
   const core::Chain chain(model, model.frames.front().name, ee_link);
@@ -27,6 +35,33 @@ PathValidation validatePath(const core::Model& model, const collision::Collision
   for (int k = 0; k < nq; ++k)
     circular[static_cast<std::size_t>(k)] =
         model.upper_limits[k] - model.lower_limits[k] >= 2 * std::numbers::pi - 1e-6;
+  // Base bodies: every ancestor joint and their own prismatic, so their world origin moves with
+  // the joints along fixed world axes; each is bounded along the world axes its joints move.
+  struct BaseBody {
+    std::size_t body;
+    std::string joint;
+    std::array<bool, 3> axes{};
+  };
+  std::vector<BaseBody> base_bodies;
+  if (options.base_bounds) {
+    core::forwardKinematics(model, data, model.neutralConfiguration());
+    for (std::size_t b = 1; b < model.bodies.size(); ++b) {
+      bool prismatic_only = true;
+      for (int p = static_cast<int>(b); p > 0; p = model.bodies[static_cast<std::size_t>(p)].parent)
+        if (model.bodies[static_cast<std::size_t>(p)].type != core::JointType::Prismatic)
+          prismatic_only = false;
+      if (!prismatic_only) continue;
+      BaseBody base{b, model.bodies[b].joint_name, {}};
+      for (int p = static_cast<int>(b); p > 0;
+           p = model.bodies[static_cast<std::size_t>(p)].parent) {
+        const Eigen::Vector3d axis =
+            data.body_poses[static_cast<std::size_t>(p)].rotation.col(2);  // joint axes are z
+        for (int k = 0; k < 3; ++k)
+          if (std::abs(axis[k]) > 1e-9) base.axes[static_cast<std::size_t>(k)] = true;
+      }
+      base_bodies.push_back(base);
+    }
+  }
   out.min_displacement.setConstant(std::numeric_limits<double>::infinity());
   out.max_displacement.setConstant(-std::numeric_limits<double>::infinity());
   static const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
@@ -44,9 +79,21 @@ PathValidation validatePath(const core::Model& model, const collision::Collision
       }
     }
     core::forwardKinematics(model, data, q);
+    for (const BaseBody& base : base_bodies) {
+      const Eigen::Vector3d& p = data.body_poses[base.body].translation;
+      for (int k = 0; k < 3; ++k)
+        if (base.axes[static_cast<std::size_t>(k)] && (p[k] < options.base_bounds->min[k] - 1e-9 ||
+                                                       p[k] > options.base_bounds->max[k] + 1e-9)) {
+          out.reason = "base bounds " + base.joint;
+          out.first_invalid_segment = segment;
+          return false;
+        }
+    }
     w.update(data);
     if (w.inCollision()) {
       out.reason = "collision";
+      const std::vector<collision::CollisionPair> pairs = w.collidingPairs();
+      if (!pairs.empty()) out.colliding_pair = pairs.front().first + " - " + pairs.front().second;
       out.first_invalid_segment = segment;
       return false;
     }

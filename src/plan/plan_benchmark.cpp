@@ -27,6 +27,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace ob = ompl::base;
 
+/// The validator's resolution = the planners' edge resolution / this.
+constexpr double kValidationRefinement = 5.0;
+
 /// One run of one planner.
 struct RunRecord {
   std::string planner;
@@ -34,7 +37,9 @@ struct RunRecord {
   std::uint64_t seed = 0;
   ob::PlannerStatus::StatusType status = ob::PlannerStatus::UNKNOWN;
   bool solved = false;  ///< exact solution returned
-  bool valid = false;   ///< the returned path passes validatePath
+  bool valid = false;   ///< the returned path passes validatePath (5x finer, base bounds)
+  /// ... and at the planners' own edge resolution (what the planners check)
+  bool valid_at_planner_resolution = false;
   std::string invalid_reason;
   double first_solution_s = std::numeric_limits<double>::quiet_NaN();
   double first_solution_cpu_s = std::numeric_limits<double>::quiet_NaN();  ///< thread CPU
@@ -71,6 +76,7 @@ nlohmann::json toJson(const RunRecord& r) {
           {"status", static_cast<int>(r.status)},
           {"solved", r.solved},
           {"valid", r.valid},
+          {"valid_at_planner_resolution", r.valid_at_planner_resolution},
           {"invalid_reason", r.invalid_reason},
           {"first_solution_s", num(r.first_solution_s)},
           {"first_solution_cpu_s", num(r.first_solution_cpu_s)},
@@ -97,6 +103,7 @@ RunRecord fromJson(const nlohmann::json& j) {
   r.status = static_cast<ob::PlannerStatus::StatusType>(j.at("status").get<int>());
   r.solved = j.at("solved").get<bool>();
   r.valid = j.at("valid").get<bool>();
+  r.valid_at_planner_resolution = j.value("valid_at_planner_resolution", r.valid);
   r.invalid_reason = j.value("invalid_reason", std::string());
   r.first_solution_s = jsonNumber(j, "first_solution_s");
   r.first_solution_cpu_s = jsonNumber(j, "first_solution_cpu_s");
@@ -193,16 +200,32 @@ std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
   return p;
 }
 
-/// An OMPL peer for a benchmark name: "ompl:<Planner>", with "_culled" our motion-culled edge
-/// check as its motion validator (plain space).
-std::optional<std::pair<OmplPlanner, bool>> omplPeer(const std::string& name) {
-  const std::string suffix = "_culled";
-  const bool culled = name.size() > suffix.size() &&
-                      name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
-  const auto planner =
-      omplPlannerFromString(culled ? name.substr(0, name.size() - suffix.size()) : name);
-  if (!planner || (culled && name.rfind("ompl:", 0) != 0)) return std::nullopt;
-  return std::pair{*planner, culled};
+/// An OMPL peer for a benchmark name: "ompl:<Planner>", with the suffix "_plain" the plain
+/// (RealVector) space with the task bounds in the validity check also on constrained scenes
+/// (states outside the bounds rejected, no projection), with "_culled" our motion-culled edge
+/// check as its motion validator (plain space as well).
+struct OmplPeerName {
+  OmplPlanner planner;
+  bool culled = false;
+  bool plain = false;
+};
+std::optional<OmplPeerName> omplPeer(const std::string& name) {
+  if (name.rfind("ompl:", 0) != 0) return std::nullopt;
+  std::string base = name;
+  OmplPeerName peer{};
+  const auto strip = [&](const std::string& suffix) {
+    if (base.size() <= suffix.size() ||
+        base.compare(base.size() - suffix.size(), suffix.size(), suffix) != 0)
+      return false;
+    base.resize(base.size() - suffix.size());
+    return true;
+  };
+  peer.culled = strip("_culled");
+  peer.plain = strip("_plain") || peer.culled;
+  const auto planner = omplPlannerFromString(base);
+  if (!planner) return std::nullopt;
+  peer.planner = *planner;
+  return peer;
 }
 
 struct PlannerRecord {
@@ -389,7 +412,7 @@ std::vector<std::string> parsePlannerList(const std::string& list) {
       for (const std::string& k : known) all += (all.empty() ? "" : ", ") + k;
       throw std::invalid_argument("unknown planner '" + name + "' (" + all +
                                   ", a variant with _shortstep, _noculling or _fs<step>, an "
-                                  "OMPL peer with _culled, or all)");
+                                  "OMPL peer with _plain or _culled, or all)");
     }
     out.push_back(name);
   }
@@ -437,8 +460,12 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
       faithful_problem.start = problem.start;
       faithful_problem.goal = problem.goal;
     }
+  // the validator looks 5x finer than the planners' edge checks and keeps the base in the scene
   PathValidationOptions vopt;
-  vopt.resolution = problem.edge_resolution;
+  vopt.resolution = problem.edge_resolution / kValidationRefinement;
+  vopt.base_bounds = sceneBaseBounds(scene);
+  PathValidationOptions coarse = vopt;  // what the planners themselves check
+  coarse.resolution = problem.edge_resolution;
 
   nlohmann::json records = nlohmann::json::array();
   for (int run = options.shard_index; run < options.runs; run += options.shard_count) {
@@ -483,8 +510,9 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
           oopt.time_s = options.time_s;
           oopt.seed = static_cast<std::uint32_t>(r.seed);
           oopt.simplify_s = 1.0;
-          oopt.motion_culling = ompl_peer->second;
-          const OmplPeerResult o = solveWithOmpl(context, ompl_peer->first, oopt);
+          oopt.motion_culling = ompl_peer->culled;
+          oopt.projected = !ompl_peer->plain;
+          const OmplPeerResult o = solveWithOmpl(context, ompl_peer->planner, oopt);
           if (!o.simplified_path.empty()) {
             const PathValidation v = validatePath(context.model(), context.world(), scene.ee_link,
                                                   context.constraint(), o.simplified_path, vopt);
@@ -512,7 +540,12 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
         const PathValidation v = validatePath(context.model(), context.world(), scene.ee_link,
                                               context.constraint(), path, vopt);
         r.valid = v.valid;
-        r.invalid_reason = v.reason;
+        r.invalid_reason =
+            v.colliding_pair.empty() ? v.reason : v.reason + " (" + v.colliding_pair + ")";
+        r.valid_at_planner_resolution =
+            v.valid || validatePath(context.model(), context.world(), scene.ee_link,
+                                    context.constraint(), path, coarse)
+                           .valid;
         r.max_violation = v.max_constraint_violation;
         r.waypoints = path.size();
         r.deviation = deviationProfile(context, path, 51);
@@ -566,10 +599,10 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
       rec.common["library"] = "OMPL " + omplVersion();
       const auto peer = omplPeer(name);
       const bool projected =
-          scene.constraint.has_value() && peer &&
-          (peer->first == OmplPlanner::RrtConnect || peer->first == OmplPlanner::RrtStar);
+          scene.constraint.has_value() && peer && !peer->plain &&
+          (peer->planner == OmplPlanner::RrtConnect || peer->planner == OmplPlanner::RrtStar);
       rec.common["space"] = projected ? "ProjectedStateSpace" : "RealVectorStateSpace";
-      rec.common["motion validator"] = peer && peer->second && !projected
+      rec.common["motion validator"] = peer && peer->culled && !projected
                                            ? "mobimo motion-culled edge check"
                                            : "DiscreteMotionValidator";
     }
@@ -597,9 +630,10 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
   nlohmann::json list = nlohmann::json::array();
   for (const PlannerRecord& rec : planners) {
     std::vector<double> first, first_cpu, first_checks, cost, tree_cost, simplified;
-    int invalid = 0, successes = 0;
+    int invalid = 0, invalid_coarse = 0, successes = 0;
     for (const RunRecord& r : rec.runs) {
       if (r.solved && !r.valid) ++invalid;
+      if (r.solved && !r.valid_at_planner_resolution) ++invalid_coarse;
       if (!(r.solved && r.valid)) continue;
       ++successes;
       first.push_back(r.first_solution_s);
@@ -619,6 +653,7 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
         {"tree_cost_at_budget_median", numberOrNull(median(tree_cost))},
         {"simplified_cost_median", numberOrNull(median(simplified))},
         {"invalid_paths", invalid},
+        {"invalid_at_planner_resolution", invalid_coarse},
         {"successes", successes},
         {"runs_done", done}};
     if (!first_checks.empty()) entry["first_solution_checks_median"] = median(first_checks);
@@ -636,7 +671,9 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
           << "cost: prismatic + revolute path length; edge checks every " << problem.edge_resolution
           << " of joint distance; validity: joint limits, "
           << "collision world" << (scene.constraint ? ", task bounds" : "") << "\n"
-          << "every returned path re-checked by mobimo::plan::validatePath\n"
+          << "every returned path re-checked by mobimo::plan::validatePath every "
+          << problem.edge_resolution / kValidationRefinement
+          << " of joint distance, with the scene's base bounds\n"
           << "seed of run i = " << options.seed
           << " + i (OMPL: ompl::RNG::setSeed before each run)\n"
           << "runs sharded over " << options.shard_count << " process(es): run i on shard i mod "

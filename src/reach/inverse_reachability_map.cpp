@@ -300,8 +300,9 @@ EvalResult evaluateStanceSelection(StanceSelector& selector, const EvalParams& p
   }
 
   EvalResult result;
-  std::vector<double> times, faithful_times;
-  int irm_ok = 0, faithful_ok = 0, refined_ok = 0, random_ok = 0;
+  std::vector<double> times, refined_times, faithful_times;
+  int irm_ok = 0, faithful_ok = 0, refined_ok = 0, random_ok = 0, random_candidates_ok = 0;
+  const int candidates = std::max(1, params.stance.max_candidates);
   StanceParams raw = params.stance;
   raw.refine = false;
   const auto verify = [&](const core::Transform& stance, const core::Transform& grasp,
@@ -345,7 +346,9 @@ EvalResult evaluateStanceSelection(StanceSelector& selector, const EvalParams& p
     StanceParams refined = params.stance;
     refined.refine = true;
     refined.refine_restarts = params.verify_restarts;
-    if (selector.select(*ws, grasp, refined).found) ++refined_ok;
+    const StanceResult r = selector.select(*ws, grasp, refined);
+    refined_times.push_back(r.total_ms);
+    if (r.found && verify(StanceSelector::stancePose(r.x, r.y, r.yaw), grasp, r.q)) ++refined_ok;
     if (params.faithful) {
       StanceParams faithful = raw;
       faithful.method = StanceMethod::Faithful;
@@ -353,23 +356,30 @@ EvalResult evaluateStanceSelection(StanceSelector& selector, const EvalParams& p
       faithful_times.push_back(f.query_ms);
       if (f.found && verify(StanceSelector::stancePose(f.x, f.y, f.yaw), grasp, f.q)) ++faithful_ok;
     }
-    // random RM stance: a voxel of the layer at the grasp height, yaw within the limit
+    // random RM stances: a voxel of the layer at the grasp height, yaw within the limit; the
+    // first is the seed's baseline, up to `candidates` of them the like-for-like one
     const auto layer =
         layers.find(static_cast<std::int64_t>(std::floor(grasp.translation.z() / map.voxel_size)));
     if (layer != layers.end() && !layer->second.empty()) {
-      const std::size_t e =
-          layer->second[static_cast<std::size_t>(unit(rng) *
-                                                 static_cast<double>(layer->second.size())) %
-                        layer->second.size()];
-      const double grasp_yaw = core::rpyFromRotation(grasp.rotation).z();
-      const double yaw = grasp_yaw + (unit(rng) * 2.0 - 1.0) * params.stance.yaw_limit;
-      const core::Transform tcp = map.stance_in_root.inverse() * robot.tipInRoot(e);
-      const Eigen::Vector3d c =
-          voxelCenter(voxelOfCell(cellKey(tcp, map.voxel_size, 0.0)), map.voxel_size);
-      const Eigen::Vector2d offset = Eigen::Rotation2Dd(yaw) * c.head<2>();
-      const core::Transform stance = StanceSelector::stancePose(
-          grasp.translation.x() - offset.x(), grasp.translation.y() - offset.y(), yaw);
-      if (verify(stance, grasp, robot.wholeBody(e))) ++random_ok;
+      for (int c = 0; c < candidates; ++c) {
+        const std::size_t e =
+            layer->second[static_cast<std::size_t>(unit(rng) *
+                                                   static_cast<double>(layer->second.size())) %
+                          layer->second.size()];
+        const double grasp_yaw = core::rpyFromRotation(grasp.rotation).z();
+        const double yaw = grasp_yaw + (unit(rng) * 2.0 - 1.0) * params.stance.yaw_limit;
+        const core::Transform tcp = map.stance_in_root.inverse() * robot.tipInRoot(e);
+        const Eigen::Vector3d centre =
+            voxelCenter(voxelOfCell(cellKey(tcp, map.voxel_size, 0.0)), map.voxel_size);
+        const Eigen::Vector2d offset = Eigen::Rotation2Dd(yaw) * centre.head<2>();
+        const core::Transform stance = StanceSelector::stancePose(
+            grasp.translation.x() - offset.x(), grasp.translation.y() - offset.y(), yaw);
+        if (verify(stance, grasp, robot.wholeBody(e))) {
+          if (c == 0) ++random_ok;
+          ++random_candidates_ok;
+          break;
+        }
+      }
     }
     if (params.progress)
       params.progress(static_cast<double>(result.samples) / static_cast<double>(params.grasps));
@@ -382,12 +392,15 @@ EvalResult evaluateStanceSelection(StanceSelector& selector, const EvalParams& p
     p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(v.size())))];
   };
   stats(times, result.query_ms_mean, result.query_ms_p50, result.query_ms_p99);
+  stats(refined_times, result.refined_ms_mean, result.refined_ms_p50, result.refined_ms_p99);
   double unused = 0.0;
   stats(faithful_times, result.faithful_ms_mean, unused, result.faithful_ms_p99);
   const double ns_d = static_cast<double>(result.samples);
   result.irm_success = irm_ok / ns_d;
   result.irm_refined_success = refined_ok / ns_d;
   result.rm_random_success = random_ok / ns_d;
+  result.rm_random_candidates_success = random_candidates_ok / ns_d;
+  result.candidates = candidates;
   if (params.faithful) result.irm_faithful_success = faithful_ok / ns_d;
   return result;
 }

@@ -21,3 +21,4 @@ if(TARGET assist_test_kb_codec AND OpenSSL_FOUND)
 endif()
 add_test(NAME assist_test_kb_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_kb_cli.sh $<TARGET_FILE:mobimo> ${CMAKE_SOURCE_DIR})
+set_tests_properties(assist_test_kb_cli PROPERTIES SKIP_RETURN_CODE 77)  # without curl

@@ -12,7 +12,7 @@ check() {  # check NAME COMMAND...
 tmp="$(mktemp -d)"; server=""
 cleanup() { [ -n "$server" ] && kill -9 "$server" 2>/dev/null; rm -rf "$tmp"; }
 trap cleanup EXIT
-if ! command -v curl >/dev/null; then echo "curl missing: skipped"; echo "0 passed, 0 failed"; exit 0; fi
+if ! command -v curl >/dev/null; then echo "curl missing: skipped"; exit 77; fi
 
 echo "s3cret" >"$tmp/token"
 "$mobimo" kb serve --db "$tmp/kb.sqlite" --port 0 --token-file "$tmp/token" \

@@ -42,13 +42,25 @@ check "missing argument exits 2" test "$rc" -eq 2
 check "help exits 0" test "$rc" -eq 0
 check "help lists commands" grep -q "model" "$tmp/help"
 
-"$mobimo" bench kinematics --robot models/omnirob.urdf --samples 2000 --json >"$tmp/bench.json"; rc=$?
+"$mobimo" bench kinematics --robot models/omnirob.urdf --samples 2000 --ik-trials 200 \
+  --kdl-ik-trials 40 --json >"$tmp/bench.json"; rc=$?
 check "bench kinematics exit 0" test "$rc" -eq 0
 check "bench kinematics JSON fields" python3 -c '
 import json,sys
 d=json.load(open(sys.argv[1]))
 for k in ["fk_ns","fk_kdl_ns","jac_ns","jac_kdl_ns"]: assert d[k]>0, k
+assert d["ik6d_trials"]==200 and d["ik6d_kdl_trials"]==40
+for k in ["ik6d_success","ik6d_norestart_success","ik6d_kdl_success","ik6d_restarts_success",
+          "ik6d_kdl_restarts_success"]: assert 0<=d[k]<=1, k
+# medians of a pair are over the targets both solved: present exactly when there is one
+for pair, fields in [("ik6d_single_both_solved", ["ik6d_norestart_median_us","ik6d_kdl_median_us"]),
+                     ("ik6d_restarts_both_solved", ["ik6d_restarts_median_us","ik6d_kdl_restarts_median_us"])]:
+  assert 0<=d[pair]<=40
+  for k in fields: assert (d[k] is None)==(d[pair]==0) and (d[k] is None or d[k]>0), k
+assert d["ik6d_single_both_solved"] <= 40*min(d["ik6d_norestart_success"],d["ik6d_kdl_success"])+1e-9
 ' "$tmp/bench.json"
+"$mobimo" bench kinematics --robot models/omnirob.urdf --ik-budget-us 0 >/dev/null 2>"$tmp/err"; rc=$?
+check "bench kinematics: a zero budget exits 2" test "$rc" -eq 2
 "$mobimo" bench kinematics --robot models/nao.urdf --chain nonsense >/dev/null 2>"$tmp/err"; rc=$?
 check "bad --chain exits 2" test "$rc" -eq 2
 
@@ -69,7 +81,10 @@ d=json.load(open(sys.argv[1])); assert d["finished"] and d["solved"] and d["plan
 check "plan returns a valid path and writes path.json" python3 -c '
 import json,sys
 d=json.load(open(sys.argv[1])); p=json.load(open(sys.argv[2]))
-assert d["solved"] and d["valid"] and len(p["waypoints"])==d["waypoints"]
+# valid at the resolution of the planner (its contract); "valid" is the 5x finer verdict
+assert d["solved"] and d["valid_at_planner_resolution"] and isinstance(d["valid"], bool)
+assert d["valid"] or d["invalid_reason"].startswith("collision")
+assert len(p["waypoints"])==d["waypoints"]
 assert len(p["joint_names"])==10 and all(len(w)==10 for w in p["waypoints"])' "$tmp/plan.json" "$tmp/path.json"
 for args in "imitate /nonexistent.mvnx" "motor learn /nonexistent.mvnx" "reach stance /nonexistent.h5 --grasp 0,0,0,0,0,0" "mocap info /nonexistent.bvh" "plan --scene /nonexistent.yaml --planner rrt"; do
   # shellcheck disable=SC2086

@@ -755,7 +755,9 @@ TEST_P(CollisionRobotModels, UpdateAndSelfCheckAllocateNothingAndTiming) {
       world.update(p);
       hits += world.inSelfCollision();
     }
-    EXPECT_EQ(counter.count(), 0);
+    if (test_support::kCountsAllocations) {  // (off under ASan)
+      EXPECT_EQ(counter.count(), 0);
+    }
   }
 
   // timing: random configurations (mixed outcomes) and the neutral one (free: all pairs tested)

@@ -1,6 +1,7 @@
-// Hot paths allocate nothing: global operator new/delete are replaced in this test executable
-// by counting versions, and FK, Jacobians, stability, manipulability and every IK solver run
-// with the counter armed.
+// Hot paths allocate nothing: the C allocator (malloc and its family, which libstdc++'s operator
+// new and Eigen's heap matrices both use) is interposed in this test executable by counting
+// versions, and FK, Jacobians, stability, manipulability and every IK solver run with the counter
+// armed.
 #include <gtest/gtest.h>
 #include <mobimo/core/ik.hpp>
 #include <mobimo/core/kinematics.hpp>
@@ -22,6 +23,7 @@ namespace {
 using test_support::AllocationCounter;
 
 void runEverySolver(const ik_test::TestArm& arm, std::uint64_t seed) {
+  if (!test_support::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc";
   const Chain& chain = *arm.chain;
   const int n = chain.dof();
   // setup may allocate
@@ -72,11 +74,19 @@ void runEverySolver(const ik_test::TestArm& arm, std::uint64_t seed) {
   EXPECT_GT(converged, static_cast<int>(tasks.size()) * 9 / 10);
 }
 
-TEST(IkAllocations, CounterWorks) {
+TEST(IkAllocations, CounterSeesOperatorNewMallocAndEigen) {
+  if (!test_support::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc";
   AllocationCounter counter;
   void* p = ::operator new(64);  // a direct call cannot be elided
   ::operator delete(p);
   EXPECT_EQ(counter.count(), 1);
+  void* volatile c = std::malloc(32);
+  std::free(c);
+  EXPECT_EQ(counter.count(), 2);
+  Eigen::VectorXd heap(100);  // Eigen allocates through std::malloc, not operator new
+  heap.setLinSpaced(0.0, 1.0);
+  volatile double sum = heap.sum();
+  EXPECT_EQ(counter.count(), 3) << sum;
 }
 
 TEST(IkAllocations, NoneDuringSolvesOnTheLwr) {
@@ -96,6 +106,7 @@ namespace mobimo::core {
 namespace {
 
 TEST(Allocations, KinematicsStabilityAndManipulabilityAllocateNothing) {
+  if (!test_support::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc";
   const std::string urdf = std::string(MOBIMO_SOURCE_DIR) + "/models/nao.urdf";
   const Model model = buildModelFromUrdfFile(urdf);
   const std::vector<Sole> soles = resolveSoles(model, loadSemanticDescriptionFor(urdf).soles);
@@ -133,6 +144,7 @@ TEST(Allocations, KinematicsStabilityAndManipulabilityAllocateNothing) {
 namespace {
 
 TEST(Allocations, TheCounterSeesAnAllocation) {
+  if (!mobimo::test_support::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc";
   const mobimo::test_support::AllocationCounter counter;
   auto vector = std::make_unique<std::vector<double>>(100);
   EXPECT_GE(counter.count(), 2);  // the vector object and its buffer

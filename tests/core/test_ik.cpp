@@ -564,8 +564,11 @@ TEST(IkTasks, Misuse) {
 
 // ---------------------------------------------------------------------------------------------
 
-// Timing printout against KDL (not asserted: machines differ). Same targets, same seeds.
-TEST(IkExact, TimingAgainstKdlNrJl) {
+// 1000 random reachable 6-D targets on the LWR: every solution solveExact reports as converged
+// reaches its target under KDL's FK (kdl_parser on the same URDF, an independent
+// implementation) within the tolerance and lies in the limits; so does every solution KDL's
+// NR_JL reports, on the same targets and seeds. (Speed is measured by `mobimo bench kinematics`.)
+TEST(IkExact, SolutionsReachTheTargetsUnderKdlForwardKinematics) {
   const TestArm arm = loadLwr();
   const Chain& chain = *arm.chain;
   KDL::Tree tree;
@@ -583,6 +586,16 @@ TEST(IkExact, TimingAgainstKdlNrJl) {
   KDL::ChainIkSolverVel_pinv ik_vel(kdl_chain);
   const double eps = 1e-6;
   KDL::ChainIkSolverPos_NR_JL kdl_ik(kdl_chain, q_min, q_max, fk, ik_vel, 100, eps);
+  // KDL stops when every twist component is within eps; ours when the norms are
+  const double bound = std::sqrt(3.0) * eps + 1e-12;
+  const auto reaches = [&](const KDL::JntArray& q, const KDL::Frame& target) {
+    for (unsigned j = 0; j < n; ++j)
+      if (q(j) < q_min(j) - 1e-9 || q(j) > q_max(j) + 1e-9) return false;
+    KDL::Frame reached;
+    fk.JntToCart(q, reached);
+    const KDL::Twist error = KDL::diff(reached, target);
+    return error.vel.Norm() <= bound && error.rot.Norm() <= bound;
+  };
 
   ChainData data(chain);
   IkWorkspace ws(chain, 99);
@@ -591,47 +604,32 @@ TEST(IkExact, TimingAgainstKdlNrJl) {
   params.orientation_tolerance = eps;
   std::mt19937_64 rng(81);
   const int trials = 1000;
-  int ours_ok = 0, kdl_ok = 0;
-  std::vector<double> ours_us, kdl_us;
-  double ours_max = 0.0;
+  int ours_ok = 0, kdl_claimed = 0;
   for (int t = 0; t < trials; ++t) {
     const Eigen::VectorXd q_goal = randomConfiguration(chain, rng);
     const Eigen::VectorXd q_seed = randomConfiguration(chain, rng);
-    const Transform target = chainForwardKinematics(chain, data, q_goal);
-    const IkTask task = IkTask::pose(target);
-
-    Eigen::VectorXd q = q_seed;
-    auto start = std::chrono::steady_clock::now();
-    const IkResult r = solveExact(chain, data, ws, task, q, params);
-    const double us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-    ours_us.push_back(us);
-    ours_max = std::max(ours_max, us);
-    if (r.converged()) ++ours_ok;
-
-    KDL::JntArray kq_seed(n), kq_out(n), kq_goal(n);
+    KDL::JntArray kq_seed(n), kq_out(n), kq_goal(n), kq_ours(n);
     for (unsigned j = 0; j < n; ++j) {
       kq_seed(j) = q_seed[j];
       kq_goal(j) = q_goal[j];
     }
-    KDL::Frame kdl_target;
-    fk.JntToCart(kq_goal, kdl_target);
-    start = std::chrono::steady_clock::now();
-    const int rc = kdl_ik.CartToJnt(kq_seed, kdl_target, kq_out);
-    kdl_us.push_back(
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
-            .count());
-    if (rc >= 0) ++kdl_ok;
+    KDL::Frame target;  // the target from KDL's FK, the task from ours
+    fk.JntToCart(kq_goal, target);
+    Eigen::VectorXd q = q_seed;
+    const IkResult r = solveExact(
+        chain, data, ws, IkTask::pose(chainForwardKinematics(chain, data, q_goal)), q, params);
+    if (r.converged()) {
+      for (unsigned j = 0; j < n; ++j) kq_ours(j) = q[j];
+      EXPECT_TRUE(reaches(kq_ours, target)) << "target " << t;
+      ++ours_ok;
+    }
+    if (kdl_ik.CartToJnt(kq_seed, target, kq_out) >= 0) {
+      ++kdl_claimed;
+      EXPECT_TRUE(reaches(kq_out, target)) << "KDL, target " << t;
+    }
   }
-  const double ours_median = median(ours_us), kdl_median = median(kdl_us);
-  std::fprintf(stderr,
-               "[ik] LWR 6-D, %d random targets, tolerance %.0e:\n"
-               "[ik]   mobimo solveExact  success %6.2f%%  median %8.2f us  max %8.1f us\n"
-               "[ik]   KDL NR_JL(100 it)  success %6.2f%%  median %8.2f us\n"
-               "[ik]   median speed-up %.1fx\n",
-               trials, eps, 100.0 * ours_ok / trials, ours_median, ours_max,
-               100.0 * kdl_ok / trials, kdl_median, kdl_median / ours_median);
   EXPECT_GE(ours_ok, trials * 995 / 1000);
+  EXPECT_GT(kdl_claimed, 0);  // the verifier saw KDL solutions too
 }
 
 }  // namespace

@@ -173,7 +173,7 @@ TEST(NearestReachable, MatchesADenseGridOfALimitedPlanarArm) {
 // the search's answer is at least as close as the best restart.
 TEST(NearestReachable, NoRestartBeatsTheBoundOnTheNaoArm) {
   auto nao = core::ik_test::loadNaoRightArm();
-  if (!nao) GTEST_SKIP() << "models/nao.urdf not available";
+  ASSERT_TRUE(nao) << "models/nao.urdf is part of the repository";
   const core::Chain& chain = *nao->chain;
   core::ChainData data(chain);
   core::NearestReachableWorkspace ws(chain);

@@ -65,7 +65,7 @@ TEST(TipSeedTable, NearestMatchesAFullSort) {
 // the certified nearest reachable point in all three.
 TEST(TipSeedTable, NearestSeedsFindTheBetterBranch) {
   auto nao = core::ik_test::loadNaoRightArm();
-  if (!nao) GTEST_SKIP() << "models/nao.urdf not available";
+  ASSERT_TRUE(nao) << "models/nao.urdf is part of the repository";
   const core::Chain& chain = *nao->chain;
   core::ChainData data(chain);
   core::IkWorkspace ik(chain);

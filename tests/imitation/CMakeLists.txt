@@ -7,7 +7,7 @@ if(NOT (MUJOCO_LIBRARY AND MUJOCO_INCLUDE_DIR))
   message(STATUS "MuJoCo not found: imitation_test_physics_replay is not built")
   set(MOBIMO_IMITATION_SKIPPED_TESTS test_physics_replay)
 endif()
-mobimo_add_module_tests(imitation LIBS mobimo::imitation EXCLUDE ${MOBIMO_IMITATION_SKIPPED_TESTS})
+mobimo_add_module_tests(imitation LIBS mobimo::imitation mobimo_kdl_peer EXCLUDE ${MOBIMO_IMITATION_SKIPPED_TESTS})
 
 if(TARGET imitation_test_physics_replay)
   target_include_directories(imitation_test_physics_replay SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})

@@ -1,5 +1,6 @@
 // ImitationPipeline::process() allocates nothing (the header's promise, for the real-time loop):
-// global operator new/delete are replaced in this test executable by counting versions, and the
+// the C allocator (malloc and its family: operator new and Eigen's heap matrices both end there)
+// is interposed in this test executable by counting versions, and the
 // shared recordings (all frames in memory first) run through the pipeline with the counter armed,
 // in the default, frame-by-frame and seed variants and with the arm options.
 #include <mobimo/imitation/imitation_pipeline.hpp>
@@ -31,10 +32,15 @@ long allocationsWhileProcessing(const im::MocapRecording& recording,
 }  // namespace
 
 TEST(ImitationAllocations, ProcessAllocatesNothing) {
-  {  // the counter sees allocations in this executable
+  if (!mobimo::test_support::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc";
+  {  // the counter sees allocations in this executable: operator new and Eigen's malloc
     mobimo::test_support::AllocationCounter counter;
     const std::vector<double> probe(16, 1.0);
     EXPECT_EQ(counter.count(), 1);
+    Eigen::VectorXd heap(64);
+    heap.setConstant(probe[3]);
+    volatile double sum = heap.sum();
+    EXPECT_EQ(counter.count(), 2) << sum;
   }
   std::vector<std::pair<std::string, im::MocapRecording>> recordings;
   recordings.emplace_back("one-leg balance", im::test::oneLegBalance());

@@ -1,5 +1,6 @@
 // The imitation pipeline end to end: the shared recordings (skipped when absent), a synthetic
-// one-leg balance, bad input. Every emitted frame must pass the independent stability check.
+// one-leg balance, bad input. Every emitted frame must pass the pipeline's stability check and a
+// separately written one (independent_stability.hpp: KDL poses, urdfdom masses, brute-force hull).
 #include <mobimo/core/kinematics.hpp>
 #include <mobimo/core/model.hpp>
 #include <mobimo/core/stability.hpp>
@@ -20,6 +21,7 @@
 #include <span>
 #include <sstream>
 
+#include "independent_stability.hpp"
 #include "nao_test_robot.hpp"
 #include "one_leg_balance.hpp"
 
@@ -41,6 +43,12 @@ struct ImitationRun {
   double rate = 0.0;
 };
 
+im::test::IndependentStability& independentStability() {
+  static im::test::IndependentStability check(std::string(MOBIMO_SOURCE_DIR) + "/models/nao.urdf",
+                                              robot().model, robot().semantic.soles);
+  return check;
+}
+
 ImitationRun imitate(const im::MocapRecording& recording, im::ImitationParams params = {}) {
   im::ImitationPipeline pipeline(robot().model, robot().semantic, robot().config, params);
   const im::MocapFrame* fallback = recording.frames.empty() ? nullptr : &recording.frames.front();
@@ -55,6 +63,22 @@ ImitationRun imitate(const im::MocapRecording& recording, im::ImitationParams pa
         robot().model, check_data, pipeline.soles(), run.frames.back().robot_support, params);
     EXPECT_TRUE(s.stable) << recording.metadata.source << " frame " << frame.index << " margin "
                           << s.margin_m << " contacts " << s.contacts_ok;
+    // and by the separately written check (KDL poses, urdfdom masses, brute-force hull)
+    const im::SupportMode support = run.frames.back().robot_support;
+    const im::test::IndependentVerdict v =
+        independentStability().check(pipeline.configuration(), support != im::SupportMode::Right,
+                                     support != im::SupportMode::Left);
+    EXPECT_GE(v.margin_m, params.stability_margin - 1e-9)
+        << recording.metadata.source << " frame " << frame.index;
+    if (s.margin_m > 0 && v.margin_m > 0) {
+      EXPECT_NEAR(v.margin_m, s.margin_m, 1e-9);
+    }
+    if (support == im::SupportMode::Double) {
+      EXPECT_LE(v.sole_height_gap_m, params.contact_height_tolerance + 1e-9) << frame.index;
+      EXPECT_LE(v.sole_tilt_rad, params.contact_tilt_tolerance + 1e-9) << frame.index;
+    } else {
+      EXPECT_GE(v.swing_clearance_m, -params.contact_height_tolerance - 1e-9) << frame.index;
+    }
     const Eigen::VectorXd& q = pipeline.configuration();
     EXPECT_TRUE(q.allFinite());
     EXPECT_TRUE(((q - robot().model.lower_limits).array() >= -1e-9).all());
@@ -102,7 +126,9 @@ TEST(ImitationPipeline, SharedRecordingsAreStableAndAccurate) {
     print(std::string(name) + " frame by frame", frame_by_frame.summary);
     for (const ImitationRun* r : {&run, &frame_by_frame}) {
       EXPECT_EQ(r->summary.unstable_frames, 0u) << name;
-      EXPECT_LE(r->summary.held_frames, r->summary.frames / 10) << name;
+      // no frame is replaced by the last stable one (docs/imitation.md's table: 0 on every
+      // shared recording in both variants; the seed variant holds 163 on the CMU walk)
+      EXPECT_EQ(r->summary.held_frames, 0u) << name;
       EXPECT_LT(r->summary.hand_err_cm, 3.5) << name;
       EXPECT_EQ(r->summary.frames, rec->frames.size());
     }

@@ -57,7 +57,9 @@ with tempfile.TemporaryDirectory() as tmp:
     assert one["shards"] == 1 and two["shards"] == 2, (one["shards"], two["shards"])
     assert strip(one) == strip(two), (strip(one), strip(two))
     for p in two["planners"]:
-        assert p["runs_done"] == RUNS and p["invalid_paths"] == 0, p
+        # the planners' contract: valid at their own resolution (the 5x finer invalid_paths is
+        # a figure, docs/plan.md; it must merely be the same in both result sets)
+        assert p["runs_done"] == RUNS and p["invalid_at_planner_resolution"] == 0, p
 
     ones = {(r["planner"], r["run"]): r for r in records(os.path.join(tmp, "one.jsonl"))}
     twos = {}

@@ -1,6 +1,6 @@
 // The OMPL peers: every planner solves the collision_free scene and its path passes the
-// independent validator; the OMPL objective is our cost; the constrained peers never return a
-// path outside the task bounds.
+// independent validator; the OMPL objective is our cost; the constrained peers (projected and
+// plain space) solve a constrained motion inside the task bounds.
 #include <mobimo/plan/ompl_peers.hpp>
 #include <mobimo/plan/path_validator.hpp>
 #include <mobimo/plan/robot_problem.hpp>
@@ -108,27 +108,43 @@ TEST(OmplPeers, SimplifiedSolutionIsValidAndNoLonger) {
   EXPECT_GT(r.simplify_time_s, 0.0);
 }
 
-TEST(OmplPeers, ConstrainedPeersNeverReturnInvalidPaths) {
-  const scene::Scene s = loadPlanScene("liquid_transport");
+// The constrained peers on a short constrained motion: the glass drawn 0.2 m out of the shelf
+// compartment, upright (liquid_transport's start, the base moved back). Every run must be
+// solved, end at the roots and pass the independent validator (5x finer than the planners, task
+// bounds, base bounds): a check that cannot pass without a path. (OMPL's RRTConnect on the
+// ProjectedStateSpace does not solve even this in 5 s, where RRTstar on the same space takes
+// ~25 ms: docs/plan.md; it is not among the peers required here.)
+TEST(OmplPeers, ConstrainedPeersSolveAndReturnValidPaths) {
+  scene::Scene s = loadPlanScene("liquid_transport");
+  const Eigen::VectorXd start = plan::RobotPlanningContext(s).start();
+  Eigen::VectorXd goal = start;
+  goal[1] -= 0.2;
+  s.start = {start, std::nullopt};
+  s.goal = {goal, std::nullopt};
   plan::RobotPlanningContext context(s);
   ASSERT_TRUE(context.constraint().has_value());
-  int solved = 0;
-  for (plan::OmplPlanner p : {plan::OmplPlanner::RrtConnect, plan::OmplPlanner::RrtStar}) {
+  plan::PathValidationOptions checks;
+  checks.base_bounds = plan::sceneBaseBounds(s);
+  for (const auto& [p, projected] : {std::pair{plan::OmplPlanner::RrtStar, true},
+                                     std::pair{plan::OmplPlanner::RrtConnect, false},
+                                     std::pair{plan::OmplPlanner::RrtStar, false}}) {
     plan::OmplPeerOptions options;
-    options.time_s = 4.0;
+    options.time_s = 2.0;
     options.seed = 1;
+    options.projected = projected;
     const plan::OmplPeerResult r = plan::solveWithOmpl(context, p, options);
-    EXPECT_TRUE(r.projected);
-    if (r.status != plan::PlannerStatus::Solved) {
-      EXPECT_TRUE(r.path.empty());
-      continue;
-    }
-    ++solved;
-    const plan::PathValidation v = validate(context, r.path);
-    EXPECT_TRUE(v.valid) << plan::toString(p) << ": " << v.reason << " (max violation "
+    const std::string what = std::string(plan::toString(p)) + (projected ? " projected" : " plain");
+    EXPECT_EQ(r.projected, projected) << what;
+    ASSERT_EQ(r.status, plan::PlannerStatus::Solved) << what;
+    ASSERT_GE(r.path.size(), 2u) << what;
+    EXPECT_LT((r.path.front() - start).norm(), 1e-9) << what;
+    EXPECT_LT((r.path.back() - context.goal()).norm(), 1e-6) << what;
+    const plan::PathValidation v = plan::validatePath(context.model(), context.world(), s.ee_link,
+                                                      context.constraint(), r.path, checks);
+    EXPECT_TRUE(v.valid) << what << ": " << v.reason << " (max violation "
                          << v.max_constraint_violation << ")";
+    EXPECT_GT(v.states_checked, 40) << what;  // at least the 0.2 m at 0.005
   }
-  RecordProperty("constrained_solved", solved);
 }
 
 TEST(OmplPeers, CulledMotionValidatorChangesNoDecisionOfRrtConnect) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -265,6 +266,26 @@ TEST(PlanBenchmark, ReportShowsTheFiguresOfTheRecords) {
   for (const char* title : {"Success vs desired cost", "Time to reach a cost",
                             "Success vs planning time", "Deviation of roll", "Deviation of yaw"})
     EXPECT_NE(html.find(title), std::string::npos) << title;
-  for (const std::string& name : o.planners)
-    EXPECT_NE(html.find("<td>" + name + "</td>"), std::string::npos) << name;
+  // the summary table shows the records' figures: per planner the number of valid solutions
+  // and the median cost over them, counted here from the records
+  for (const std::string& name : o.planners) {
+    std::vector<double> costs;
+    for (const nlohmann::json& r : records)
+      if (r["planner"] == name && r["solved"].get<bool>() && r["valid"].get<bool>())
+        costs.push_back(r["cost"].get<double>());
+    std::sort(costs.begin(), costs.end());
+    const std::size_t row = html.find("<tr><td>" + name + "</td>");
+    ASSERT_NE(row, std::string::npos) << name;
+    const std::string line = html.substr(row + 8, html.find("</tr>", row) - row - 8);
+    const std::vector<std::string> cells = split(line, "</td><td>");
+    ASSERT_GE(cells.size(), 7u) << line;
+    EXPECT_EQ(cells[3], std::to_string(costs.size())) << name;
+    if (costs.empty()) {
+      EXPECT_EQ(cells[6], "-") << name;
+      continue;
+    }
+    const std::size_t m = costs.size() / 2;
+    const double median = costs.size() % 2 ? costs[m] : 0.5 * (costs[m - 1] + costs[m]);
+    EXPECT_NEAR(std::stod(cells[6]), median, 5e-4 * median) << name;  // 4 digits shown
+  }
 }

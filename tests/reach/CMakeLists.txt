@@ -1,5 +1,5 @@
 # One GoogleTest executable per test_*.cpp file (pugixml: the SVG pictures are parsed as XML).
-mobimo_add_module_tests(reach LIBS mobimo::reach pugixml::pugixml)
+mobimo_add_module_tests(reach LIBS mobimo::reach pugixml::pugixml mobimo_kdl_peer)
 
 # `mpirun -n 2 mobimo reach build` gives the single-process map (skipped without mpirun).
 if(TARGET mobimo)

@@ -1,16 +1,18 @@
-// Inverse map (Alg. 4), stance selection (Alg. 5) verified by independent FK, stability filter
-// on constructed poses, and HDF5 storage (round trip, corrupt and mismatched files).
+// Inverse map (Alg. 4), stance selection (Alg. 5) verified by independent FK (KDL), stability
+// filter on constructed poses, and HDF5 storage (round trip, corrupt and mismatched files).
 #include <mobimo/core/kinematics.hpp>
 #include <mobimo/core/stability.hpp>
 #include <mobimo/reach/inverse_reachability_map.hpp>
 #include <mobimo/reach/map_io.hpp>
 
 #include <gtest/gtest.h>
+#include <kdl/treefksolverpos_recursive.hpp>
 
 #include <cmath>
 #include <fstream>
 #include <random>
 
+#include "kdl_peer.hpp"
 #include "reach_test_support.hpp"
 
 namespace mobimo::reach {
@@ -106,8 +108,9 @@ TEST(ReachNao, InversionRoundTrip) {
   }
 }
 
-// Grasps made from stored configurations at a random stance; the answer is checked with the
-// core FK of the returned whole-body configuration.
+// Grasps made from stored configurations at a random stance; the answer is checked with KDL's FK
+// (kdl_parser on the same URDF, an implementation independent of mobimo's) of the returned
+// whole-body configuration: tip = stance * r_sole^-1 * r_gripper.
 TEST(ReachNao, StanceReachesTheGraspByIndependentFk) {
   const InverseReachabilityMap& irm = naoIrm();
   StanceSelector selector(irm);
@@ -115,6 +118,13 @@ TEST(ReachNao, StanceReachesTheGraspByIndependentFk) {
   const core::Model model = core::buildModelFromUrdfFile(kNao);
   core::Data data(model);
   const int r = model.frameIndex("r_sole"), g = model.frameIndex("r_gripper");
+  const peers::KdlTree kdl(kNao, model);
+  KDL::TreeFkSolverPos_recursive kdl_fk(kdl.tree());
+  const auto kdlFrame = [&](const KDL::JntArray& q, const char* link) {
+    KDL::Frame f;
+    EXPECT_GE(kdl_fk.JntToCart(q, f, link), 0) << link;
+    return peers::toTransform(f);
+  };
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int found = 0, faithful_found = 0;
@@ -132,10 +142,9 @@ TEST(ReachNao, StanceReachesTheGraspByIndependentFk) {
       if (!s.found) continue;
       (method == StanceMethod::Indexed ? found : faithful_found)++;
       ASSERT_EQ(s.q.size(), model.nq);
-      core::forwardKinematics(model, data, s.q);
+      const KDL::JntArray kq = kdl.toKdl(s.q);
       const core::Transform tip = StanceSelector::stancePose(s.x, s.y, s.yaw) *
-                                  core::framePose(model, data, r).inverse() *
-                                  core::framePose(model, data, g);
+                                  kdlFrame(kq, "r_sole").inverse() * kdlFrame(kq, "r_gripper");
       EXPECT_LT((tip.translation - grasp.translation).norm(), irm.map.voxel_size);
       EXPECT_LT(core::rotationError(grasp.rotation, tip.rotation).norm(), 0.01);
       EXPECT_LE(

@@ -1,33 +1,44 @@
 #pragma once
-// Replaces the global operator new/delete of a test executable by counting versions, so a test
-// can assert that a hot path allocates nothing (the nothrow forms of libstdc++ call these). Include
-// from exactly ONE source file per test executable (the replacement functions must be defined
-// once).
+// Counts every heap allocation of a test executable, so that a test can assert that a hot path
+// allocates nothing. The C allocator itself is interposed: malloc, calloc, realloc,
+// aligned_alloc, posix_memalign, memalign and valloc of the executable count and forward to
+// glibc's __libc_* entry points. That sees what a replaced operator new alone would miss: Eigen's
+// heap matrices (Eigen allocates through std::malloc), C strings and libraries written in C. The
+// C++ operator new of libstdc++ calls malloc, so it is counted as well.
+//
+// Include from exactly ONE source file per test executable (the interposed functions must be
+// defined once). Under AddressSanitizer the sanitizer owns malloc; the counter is then off
+// (kCountsAllocations is false) and the allocation tests skip.
+#include <malloc.h>
 #include <atomic>
+#include <cstddef>
 #include <cstdlib>
-#include <new>
+
+#if defined(__SANITIZE_ADDRESS__)
+#define MOBIMO_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MOBIMO_TEST_ASAN 1
+#endif
+#endif
 
 namespace mobimo::test_support {
+
+#ifdef MOBIMO_TEST_ASAN
+inline constexpr bool kCountsAllocations = false;
+#else
+inline constexpr bool kCountsAllocations = true;
+#endif
 
 inline std::atomic<long> allocation_count{0};
 inline std::atomic<bool> counting_allocations{false};
 
-inline void* countedAllocation(std::size_t size) {
+inline void countAllocation() {
   if (counting_allocations.load(std::memory_order_relaxed))
     allocation_count.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
 }
 
-inline void* countedAlignedAllocation(std::size_t size, std::align_val_t alignment) {
-  if (counting_allocations.load(std::memory_order_relaxed))
-    allocation_count.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(alignment);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-
-/// Counts the allocations made while it is alive.
+/// Counts the allocations (malloc family, hence also operator new) made while it is alive.
 class AllocationCounter {
  public:
   AllocationCounter() {
@@ -42,39 +53,49 @@ class AllocationCounter {
 
 }  // namespace mobimo::test_support
 
-void* operator new(std::size_t size) {
-  return mobimo::test_support::countedAllocation(size);
+#ifndef MOBIMO_TEST_ASAN
+// glibc's own allocator entry points (exported by libc.so.6 for exactly this purpose).
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* pointer, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* pointer);
+
+void* malloc(std::size_t size) noexcept {
+  mobimo::test_support::countAllocation();
+  return __libc_malloc(size);
 }
-void* operator new[](std::size_t size) {
-  return mobimo::test_support::countedAllocation(size);
+void* calloc(std::size_t count, std::size_t size) noexcept {
+  mobimo::test_support::countAllocation();
+  return __libc_calloc(count, size);
 }
-void* operator new(std::size_t size, std::align_val_t a) {
-  return mobimo::test_support::countedAlignedAllocation(size, a);
+void* realloc(void* pointer, std::size_t size) noexcept {
+  mobimo::test_support::countAllocation();
+  return __libc_realloc(pointer, size);
 }
-void* operator new[](std::size_t size, std::align_val_t a) {
-  return mobimo::test_support::countedAlignedAllocation(size, a);
+void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
+  mobimo::test_support::countAllocation();
+  return __libc_memalign(alignment, size);
 }
-void operator delete(void* p) noexcept {
-  std::free(p);
+void* memalign(std::size_t alignment, std::size_t size) noexcept {
+  mobimo::test_support::countAllocation();
+  return __libc_memalign(alignment, size);
 }
-void operator delete[](void* p) noexcept {
-  std::free(p);
+void* valloc(std::size_t size) noexcept {
+  mobimo::test_support::countAllocation();
+  return __libc_memalign(4096, size);
 }
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
+  mobimo::test_support::countAllocation();
+  if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return 22;  // EINVAL
+  void* p = __libc_memalign(alignment, size);
+  if (p == nullptr && size != 0) return 12;  // ENOMEM
+  *out = p;
+  return 0;
 }
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
+void free(void* pointer) noexcept {
+  __libc_free(pointer);
 }
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
 }
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
+#endif

@@ -1,24 +1,44 @@
 #pragma once
-// Independent path validator: re-checks joint limits, collisions and every task bound along a
-// joint-space path at a fine resolution. Uses its own interpolation and a core::Chain for the
-// end-effector pose (not the planner's code path).
+// Independent path validator: re-checks joint limits, the scene's base bounds, collisions and
+// every task bound along a joint-space path at a fine resolution (default 0.005, 5x finer than the
+// planners' 0.025 edge checks, so it sees a collision between two of their samples). Uses its
+// own interpolation, the world poses of the base bodies and a core::Chain for the end-effector
+// pose (not the planner's code path).
 #include <mobimo/collision/collision_world.hpp>
 #include <mobimo/plan/task_constraint.hpp>
+#include <mobimo/scene/scene.hpp>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace mobimo::plan {
 
-struct PathValidationOptions {
-  double resolution = 0.025;           ///< [rad or m] of joint distance between checked states
-  double constraint_tolerance = 1e-3;  ///< [m or rad] allowed excess over a bound
+/// World box [m] the robot's base must stay in (a scene's sampling bounds, scene::Scene::bounds_*).
+struct BaseBounds {
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
 };
+
+struct PathValidationOptions {
+  double resolution = 0.005;           ///< [rad or m] of joint distance between checked states
+  double constraint_tolerance = 1e-3;  ///< [m or rad] allowed excess over a bound
+  /// The world origin of every body moved by prismatic joints only (a mobile base's x / y
+  /// carriage) must lie in this box, each coordinate along which one of those joints moves
+  /// (within 1e-9 m). Unset: not checked.
+  std::optional<BaseBounds> base_bounds;
+};
+
+/// The base bounds of a scene (its `bounds: {min, max}`).
+BaseBounds sceneBaseBounds(const scene::Scene& scene);
 
 struct PathValidation {
   bool valid = false;
-  std::string reason;              ///< first failure ("collision", "bound roll", ...); "" if valid
+  /// first failure ("collision", "bound roll", "base bounds base_x", "joint limit ..."); "" if
+  /// valid
+  std::string reason;
+  std::string colliding_pair;      ///< reason "collision": the first pair, "a - b"
   int first_invalid_segment = -1;  ///< edge index of the first failure
   long states_checked = 0;
   double max_constraint_violation = 0;  ///< [m or rad] largest excess over a bound

@@ -2,7 +2,8 @@
 // The planner benchmark: our tree planners (bi2rrtstar, its faithful and no-shortcut variants,
 // birrtstar, informed_rrtstar, rrtstar, rrt_connect, rrt) and the OMPL peers (ompl:RRTConnect,
 // ompl:RRTstar, ompl:InformedRRTstar, ompl:BITstar) on one scene, `runs` fresh runs each with
-// seed = base seed + run index, every returned path re-checked by validatePath. Writes OMPL's
+// seed = base seed + run index, every returned path re-checked by validatePath (5x finer than the
+// planners' edge checks, with the scene's base bounds). Writes OMPL's
 // benchmark log format (readable by ompl_benchmark_statistics.py and Planner Arena), with the
 // progress property "best cost REAL", and an HTML report (the seed's Figs. 5.5 and 5.6).
 //
@@ -50,7 +51,8 @@ struct PlanBenchmarkOptions {
 
 /// Plan this shard's runs (run-major: run i of every planner, then run i + shard_count).
 /// Returns the records: [{planner, run, seed, shard, status, solved, valid, invalid_reason,
-/// first_solution_s, cost, tree_cost, time_s, iterations, nodes, waypoints, max_violation,
+/// valid_at_planner_resolution, first_solution_s, cost, tree_cost, time_s, iterations, nodes,
+/// waypoints, max_violation,
 /// history: [[t, cost]...], deviation: {coordinates: [...], s: [...], mean: [...], values:
 /// [[...]...]}}, ...]. Throws std::invalid_argument on bad options, ProblemError when the scene
 /// cannot be set up. OMPL's RNG seed is process-global: one benchmark per process at a time.
@@ -66,8 +68,11 @@ struct PlanBenchmarkOutputs {
 
 /// Merge records (any order, any shards; missing runs allowed: each planner reports
 /// `runs_done`) into the summary JSON and write the outputs. Success = an exact solution that
-/// passes validatePath; medians over the successful runs (null if none); invalid_paths counts
-/// returned paths validatePath rejects (must stay 0).
+/// passes validatePath at 1/5 of the planners' edge resolution with the scene's base bounds;
+/// medians over the successful runs (null if none); invalid_paths counts returned paths it
+/// rejects (e.g. a collision between two of the planner's edge samples),
+/// invalid_at_planner_resolution those it rejects at the planners' own resolution (a planner
+/// returning a path it should not have: must stay 0).
 nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
                                       const PlanBenchmarkOptions& options,
                                       const nlohmann::json& records,

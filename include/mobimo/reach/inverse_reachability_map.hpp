@@ -117,24 +117,35 @@ class StanceSelector {
 
 /// The seed's experiment 4.9.2: random feasible 6-D grasps (a valid configuration off the grid
 /// placed at a random stance), a stance from the IRM versus a random stance taken from the RM
-/// layer at the grasp height, each verified by exact IK from the stance (feet fixed, swing leg
-/// closed, stable, collision-free).
+/// layer at the grasp height. Every figure is verified the same way: exact IK from the stance
+/// (feet fixed, swing leg closed, stable, collision-free), seeded with the configuration the
+/// method returned.
 struct EvalParams {
   int grasps = 100;
   std::uint64_t seed = 1;
   int verify_restarts = 20;  ///< random restarts of the verification IK
-  StanceParams stance;       ///< refine is ignored: raw stance, then verification
-  bool faithful = true;      ///< also run the faithful query (slow) on every grasp
+  /// refine is ignored: raw stance, then verification; max_candidates is also the number of
+  /// random stances of the like-for-like baseline (rm_random_candidates_success)
+  StanceParams stance;
+  bool faithful = true;  ///< also run the faithful query (slow) on every grasp
   /// Called after every grasp with the fraction done in [0, 1] (from the calling thread).
   std::function<void(double)> progress;
 };
 struct EvalResult {
   int samples = 0;
-  double irm_success = 0.0;            ///< indexed stance verified
+  double irm_success = 0.0;            ///< indexed stance (first candidate) verified
   double irm_faithful_success = -1.0;  ///< faithful stance verified (-1: not run)
-  double irm_refined_success = 0.0;    ///< indexed with refinement and candidate fallback
-  double rm_random_success = 0.0;      ///< random RM stance verified
+  /// Indexed with refinement and candidate fallback (up to stance.max_candidates candidates,
+  /// each refined by IK with verify_restarts restarts), the returned stance verified.
+  double irm_refined_success = 0.0;
+  double rm_random_success = 0.0;  ///< one random RM stance verified (the seed's baseline)
+  /// Up to stance.max_candidates random RM stances, each verified, success if one passes: the
+  /// same number of candidates as the refined IRM query.
+  double rm_random_candidates_success = 0.0;
+  int candidates = 0;                                                  ///< stance.max_candidates
   double query_ms_mean = 0.0, query_ms_p50 = 0.0, query_ms_p99 = 0.0;  ///< indexed query
+  /// The refined query's total time (selection + refinement of every candidate it tried).
+  double refined_ms_mean = 0.0, refined_ms_p50 = 0.0, refined_ms_p99 = 0.0;
   double faithful_ms_mean = 0.0, faithful_ms_p99 = 0.0;
 };
 EvalResult evaluateStanceSelection(StanceSelector& selector, const EvalParams& params);

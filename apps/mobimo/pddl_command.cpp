@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,7 @@
 #include "mobimo/assist/grounding.hpp"
 #include "mobimo/assist/menu.hpp"
 #include "mobimo/assist/pddl.hpp"
+#include "mobimo/assist/pddl_bench.hpp"
 #include "mobimo/assist/plan_validator.hpp"
 #include "mobimo/assist/task_search.hpp"
 
@@ -44,17 +46,30 @@ std::string readText(const std::string& path) {
 }
 
 assist::SearchAlgorithm parseSearch(const std::string& name) {
+  if (name == "anytime") return assist::SearchAlgorithm::Anytime;
+  if (name == "lazy-gbfs") return assist::SearchAlgorithm::LazyGbfs;
   if (name == "astar") return assist::SearchAlgorithm::AStar;
   if (name == "gbfs") return assist::SearchAlgorithm::Gbfs;
-  throw InputError("unknown search '" + name + "' (expected astar or gbfs)");
+  throw InputError("unknown search '" + name + "' (expected anytime, lazy-gbfs, gbfs or astar)");
+}
+
+constexpr const char* kSearchHelp =
+    "anytime: lazy GBFS (h_FF + landmarks, preferred operators), then weighted A* restarts "
+    "w=5,3,2,1, then A* + LM-cut to prove the best plan optimal, within --time-limit; "
+    "lazy-gbfs: its first plan only; gbfs: eager GBFS with h_FF; astar: A* (optimal)";
+
+void checkTimeLimit(double seconds) {
+  if (!std::isfinite(seconds) || seconds <= 0) {
+    throw InputError("--time-limit must be a positive number of seconds");
+  }
 }
 
 struct PlanArgs {
   std::string domain;
   std::string problem;
-  std::string search = "gbfs";
+  std::string search = "anytime";
   std::string heuristic = "lmcut";
-  double time_limit = 60.0;
+  double time_limit = 10.0;
   bool full_grounding = false;
   bool no_reduction = false;
   bool json = false;
@@ -86,6 +101,7 @@ struct BenchArgs {
   std::uint64_t seed = 1;
   std::string goal = "s5";
   std::string search = "gbfs";
+  double time_limit = 10.0;
   int repeat = 5;
   bool json = false;
 };
@@ -122,9 +138,16 @@ int runPlan(const PlanArgs& a) {
   }
   options.admissible = a.heuristic == "hmax" ? assist::AdmissibleHeuristic::HMax
                                              : assist::AdmissibleHeuristic::LmCut;
+  checkTimeLimit(a.time_limit);
   options.time_limit_s = a.time_limit;
   options.incremental_grounding = !a.full_grounding;
   options.object_reduction = !a.no_reduction;
+  if (!a.json) {
+    options.on_plan = [](const assist::PlanImprovement& p) {
+      std::cerr << "plan: cost " << p.cost << ", " << p.plan.size() << " steps at " << p.ms
+                << " ms (" << p.phase << (p.optimal ? ", optimal" : "") << ")\n";
+    };
+  }
   const assist::PlanResult r = assist::planProblem(domain, problem, options);
   const bool solved = r.status == assist::SearchStatus::Solved;
   if (a.json) {
@@ -133,19 +156,24 @@ int runPlan(const PlanArgs& a) {
                {"plan", r.plan},
                {"cost", r.cost},
                {"length", r.plan.size()},
+               {"optimal", r.optimal},
+               {"first_plan_ms", r.first_plan_ms},
+               {"plans", r.plans},
+               {"phase", r.phase},
                {"expanded", r.expanded},
                {"search_ms", r.search_ms},
                {"ground_ms", r.ground_ms},
                {"atoms", r.atoms},
                {"actions", r.actions},
+               {"landmarks", r.landmarks},
                {"objects", r.objects},
                {"reductions", r.reductions},
                {"search", a.search}});
   } else {
     for (const auto& step : r.plan) std::cout << step << "\n";
     std::cerr << (solved ? "solved" : assist::toString(r.status)) << ": " << r.plan.size()
-              << " steps, cost " << r.cost << ", " << r.expanded << " expanded, ground "
-              << r.ground_ms << " ms, search " << r.search_ms << " ms\n";
+              << " steps, cost " << r.cost << (r.optimal ? " (optimal)" : "") << ", " << r.expanded
+              << " expanded, ground " << r.ground_ms << " ms, search " << r.search_ms << " ms\n";
   }
   return solved ? 0 : 1;
 }
@@ -201,6 +229,93 @@ int runGround(const PlanArgs& a) {
   return 0;
 }
 
+struct PddlBenchArgs {
+  std::string dir;
+  double time_limit = 10.0;
+  std::string search = "anytime";
+  std::string filter;
+  std::string plans_dir;
+  bool no_reduction = false;
+  bool json = false;
+};
+
+nlohmann::json toJson(const assist::BenchProblemResult& r) {
+  nlohmann::json j = {{"domain", r.domain},
+                      {"problem", r.problem},
+                      {"parsed", r.parsed},
+                      {"solved", r.solved},
+                      {"valid", r.valid},
+                      {"length", r.length},
+                      {"cost", r.cost},
+                      {"time_s", r.time_s},
+                      {"optimal", r.optimal},
+                      {"plans", r.plans},
+                      {"first_length", r.first_length},
+                      {"first_cost", r.first_cost},
+                      {"first_time_s", r.first_time_s},
+                      {"first_valid", r.first_valid},
+                      {"parse_ms", r.parse_ms},
+                      {"ground_ms", r.ground_ms},
+                      {"atoms", r.atoms},
+                      {"actions", r.actions}};
+  if (!r.error.empty()) j["error"] = r.error;
+  return j;
+}
+
+void writePlan(const std::filesystem::path& file, const std::vector<std::string>& plan) {
+  std::ofstream out(file, std::ios::binary);
+  if (!out) throw InputError("cannot write file '" + file.string() + "'");
+  for (const auto& step : plan) out << step << "\n";
+}
+
+int runPddlBench(const PddlBenchArgs& a) {
+  checkTimeLimit(a.time_limit);
+  if (!std::filesystem::is_directory(a.dir)) throw InputError("'" + a.dir + "' is not a folder");
+  if (!a.plans_dir.empty() && !std::filesystem::is_directory(a.plans_dir)) {
+    throw InputError("--plans '" + a.plans_dir + "' is not a folder");
+  }
+  assist::BenchOptions options;
+  options.planner.algorithm = parseSearch(a.search);
+  options.planner.time_limit_s = a.time_limit;
+  options.planner.object_reduction = !a.no_reduction;
+  options.filter = a.filter;
+  options.on_problem = [&](const assist::BenchProblemResult& r) {
+    std::cerr << r.domain << "/" << r.problem << ": "
+              << (!r.parsed ? "not parsed: " + r.error
+                  : r.solved
+                      ? std::string(r.valid ? "valid" : "INVALID") + " plan, " +
+                            std::to_string(r.length) + " steps, cost " + std::to_string(r.cost)
+                  : !r.error.empty() ? "error: " + r.error
+                                     : std::string("no plan"))
+              << " (" << r.time_s << " s, first plan " << r.first_time_s << " s)\n";
+    if (a.plans_dir.empty() || !r.solved) return;
+    const std::filesystem::path base =
+        std::filesystem::path(a.plans_dir) / (r.domain + "__" + r.problem);
+    writePlan(base.string() + ".plan", r.plan);
+    writePlan(base.string() + ".first.plan", r.first_plan);
+  };
+  const assist::BenchResult b = assist::runBench(assist::findBenchProblems(a.dir), options);
+  nlohmann::json per = nlohmann::json::array();
+  for (const auto& r : b.per_problem) per.push_back(toJson(r));
+  const nlohmann::json j = {{"problems", b.problems},
+                            {"parsed", b.parsed},
+                            {"solved", b.solved},
+                            {"valid", b.valid},
+                            {"time_s_median", b.time_s_median},
+                            {"first_time_s_median", b.first_time_s_median},
+                            {"time_limit_s", a.time_limit},
+                            {"search", a.search},
+                            {"per_problem", per}};
+  if (a.json) {
+    printJson(j);
+  } else {
+    std::cout << b.problems << " problems: " << b.parsed << " parsed, " << b.solved << " solved, "
+              << b.valid << " valid; median " << b.time_s_median << " s (first plan "
+              << b.first_time_s_median << " s)\n";
+  }
+  return 0;
+}
+
 int runGenerate(const GenerateArgs& a) {
   assist::DomesticGeneratorOptions options;
   options.objects = a.objects;
@@ -232,16 +347,21 @@ int runBench(const BenchArgs& a) {
     // planning the study goal (parsing included), median over min(repeat, 3) runs
     std::vector<double> plan_cpu;
     std::vector<double> plan_wall;
+    std::vector<double> first_plan;
     assist::PlanResult r;
     for (int rep = 0; rep < std::min(a.repeat, 3); ++rep) {
       const double c0 = cpuMs();
       const double w0 = wallMs();
       const assist::Problem problem = assist::parseProblem(text, domain, "generated");
+      const double parse_wall = wallMs() - w0;
       assist::PlannerOptions options;
       options.algorithm = parseSearch(a.search);
+      options.time_limit_s = a.time_limit;
       r = assist::planProblem(domain, problem, options);
       plan_cpu.push_back(cpuMs() - c0);
       plan_wall.push_back(wallMs() - w0);
+      // wall time from the start of parsing to the first plan
+      first_plan.push_back(r.first_plan_ms < 0 ? -1.0 : parse_wall + r.first_plan_ms);
     }
     const bool solved = r.status == assist::SearchStatus::Solved;
     all_solved = all_solved && solved;
@@ -290,6 +410,8 @@ int runBench(const BenchArgs& a) {
                      {"root_wall_ms", median(root_wall)},
                      {"refine_wall_ms_max", median(refine_wall)},
                      {"plan_wall_ms", median(plan_wall)},
+                     {"first_plan_wall_ms", median(first_plan)},
+                     {"optimal", r.optimal},
                      {"explore_ms", median(explore_cpu)},
                      {"explore_join_steps", stats.join_steps},
                      {"reachable_atoms", stats.reachable_atoms},
@@ -419,17 +541,20 @@ void addPddlCommand(CLI::App& app, Context& context) {
       "plan", "Plan a PDDL problem; prints one (action args) per line (exit 1: no plan)");
   plan->add_option("domain", plan_args->domain, "domain file")->required();
   plan->add_option("problem", plan_args->problem, "problem file")->required();
-  plan->add_option("--search", plan_args->search, "astar (optimal, h_max) or gbfs (h_FF)")
-      ->capture_default_str();
+  plan->add_option("--search", plan_args->search, kSearchHelp)->capture_default_str();
   plan->add_option("--heuristic", plan_args->heuristic, "astar: lmcut or hmax (both admissible)")
       ->capture_default_str();
-  plan->add_option("--time-limit", plan_args->time_limit, "search time limit [s]")
+  plan->add_option("--time-limit", plan_args->time_limit,
+                   "wall-clock budget [s] of grounding and search (anytime uses all of it unless "
+                   "it proves the plan optimal first)")
       ->capture_default_str();
   plan->add_flag("--full-grounding", plan_args->full_grounding,
                  "gbfs: ground the whole reachable task at once");
   plan->add_flag("--no-reduction", plan_args->no_reduction,
                  "gbfs: plan on the full problem only (no object-importance reduction)");
-  plan->add_flag("--json", plan_args->json, "print {solved, plan, cost, expanded, search_ms, ...}");
+  plan->add_flag("--json", plan_args->json,
+                 "print {solved, plan, cost, length, optimal, first_plan_ms, expanded, search_ms, "
+                 "ground_ms, ...}");
   plan->callback([plan_args, &context] { context.exit_code = runPlan(*plan_args); });
 
   auto ground_args = std::make_shared<PlanArgs>();
@@ -450,6 +575,29 @@ void addPddlCommand(CLI::App& app, Context& context) {
                      "print {valid, failed_step, reason, cost, steps}");
   validate->callback(
       [validate_args, &context] { context.exit_code = runValidate(*validate_args); });
+
+  auto pbench_args = std::make_shared<PddlBenchArgs>();
+  CLI::App* pbench = pddl->add_subcommand(
+      "bench",
+      "Plan every problem of a folder laid out like ../shared/data/pddl-ipc/ (one folder per\n"
+      "domain: domain.pddl and problems, or domain_<problem>.pddl per problem) and check every\n"
+      "plan with the validator. time_s is wall time from reading the files until the planner\n"
+      "returned (anytime: the whole budget unless proved optimal); first_time_s until the first\n"
+      "plan. Example: mobimo pddl bench ../shared/data/pddl-ipc --time-limit 10 --json");
+  pbench->add_option("dir", pbench_args->dir, "folder of domain folders")->required();
+  pbench->add_option("--time-limit", pbench_args->time_limit, "seconds per problem")
+      ->capture_default_str();
+  pbench->add_option("--search", pbench_args->search, kSearchHelp)->capture_default_str();
+  pbench->add_option("--filter", pbench_args->filter,
+                     "only problems whose domain/problem contains this text");
+  pbench->add_option("--plans", pbench_args->plans_dir,
+                     "write DOMAIN__PROBLEM.plan (returned) and .first.plan here (for VAL)");
+  pbench->add_flag("--no-reduction", pbench_args->no_reduction,
+                   "plan on the full problems only (no object-importance reduction)");
+  pbench->add_flag("--json", pbench_args->json,
+                   "print {problems, parsed, solved, valid, time_s_median, per_problem:[{domain, "
+                   "problem, solved, valid, length, cost, time_s, ...}]}");
+  pbench->callback([pbench_args, &context] { context.exit_code = runPddlBench(*pbench_args); });
 
   // ---------------------------------------------------------------- assist
   CLI::App* assist_app =
@@ -489,7 +637,9 @@ void addPddlCommand(CLI::App& app, Context& context) {
       ->capture_default_str();
   bench->add_option("--seed", bench_args->seed, "random seed")->capture_default_str();
   bench->add_option("--goal", bench_args->goal, "study task s1..s5")->capture_default_str();
-  bench->add_option("--search", bench_args->search, "astar or gbfs")->capture_default_str();
+  bench->add_option("--search", bench_args->search, kSearchHelp)->capture_default_str();
+  bench->add_option("--time-limit", bench_args->time_limit, "planning budget [s] per run")
+      ->capture_default_str();
   bench
       ->add_option("--repeat", bench_args->repeat,
                    "runs per size; times are CPU medians (planning: at most 3 runs)")

@@ -1087,8 +1087,161 @@ bool goalRelaxedReachable(const Domain& domain, const Problem& problem) {
   return Grounder(domain, problem, options).run().stats.goal_relaxed_reachable;
 }
 
+namespace {
+
+// The domain with one action per derived-predicate rule, appended after the real actions.
+Domain withAxiomActions(const Domain& domain) {
+  Domain extended = domain;
+  for (std::size_t i = 0; i < domain.axioms.size(); ++i) {
+    const Axiom& ax = domain.axioms[i];
+    Action a;
+    a.name = "derive-" + domain.predicates[static_cast<std::size_t>(ax.predicate)].name;
+    a.num_parameters = ax.num_parameters;
+    a.variables = ax.variables;
+    a.precondition = ax.body;
+    Effect head;
+    head.kind = Effect::Kind::Add;
+    head.predicate = ax.predicate;
+    for (int v = 0; v < ax.num_parameters; ++v) head.args.push_back(Term::variable(v));
+    a.effects.push_back(std::move(head));
+    extended.actions.push_back(std::move(a));
+  }
+  return extended;
+}
+
+// Moves the instances of the rule actions (schema >= real) out of task.actions into task.axioms.
+void splitAxioms(GroundTask& task, const Domain& domain) {
+  const auto real = static_cast<int>(domain.actions.size());
+  std::vector<GroundAction> actions;
+  task.unit_cost = true;
+  for (GroundAction& a : task.actions) {
+    if (a.schema < real) {
+      if (a.schema >= 0 && a.cost != 1.0) task.unit_cost = false;
+      actions.push_back(std::move(a));
+      continue;
+    }
+    const Axiom& ax = domain.axioms[static_cast<std::size_t>(a.schema - real)];
+    for (const GroundEffect& e : a.effects) {
+      for (const int head : e.add) {
+        task.axioms.push_back({head, a.pre_pos, a.pre_neg,
+                               domain.predicates[static_cast<std::size_t>(ax.predicate)].stratum});
+        task.derived_atoms.push_back(head);
+      }
+    }
+  }
+  task.actions = std::move(actions);
+  std::stable_sort(
+      task.axioms.begin(), task.axioms.end(),
+      [](const GroundAxiom& x, const GroundAxiom& y) { return x.stratum < y.stratum; });
+  std::sort(task.derived_atoms.begin(), task.derived_atoms.end());
+  task.derived_atoms.erase(std::unique(task.derived_atoms.begin(), task.derived_atoms.end()),
+                           task.derived_atoms.end());
+}
+
+}  // namespace
+
 GroundTask ground(const Domain& domain, const Problem& problem, const GroundingOptions& options) {
-  return Grounder(domain, problem, options).run();
+  if (domain.axioms.empty()) return Grounder(domain, problem, options).run();
+  const auto t0 = std::chrono::steady_clock::now();
+  const Domain extended = withAxiomActions(domain);
+  // a task restricted to the goal layer would miss rules, and a missing rule makes a negated
+  // derived atom true: with axioms only the complete fixpoint is sound
+  GroundingOptions complete = options;
+  complete.stop_at_goal_layer = false;
+  GroundTask task = Grounder(extended, problem, complete).run();
+  task.domain = &domain;
+  splitAxioms(task, domain);
+  task.stats.ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return task;
+}
+
+AxiomEvaluator::AxiomEvaluator(const GroundTask& task) : task_(task) {
+  const auto na = static_cast<std::size_t>(task.numAtoms());
+  atom_stratum_.assign(na, 0);
+  std::vector<int>& stratum_of = atom_stratum_;
+  for (const GroundAxiom& ax : task.axioms)
+    stratum_of[static_cast<std::size_t>(ax.head)] = ax.stratum;
+  const int top = task.axioms.empty() ? 0 : task.axioms.back().stratum;
+  stratum_begin_.assign(static_cast<std::size_t>(top) + 2, 0);
+  for (const GroundAxiom& ax : task.axioms)
+    ++stratum_begin_[static_cast<std::size_t>(ax.stratum) + 1];
+  for (std::size_t k = 1; k < stratum_begin_.size(); ++k)
+    stratum_begin_[k] += stratum_begin_[k - 1];
+  std::vector<std::vector<int>> by_atom(na);
+  for (std::size_t i = 0; i < task.axioms.size(); ++i) {
+    const GroundAxiom& ax = task.axioms[i];
+    for (const int p : ax.body_pos) {
+      if (stratum_of[static_cast<std::size_t>(p)] == ax.stratum) {
+        by_atom[static_cast<std::size_t>(p)].push_back(static_cast<int>(i));
+      }
+    }
+  }
+  trigger_begin_.push_back(0);
+  for (const auto& list : by_atom) {
+    triggers_.insert(triggers_.end(), list.begin(), list.end());
+    trigger_begin_.push_back(static_cast<int>(triggers_.size()));
+  }
+  unsatisfied_.assign(task.axioms.size(), 0);
+  queue_.reserve(na);
+}
+
+void AxiomEvaluator::evaluate(std::uint64_t* state) {
+  if (task_.axioms.empty()) return;
+  const auto test = [&](int p) {
+    return ((state[static_cast<unsigned>(p) >> 6U] >> (static_cast<unsigned>(p) & 63U)) & 1U) != 0;
+  };
+  const auto set = [&](int p) {
+    state[static_cast<unsigned>(p) >> 6U] |= 1ULL << (static_cast<unsigned>(p) & 63U);
+  };
+  for (const int p : task_.derived_atoms) {
+    state[static_cast<unsigned>(p) >> 6U] &= ~(1ULL << (static_cast<unsigned>(p) & 63U));
+  }
+  for (std::size_t k = 1; k + 1 < stratum_begin_.size(); ++k) {
+    queue_.clear();
+    // lower strata and basic atoms are final: count only this stratum's (still false) atoms
+    for (int i = stratum_begin_[k]; i < stratum_begin_[k + 1]; ++i) {
+      const GroundAxiom& ax = task_.axioms[static_cast<std::size_t>(i)];
+      bool blocked = false;
+      for (const int p : ax.body_neg) blocked = blocked || test(p);
+      int missing = 0;
+      for (const int p : ax.body_pos) {
+        if (!test(p)) ++missing;
+      }
+      // a false atom of a lower stratum or a basic one can never become true here
+      if (!blocked) {
+        for (const int p : ax.body_pos) {
+          if (!test(p) && atom_stratum_[static_cast<std::size_t>(p)] != static_cast<int>(k)) {
+            blocked = true;
+            break;
+          }
+        }
+      }
+      unsatisfied_[static_cast<std::size_t>(i)] = blocked ? -1 : missing;
+    }
+    // fire only after every count is taken: a head set now is counted once, by the queue
+    for (int i = stratum_begin_[k]; i < stratum_begin_[k + 1]; ++i) {
+      const GroundAxiom& ax = task_.axioms[static_cast<std::size_t>(i)];
+      if (unsatisfied_[static_cast<std::size_t>(i)] == 0 && !test(ax.head)) {
+        set(ax.head);
+        queue_.push_back(ax.head);
+      }
+    }
+    for (std::size_t q = 0; q < queue_.size(); ++q) {
+      const auto p = static_cast<std::size_t>(queue_[q]);
+      for (int t = trigger_begin_[p]; t < trigger_begin_[p + 1]; ++t) {
+        const auto i = static_cast<std::size_t>(triggers_[static_cast<std::size_t>(t)]);
+        if (unsatisfied_[i] <= 0) continue;
+        if (--unsatisfied_[i] == 0) {
+          const int head = task_.axioms[i].head;
+          if (!test(head)) {
+            set(head);
+            queue_.push_back(head);
+          }
+        }
+      }
+    }
+  }
 }
 
 }  // namespace mobimo::assist

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <set>
@@ -134,7 +135,11 @@ class Reader {
     }
   }
 
-  SExpr read() {
+  // Nesting bound: real PDDL nests a few dozen levels; the bound keeps the recursive reader and
+  // the recursive passes after it (formulas, grounding, validation) within the stack.
+  static constexpr int kMaxDepth = 1000;
+
+  SExpr read(int depth = 0) {
     skipSpace();
     SExpr node;
     node.line = line_;
@@ -143,6 +148,9 @@ class Reader {
     const char c = text_[pos_];
     if (c == ')') fail(line_, column_, "unexpected ')'");
     if (c == '(') {
+      if (depth >= kMaxDepth) {
+        fail(line_, column_, "nesting deeper than " + std::to_string(kMaxDepth) + " levels");
+      }
       node.is_list = true;
       advance();
       while (true) {
@@ -154,7 +162,7 @@ class Reader {
           advance();
           break;
         }
-        node.items.push_back(read());
+        node.items.push_back(read(depth + 1));
       }
       return node;
     }
@@ -163,6 +171,7 @@ class Reader {
       if (d == '(' || d == ')' || d == ';' || std::isspace(static_cast<unsigned char>(d)) != 0) {
         break;
       }
+      if (d == '?' && !node.atom.empty()) break;  // `(aircraft?a)`: '?' starts a variable
       node.atom.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(d))));
       advance();
     }
@@ -259,7 +268,10 @@ class Parser {
     return {*t};
   }
 
-  std::vector<Variable> parameters(const Domain& domain, const SExpr& list) const {
+  // `allow_duplicates`: predicate declarations only name argument slots, so `(in ?obj ?obj)` is
+  // legal there (only the arity and types count); in a scope a name must be unique.
+  std::vector<Variable> parameters(const Domain& domain, const SExpr& list,
+                                   bool allow_duplicates = false) const {
     expectList(list, "a parameter list");
     std::vector<Variable> result;
     for (const auto& tn : typedList(list.items, 0)) {
@@ -267,7 +279,9 @@ class Parser {
         fail(*tn.name, "expected a variable (starting with '?'), found '" + tn.name->atom + "'");
       }
       for (const auto& v : result) {
-        if (v.name == tn.name->atom) fail(*tn.name, "duplicate variable '" + tn.name->atom + "'");
+        if (!allow_duplicates && v.name == tn.name->atom) {
+          fail(*tn.name, "duplicate variable '" + tn.name->atom + "'");
+        }
       }
       result.push_back({tn.name->atom, typeSpec(domain, tn.type)});
     }
@@ -578,17 +592,26 @@ class Parser {
     return f;
   }
 
+  // A cost: a finite, non-negative decimal number (`nan`, `inf`, `1e309` are bad input).
+  double costNumber(const SExpr& node) const {
+    if (node.is_list) fail(node, "expected a number, found a list");
+    double value = 0.0;
+    try {
+      std::size_t used = 0;
+      value = std::stod(node.atom, &used);
+      if (used != node.atom.size()) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      fail(node, "expected a number, found '" + node.atom + "'");
+    }
+    if (!std::isfinite(value)) fail(node, "action costs must be finite, found '" + node.atom + "'");
+    if (value < 0) fail(node, "action costs must be non-negative, found '" + node.atom + "'");
+    return value;
+  }
+
   CostTerm costTerm(const SExpr& node, Scope& scope) {
     CostTerm c;
     if (!node.is_list) {
-      try {
-        std::size_t used = 0;
-        c.constant = std::stod(node.atom, &used);
-        if (used != node.atom.size()) throw std::invalid_argument("trailing");
-      } catch (const std::exception&) {
-        fail(node, "expected a number, found '" + node.atom + "'");
-      }
-      if (c.constant < 0) fail(node, "action costs must be non-negative");
+      c.constant = costNumber(node);
       return c;
     }
     if (node.items.empty()) fail(node, "empty cost expression");
@@ -642,7 +665,8 @@ class Parser {
                                                     ":conditional-effects",
                                                     ":adl",
                                                     ":action-costs",
-                                                    ":object-fluents"};
+                                                    ":object-fluents",
+                                                    ":derived-predicates"};
     for (std::size_t i = 2; i < top.items.size(); ++i) {
       const SExpr& section = expectList(top.items[i], "a domain section");
       if (section.items.empty()) fail(section, "empty section");
@@ -671,15 +695,18 @@ class Parser {
           if (d.findPredicate(name)) fail(decl.items[0], "duplicate predicate '" + name + "'");
           SExpr params = decl;
           params.items.erase(params.items.begin());
-          d.predicates.push_back({name, parameters(d, params), false});
+          d.predicates.push_back({name, parameters(d, params, true), false});
         }
       } else if (key == ":functions") {
         functions(d, section);
       } else if (key == ":action") {
         indexFunctions(d);
         d.actions.push_back(action(d, section));
-      } else if (key == ":derived" || key == ":durative-action") {
-        fail(section.items[0], "'" + key + "' is not supported");
+      } else if (key == ":derived") {
+        indexFunctions(d);
+        d.axioms.push_back(axiom(d, section));
+      } else if (key == ":durative-action") {
+        fail(section.items[0], "'" + key + "' (temporal planning) is not supported");
       } else {
         fail(section.items[0], "unknown domain section '" + key + "'");
       }
@@ -687,7 +714,105 @@ class Parser {
     for (const auto& a : d.actions) {
       if (!a.costs.empty()) d.uses_action_costs = true;
     }
+    checkDerived(d, top);
     return d;
+  }
+
+  // (:derived (p ?x - t ...) BODY): p must be declared in :predicates; the head's variables are
+  // the rule's first variables, the body's quantifiers add the rest.
+  Axiom axiom(const Domain& d, const SExpr& section) {
+    if (section.items.size() != 3) fail(section, "expected (:derived (PREDICATE ARGS) CONDITION)");
+    const SExpr& head = expectList(section.items[1], "(PREDICATE ARGS)");
+    if (head.items.empty()) fail(head, "empty derived-predicate head");
+    const std::string& name = expectSymbol(head.items[0], "a predicate name");
+    const auto p = d.findPredicate(name);
+    if (!p) fail(head.items[0], "derived predicate '" + name + "' is not declared in :predicates");
+    const Predicate& declared = d.predicates[static_cast<std::size_t>(*p)];
+    if (declared.is_fluent) fail(head.items[0], "function '" + name + "' cannot be derived");
+    SExpr params = head;
+    params.items.erase(params.items.begin());
+    Axiom ax;
+    ax.predicate = *p;
+    ax.variables = parameters(d, params);
+    if (ax.variables.size() != declared.parameters.size()) {
+      fail(head, "'" + name + "' is declared with " + std::to_string(declared.parameters.size()) +
+                     " arguments, the rule has " + std::to_string(ax.variables.size()));
+    }
+    // an untyped head variable takes the declared argument's type
+    for (std::size_t i = 0; i < ax.variables.size(); ++i) {
+      if (ax.variables[i].types == std::vector<int>{0}) {
+        ax.variables[i].types = declared.parameters[i].types;
+      }
+    }
+    ax.num_parameters = static_cast<int>(ax.variables.size());
+    Scope scope{&ax.variables, {}};
+    for (int v = 0; v < ax.num_parameters; ++v) {
+      scope.visible.emplace_back(ax.variables[static_cast<std::size_t>(v)].name, v);
+    }
+    ax.body = condition(section.items[2], scope);
+    return ax;
+  }
+
+  // Marks derived predicates, rejects them in effects, and stratifies the rules: a derived
+  // predicate used negatively in a rule of p must be complete before p is evaluated
+  // (PDDL 2.2, Edelkamp & Hoffmann 2004); a rule set without such an order is refused.
+  void checkDerived(Domain& d, const SExpr& top) const {
+    if (d.axioms.empty()) return;
+    for (const Axiom& ax : d.axioms) {
+      d.predicates[static_cast<std::size_t>(ax.predicate)].is_derived = true;
+    }
+    for (const Action& a : d.actions) {
+      for (const Effect& e : a.effects) {
+        const Predicate& p = d.predicates[static_cast<std::size_t>(e.predicate)];
+        if (p.is_derived) {
+          fail(top, "action '" + a.name + "' changes the derived predicate '" + p.name + "'");
+        }
+      }
+    }
+    // edges (head, used, negative)
+    struct Edge {
+      int head, used;
+      bool negative;
+    };
+    std::vector<Edge> edges;
+    const std::function<void(const Formula&, int, bool)> walk = [&](const Formula& f, int head,
+                                                                    bool negative) {
+      switch (f.kind) {
+        case Formula::Kind::Atom:
+          if (d.predicates[static_cast<std::size_t>(f.predicate)].is_derived) {
+            edges.push_back({head, f.predicate, negative});
+          }
+          return;
+        case Formula::Kind::Not:
+          walk(f.children[0], head, !negative);
+          return;
+        case Formula::Kind::Imply:
+          walk(f.children[0], head, !negative);
+          walk(f.children[1], head, negative);
+          return;
+        default:
+          for (const Formula& c : f.children) walk(c, head, negative);
+      }
+    };
+    for (const Axiom& ax : d.axioms) walk(ax.body, ax.predicate, false);
+    const int derived = static_cast<int>(std::count_if(
+        d.predicates.begin(), d.predicates.end(), [](const Predicate& p) { return p.is_derived; }));
+    for (Predicate& p : d.predicates) p.stratum = p.is_derived ? 1 : 0;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (const Edge& e : edges) {
+        Predicate& head = d.predicates[static_cast<std::size_t>(e.head)];
+        const int need =
+            d.predicates[static_cast<std::size_t>(e.used)].stratum + (e.negative ? 1 : 0);
+        if (head.stratum >= need) continue;
+        head.stratum = need;
+        changed = true;
+        if (need > derived) {
+          fail(top, "the derived predicates are not stratified: '" + head.name +
+                        "' depends negatively on itself");
+        }
+      }
+    }
   }
 
   void checkDefine(const SExpr& top, const std::string& kind, std::string& name) const {
@@ -913,11 +1038,7 @@ class Parser {
             fail(fun,
                  "'" + name + "' expects " + std::to_string(fn.parameters.size()) + " arguments");
           }
-          try {
-            v.value = std::stod(expectSymbol(item.items[2], "a number"));
-          } catch (const std::invalid_argument&) {
-            fail(item.items[2], "expected a number");
-          }
+          v.value = costNumber(item.items[2]);
           p.numeric_init.push_back(std::move(v));
         } else {
           fail(fun.items[0], "unknown function '" + name + "'");
@@ -928,6 +1049,9 @@ class Parser {
       if (!pred || domain_->predicates[static_cast<std::size_t>(*pred)].is_fluent) {
         if (pred) fail(item.items[0], "function '" + head + "' needs (= (" + head + " ...) VALUE)");
         fail(item.items[0], "unknown predicate '" + head + "'");
+      }
+      if (domain_->predicates[static_cast<std::size_t>(*pred)].is_derived) {
+        fail(item.items[0], "derived predicate '" + head + "' cannot be set in :init");
       }
       GroundAtom atom{*pred, {}};
       for (const Term& t : termArgs(item, 1, scope, pending, *pred, false)) {
@@ -947,8 +1071,7 @@ class Parser {
 
 std::string readFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw PddlError(path.filename().string(), 0, 0, "cannot open file '" + path.string() + "'");
+  if (!in) throw PddlError(path.string(), 0, 0, "cannot open file '" + path.string() + "'");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -967,11 +1090,11 @@ Problem parseProblem(std::string_view text, const Domain& domain, const std::str
 }
 
 Domain loadDomain(const std::filesystem::path& path) {
-  return parseDomain(readFile(path), path.filename().string());
+  return parseDomain(readFile(path), path.string());
 }
 
 Problem loadProblem(const std::filesystem::path& path, const Domain& domain) {
-  return parseProblem(readFile(path), domain, path.filename().string());
+  return parseProblem(readFile(path), domain, path.string());
 }
 
 std::string toString(const Domain& domain, const Problem& problem, const GroundAtom& atom) {

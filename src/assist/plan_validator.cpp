@@ -10,7 +10,52 @@ LiftedModel::LiftedModel(const Domain& domain, const Problem& problem)
     : domain_(domain), problem_(problem), by_type_(problem.objectsByType(domain)) {}
 
 LiftedModel::State LiftedModel::initialState() const {
-  return State(problem_.init.begin(), problem_.init.end());
+  State s(problem_.init.begin(), problem_.init.end());
+  derive(s);
+  return s;
+}
+
+void LiftedModel::derive(State& state) const {
+  if (domain_.axioms.empty()) return;
+  // drop what was derived before: derived atoms depend on the basic atoms only
+  for (auto it = state.begin(); it != state.end();) {
+    if (domain_.predicates[static_cast<std::size_t>(it->predicate)].is_derived) {
+      it = state.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  int top = 0;
+  for (const Predicate& p : domain_.predicates) top = std::max(top, p.stratum);
+  // naive fixpoint per stratum: every rule over every typed binding of its head until nothing
+  // new holds (slow but plainly the definition; the planner's evaluator is the fast one)
+  for (int stratum = 1; stratum <= top; ++stratum) {
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (const Axiom& ax : domain_.axioms) {
+        if (domain_.predicates[static_cast<std::size_t>(ax.predicate)].stratum != stratum) continue;
+        std::vector<int> binding(ax.variables.size(), -1);
+        GroundAtom head{ax.predicate,
+                        std::vector<int>(static_cast<std::size_t>(ax.num_parameters))};
+        const auto enumerate = [&](const auto& self, std::size_t k) -> void {
+          if (k == static_cast<std::size_t>(ax.num_parameters)) {
+            for (std::size_t i = 0; i < k; ++i) head.args[i] = binding[i];
+            if (state.count(head) == 0 && holds(state, ax.body, ax.variables, binding)) {
+              state.insert(head);
+              changed = true;
+            }
+            return;
+          }
+          for (const int o : candidates(ax.variables[k].types)) {
+            binding[k] = o;
+            self(self, k + 1);
+          }
+          binding[k] = -1;
+        };
+        enumerate(enumerate, 0);
+      }
+    }
+  }
 }
 
 std::vector<int> LiftedModel::candidates(const std::vector<int>& types) const {
@@ -153,6 +198,7 @@ LiftedModel::State LiftedModel::apply(const State& state, int action,
     }
   }
   for (auto& ad : adds) next.insert(std::move(ad));
+  derive(next);
   return next;
 }
 

@@ -30,6 +30,20 @@ RelaxationHeuristic::RelaxationHeuristic(const GroundTask& task) : task_(task) {
       op_add_begin_.push_back(static_cast<int>(op_add_.size()));
     }
   }
+  // derived-predicate rules: zero-cost operators (their negative bodies relaxed away like
+  // negative preconditions); their ids follow the actions'
+  for (std::size_t xi = 0; xi < task.axioms.size(); ++xi) {
+    const GroundAxiom& ax = task.axioms[xi];
+    const int op = static_cast<int>(op_action_.size());
+    op_action_.push_back(static_cast<int>(task.actions.size() + xi));
+    op_cost_.push_back(0.0);
+    for (const int p : ax.body_pos) pre_of[static_cast<std::size_t>(p)].push_back(op);
+    if (ax.body_pos.empty()) no_pre_ops_.push_back(op);
+    op_pre_.insert(op_pre_.end(), ax.body_pos.begin(), ax.body_pos.end());
+    op_pre_begin_.push_back(static_cast<int>(op_pre_.size()));
+    op_add_.push_back(ax.head);
+    op_add_begin_.push_back(static_cast<int>(op_add_.size()));
+  }
   pre_of_begin_.push_back(0);
   for (const auto& list : pre_of) {
     pre_of_.insert(pre_of_.end(), list.begin(), list.end());
@@ -50,14 +64,15 @@ RelaxationHeuristic::RelaxationHeuristic(const GroundTask& task) : task_(task) {
     }
   }
   op_supporter_.assign(op_action_.size(), -1);
-  action_cost_.assign(task.actions.size(), 0.0);
+  const std::size_t units = task.actions.size() + task.axioms.size();
+  action_cost_.assign(units, 0.0);
   zone_.assign(na, 0);
   reached_.assign(na, 0);
   cost_.assign(na, kInfinity);
   supporter_.assign(na, -1);
   unsatisfied_.assign(op_action_.size(), 0);
   op_acc_.assign(op_action_.size(), 0.0);
-  action_marked_.assign(task.actions.size(), 0);
+  action_marked_.assign(units, 0);
   atom_marked_.assign(na, 0);
 }
 
@@ -211,6 +226,8 @@ double RelaxationHeuristic::hLmCut(StateWords state) {
       m = std::min(
           m, action_cost_[static_cast<std::size_t>(op_action_[static_cast<std::size_t>(op)])]);
     }
+    if (m <= 0.0)
+      return h;  // a zero-cost cut (e.g. a rule without preconditions): stop, admissible
     h += m;
     // reduce each action of the landmark once (its operators share the cost)
     for (const int op : cut_) {
@@ -224,9 +241,10 @@ double RelaxationHeuristic::hLmCut(StateWords state) {
   }
 }
 
-double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred) {
+double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred,
+                                const double* action_costs) {
   if (preferred != nullptr) preferred->clear();
-  if (explore(state, true, false, nullptr) == kInfinity) return kInfinity;
+  if (explore(state, true, false, action_costs) == kInfinity) return kInfinity;
   double h = 0.0;
   stack_.clear();
   marked_actions_.clear();
@@ -245,7 +263,9 @@ double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred) {
     if (action_marked_[a] == 0) {
       action_marked_[a] = 1;
       marked_actions_.push_back(static_cast<int>(a));
-      h += task_.actions[a].cost;
+      if (a < task_.actions.size()) {  // rules cost nothing
+        h += action_costs != nullptr ? action_costs[a] : task_.actions[a].cost;
+      }
     }
     for (int k = op_pre_begin_[opu]; k < op_pre_begin_[opu + 1]; ++k) {
       stack_.push_back(op_pre_[static_cast<std::size_t>(k)]);
@@ -254,7 +274,7 @@ double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred) {
   for (const int p : touched_) atom_marked_[static_cast<std::size_t>(p)] = 0;
   for (const int a : marked_actions_) {
     action_marked_[static_cast<std::size_t>(a)] = 0;
-    if (preferred == nullptr) continue;
+    if (preferred == nullptr || static_cast<std::size_t>(a) >= task_.actions.size()) continue;
     const GroundAction& ga = task_.actions[static_cast<std::size_t>(a)];
     const bool applicable = std::all_of(ga.pre_pos.begin(), ga.pre_pos.end(),
                                         [&](int q) { return testBit(state, q); }) &&

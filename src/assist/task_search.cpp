@@ -2,11 +2,13 @@
 #include "mobimo/assist/task_search.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstring>
 #include <functional>
 #include <queue>
 
+#include "mobimo/assist/landmarks.hpp"
 #include "mobimo/assist/plan_validator.hpp"
 #include "mobimo/assist/problem_reduction.hpp"
 #include "mobimo/assist/relaxation.hpp"
@@ -189,6 +191,9 @@ struct OpenEntry {
 
 using OpenList = std::priority_queue<OpenEntry, std::vector<OpenEntry>, std::greater<>>;
 
+// Costs are sums of decimal numbers: "cheaper than the bound" allows for rounding.
+constexpr double kCostEpsilon = 1e-9;
+
 }  // namespace
 
 SearchResult search(const GroundTask& task, const SearchOptions& options) {
@@ -207,6 +212,8 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
   std::vector<std::uint64_t> scratch(words, 0);
   for (const int p : task.init)
     scratch[static_cast<unsigned>(p) >> 6U] |= 1ULL << (static_cast<unsigned>(p) & 63U);
+  AxiomEvaluator axioms(task);
+  axioms.evaluate(scratch.data());
   const int root = pool.insert(scratch.data()).first;
 
   RelaxationHeuristic heuristic(task);
@@ -228,6 +235,7 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
   std::vector<char> closed{0};
   result.initial_h = h[0];
   if (h[0] == RelaxationHeuristic::kInfinity) return finish(SearchStatus::Unsolvable);
+  if (astar && h[0] >= options.bound - kCostEpsilon) return finish(SearchStatus::Unsolvable);
 
   OpenList open;
   OpenList open_preferred;  // GBFS: states reached by helpful actions
@@ -264,6 +272,9 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
     ++result.expanded;
     if (result.expanded >= options.max_expansions) return finish(SearchStatus::Limit);
     if ((result.expanded & 255) == 0 && Clock::now() > deadline) return finish(SearchStatus::Limit);
+    if (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) {
+      return finish(SearchStatus::Limit);
+    }
 
     // helpful actions of this state (GBFS): recompute h_FF to get them
     if (!astar) {
@@ -273,9 +284,11 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
     successors.generate(s, words, applicable);
     for (const int a : applicable) {
       applyAction(task, a, pool.get(top.state), child.data(), words, firing);
+      axioms.evaluate(child.data());
       ++result.generated;
       const double cost = task.actions[static_cast<std::size_t>(a)].cost;
       const double ng = g[su] + cost;
+      if (astar && ng >= options.bound - kCostEpsilon) continue;
       const auto [id, inserted] = pool.insert(child.data());
       const auto iu = static_cast<std::size_t>(id);
       if (inserted) {
@@ -289,6 +302,7 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
           continue;
         }
         if (astar) {
+          if (ng + h[iu] >= options.bound - kCostEpsilon) continue;  // cannot beat the bound
           open.push({ng + h[iu], h[iu], order++, id});
         } else {
           if (h[iu] < best_h) {
@@ -321,6 +335,287 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
   }
   std::reverse(result.plan.begin(), result.plan.end());
   return finish(SearchStatus::Solved);
+}
+
+namespace {
+
+// ---------------------------------------------------------------- anytime (LAMA) search
+
+// One lazy best-first phase: greedy (weight < 0, key h) or weighted A* (key g + w h).
+struct LazyPhase {
+  double weight = -1.0;
+  bool unit = true;  // g and heuristics count actions (LAMA's cost type "one")
+  std::string name;
+};
+
+// What the phases share: heuristics, landmarks, successor generator, axioms, cost vectors.
+class AnytimeSearch {
+ public:
+  AnytimeSearch(const GroundTask& task, const AnytimeOptions& options)
+      : task_(task),
+        options_(options),
+        words_((static_cast<std::size_t>(task.numAtoms()) + 63) / 64 + 1),
+        ff_(task),
+        landmarks_(findLandmarks(task)),
+        lm_(task, landmarks_),
+        successors_(task),
+        axioms_(task),
+        t0_(Clock::now()),
+        deadline_(t0_ + std::chrono::duration_cast<Clock::duration>(
+                            std::chrono::duration<double>(options.time_limit_s))) {
+    const std::size_t units = task.actions.size() + task.axioms.size();
+    unit_costs_.assign(units, 0.0);
+    plusone_costs_.assign(units, 0.0);
+    for (std::size_t a = 0; a < task.actions.size(); ++a) {
+      const bool goal_action = task.actions[a].schema < 0;
+      unit_costs_[a] = goal_action ? 0.0 : 1.0;
+      plusone_costs_[a] = goal_action ? 0.0 : task.actions[a].cost + 1.0;
+    }
+    best_cost_ = options.bound;
+  }
+
+  AnytimeResult run() {
+    result_.landmarks = landmarks_.size();
+    if (task_.goal_impossible || landmarks_.goal_unreachable) return finish();
+    const bool unit_task = task_.unit_cost;
+    bool exhausted = lazy({-1.0, true, "lazy-gbfs"});
+    // an exhausted greedy phase without a plan: nothing is reachable below the bound
+    if (result_.plans == 0 && exhausted) return finish();
+    if (!options_.first_plan_only) {
+      for (const double w : options_.weights) {
+        if (outOfTime()) break;
+        exhausted = lazy({w, unit_task, "wastar-" + formatWeight(w)});
+        // w = 1 with an admissible h would be a proof; ours is not admissible, so go on
+      }
+      if (options_.prove_optimal && !outOfTime()) proveOptimal();
+    }
+    return finish();
+  }
+
+ private:
+  static std::string formatWeight(double w) {
+    std::string s = std::to_string(w);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+  }
+
+  double ms() const {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0_).count();
+  }
+
+  bool outOfTime() const {
+    if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed)) return true;
+    return Clock::now() > deadline_;
+  }
+
+  AnytimeResult finish() {
+    result_.search_ms = ms();
+    result_.status = result_.plans > 0 ? SearchStatus::Solved
+                     : outOfTime()     ? SearchStatus::Limit
+                                       : SearchStatus::Unsolvable;
+    return result_;
+  }
+
+  void report(std::vector<int> plan, double cost, const std::string& phase, bool optimal) {
+    result_.plan = std::move(plan);
+    result_.cost = cost;
+    result_.phase = phase;
+    result_.optimal = optimal;
+    ++result_.plans;
+    if (result_.first_plan_ms < 0) result_.first_plan_ms = ms();
+    best_cost_ = cost;
+    if (options_.on_plan) options_.on_plan({result_.plan, cost, ms(), phase, optimal});
+  }
+
+  // A* with LM-cut bounded by the best cost: finishing proves the best plan optimal.
+  void proveOptimal() {
+    SearchOptions so;
+    so.algorithm = SearchAlgorithm::AStar;
+    so.admissible = AdmissibleHeuristic::LmCut;
+    so.max_expansions = options_.max_expansions;
+    so.time_limit_s = std::chrono::duration<double>(deadline_ - Clock::now()).count();
+    so.bound = best_cost_;
+    so.stop = options_.stop;
+    if (so.time_limit_s <= 0) return;
+    const SearchResult r = search(task_, so);
+    result_.expanded += r.expanded;
+    result_.evaluated += r.evaluated;
+    if (r.status == SearchStatus::Solved) {
+      report(r.plan, r.cost, "astar-lmcut", true);
+    } else if (r.status == SearchStatus::Unsolvable && result_.plans > 0) {
+      result_.optimal = true;  // nothing cheaper than the best plan exists
+      if (options_.on_plan)
+        options_.on_plan({result_.plan, result_.cost, ms(), result_.phase, true});
+    }
+  }
+
+  struct Entry {
+    double key;
+    std::int64_t order;
+    int parent;
+    int action;
+    bool operator>(const Entry& o) const {
+      if (key != o.key) return key > o.key;
+      return order > o.order;
+    }
+  };
+  using Queue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+
+  // Lazy search (deferred evaluation): successors enter the open lists with their parent's
+  // heuristic values and are generated and evaluated only when popped. Four lists, alternated
+  // (lowest priority counter first): h_FF, landmarks, and both restricted to preferred
+  // operators (the union of h_FF's helpful actions and the landmark achievers); the preferred
+  // lists gain 1000 turns whenever a heuristic reaches a new best value. Returns true when the
+  // phase exhausted its space (no plan cheaper than the bound remains).
+  bool lazy(const LazyPhase& phase) {
+    const double* costs =
+        phase.unit ? unit_costs_.data() : (task_.unit_cost ? nullptr : plusone_costs_.data());
+    const std::size_t lm_words = std::max<std::size_t>(1, landmarks_.words());
+    StatePool pool(words_);
+    std::vector<double> g_real;
+    std::vector<double> g_search;
+    std::vector<int> parent;
+    std::vector<int> via;
+    std::vector<std::uint64_t> accepted;
+    std::vector<std::uint64_t> child(words_, 0);
+    std::vector<const GroundEffect*> firing;
+    std::array<Queue, 4> open;  // ff, lm, ff preferred, lm preferred
+    std::array<int, 4> priority{0, 0, 0, 0};
+    std::int64_t order = 0;
+    std::vector<int> applicable;
+    std::vector<int> pref_ff;
+    std::vector<int> pref_lm;
+    std::vector<char> is_preferred(task_.actions.size(), 0);
+    double best_ff = RelaxationHeuristic::kInfinity;
+    double best_lm = RelaxationHeuristic::kInfinity;
+
+    std::fill(child.begin(), child.end(), 0ULL);
+    for (const int p : task_.init)
+      child[static_cast<unsigned>(p) >> 6U] |= 1ULL << (static_cast<unsigned>(p) & 63U);
+    axioms_.evaluate(child.data());
+    int current = pool.insert(child.data()).first;
+    g_real.push_back(0.0);
+    g_search.push_back(0.0);
+    parent.push_back(-1);
+    via.push_back(-1);
+    accepted.assign(lm_words, 0ULL);
+    lm_.initial(child.data(), accepted.data());
+
+    std::int64_t expansions = 0;
+    while (true) {
+      // the current state was just generated: evaluate it
+      const std::uint64_t* s = pool.get(current);
+      const auto cu = static_cast<std::size_t>(current);
+      ++result_.evaluated;
+      const double h_ff = ff_.hFf(s, &pref_ff, costs);
+      const double h_lm =
+          lm_.value(s, accepted.data() + cu * lm_words, phase.unit || task_.unit_cost);
+      if (h_ff != RelaxationHeuristic::kInfinity) {
+        if (isGoal(task_, s)) {
+          std::vector<int> plan;
+          for (int st = current; parent[static_cast<std::size_t>(st)] >= 0;
+               st = parent[static_cast<std::size_t>(st)]) {
+            const int a = via[static_cast<std::size_t>(st)];
+            if (task_.actions[static_cast<std::size_t>(a)].schema >= 0) plan.push_back(a);
+          }
+          std::reverse(plan.begin(), plan.end());
+          report(std::move(plan), g_real[cu], phase.name, false);
+          return false;
+        }
+        if (h_ff < best_ff || h_lm < best_lm) {
+          if (expansions > 0) {
+            priority[2] -= 1000;
+            priority[3] -= 1000;
+          }
+          best_ff = std::min(best_ff, h_ff);
+          best_lm = std::min(best_lm, h_lm);
+        }
+        ++expansions;
+        ++result_.expanded;
+        successors_.generate(s, words_, applicable);
+        lm_.preferred(s, accepted.data() + cu * lm_words, applicable, pref_lm);
+        for (const int a : pref_ff) is_preferred[static_cast<std::size_t>(a)] = 1;
+        for (const int a : pref_lm) is_preferred[static_cast<std::size_t>(a)] = 1;
+        for (const int a : applicable) {
+          const GroundAction& ga = task_.actions[static_cast<std::size_t>(a)];
+          if (g_real[cu] + ga.cost >= best_cost_ - kCostEpsilon) continue;  // cannot improve
+          const double step = phase.unit ? unit_costs_[static_cast<std::size_t>(a)] : ga.cost;
+          const double g = g_search[cu] + step;
+          const double k_ff = phase.weight < 0 ? h_ff : g + phase.weight * h_ff;
+          const double k_lm = phase.weight < 0 ? h_lm : g + phase.weight * h_lm;
+          open[0].push({k_ff, order, current, a});
+          open[1].push({k_lm, order, current, a});
+          if (is_preferred[static_cast<std::size_t>(a)] != 0) {
+            open[2].push({k_ff, order, current, a});
+            open[3].push({k_lm, order, current, a});
+          }
+          ++order;
+        }
+        for (const int a : pref_ff) is_preferred[static_cast<std::size_t>(a)] = 0;
+        for (const int a : pref_lm) is_preferred[static_cast<std::size_t>(a)] = 0;
+      }
+      // fetch the next new state
+      int next = -1;
+      while (next < 0) {
+        if ((order & 31) == 0 || expansions % 32 == 0) {
+          if (outOfTime()) return false;
+        }
+        if (expansions >= options_.max_expansions) return false;
+        int list = -1;
+        for (int i = 0; i < 4; ++i) {
+          if (!open[static_cast<std::size_t>(i)].empty() &&
+              (list < 0 ||
+               priority[static_cast<std::size_t>(i)] < priority[static_cast<std::size_t>(list)]))
+            list = i;
+        }
+        if (list < 0) return true;  // exhausted
+        const Entry e = open[static_cast<std::size_t>(list)].top();
+        open[static_cast<std::size_t>(list)].pop();
+        ++priority[static_cast<std::size_t>(list)];
+        const auto pu = static_cast<std::size_t>(e.parent);
+        const GroundAction& ga = task_.actions[static_cast<std::size_t>(e.action)];
+        if (g_real[pu] + ga.cost >= best_cost_ - kCostEpsilon) continue;  // bound tightened
+        applyAction(task_, e.action, pool.get(e.parent), child.data(), words_, firing);
+        axioms_.evaluate(child.data());
+        const auto [id, inserted] = pool.insert(child.data());
+        if (!inserted) continue;  // seen before (no reopening, as in LAMA)
+        g_real.push_back(g_real[pu] + ga.cost);
+        g_search.push_back(g_search[pu] + (phase.unit
+                                               ? unit_costs_[static_cast<std::size_t>(e.action)]
+                                               : ga.cost));
+        parent.push_back(e.parent);
+        via.push_back(e.action);
+        accepted.resize(accepted.size() + lm_words);
+        lm_.progress(accepted.data() + pu * lm_words, child.data(),
+                     accepted.data() + static_cast<std::size_t>(id) * lm_words);
+        next = id;
+      }
+      current = next;
+      if (outOfTime() && (expansions & 31) == 0) return false;
+    }
+  }
+
+  const GroundTask& task_;
+  const AnytimeOptions& options_;
+  std::size_t words_;
+  RelaxationHeuristic ff_;
+  LandmarkGraph landmarks_;
+  LandmarkCountHeuristic lm_;
+  SuccessorGenerator successors_;
+  AxiomEvaluator axioms_;
+  Clock::time_point t0_;
+  Clock::time_point deadline_;
+  std::vector<double> unit_costs_;
+  std::vector<double> plusone_costs_;
+  double best_cost_ = std::numeric_limits<double>::infinity();
+  AnytimeResult result_;
+};
+
+}  // namespace
+
+AnytimeResult searchAnytime(const GroundTask& task, const AnytimeOptions& options) {
+  return AnytimeSearch(task, options).run();
 }
 
 namespace {
@@ -368,10 +663,150 @@ void accumulate(PlanResult& total, const PlanResult& part) {
   total.groundings += part.groundings;
 }
 
+double secondsLeft(Clock::time_point deadline) {
+  return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count());
+}
+
+// Ground and search one problem with the anytime search. `accept` (optional) must agree to a
+// plan before it counts (plans of reduced problems are validated on the full one); `reduced`
+// marks a reduced problem (no optimality claim).
+struct AnytimeCall {
+  bool first_only = false;
+  bool reduced = false;
+  std::int64_t max_expansions = 0;
+  double bound = std::numeric_limits<double>::infinity();
+  Clock::time_point start;
+  Clock::time_point deadline;
+  std::function<bool(const std::vector<std::string>&)> accept;
+};
+
+PlanResult planAnytime(const Domain& domain, const Problem& problem, const PlannerOptions& options,
+                       const AnytimeCall& call) {
+  PlanResult out;
+  GroundingOptions go;
+  // only a first plan is wanted: the goal-layer restriction is enough (its plans are plans)
+  go.stop_at_goal_layer = call.first_only && options.incremental_grounding;
+  while (true) {
+    const GroundTask task = ground(domain, problem, go);
+    ++out.groundings;
+    out.ground_ms += task.stats.ms;
+    out.atoms = task.numAtoms();
+    out.actions = task.numRealActions();
+    AnytimeOptions ao;
+    ao.time_limit_s = secondsLeft(call.deadline);
+    ao.weights = options.weights;
+    ao.first_plan_only = call.first_only;
+    ao.prove_optimal = options.prove_optimal && !call.reduced && task.stats.complete;
+    ao.max_expansions = call.max_expansions;
+    ao.bound = call.bound;
+    ao.stop = options.stop;
+    ao.on_plan = [&](const AnytimePlan& p) {
+      std::vector<std::string> names;
+      for (const int a : p.plan) names.push_back(task.actions[static_cast<std::size_t>(a)].name);
+      if (call.accept && !call.accept(names)) return;
+      const bool optimal = p.optimal && !call.reduced && task.stats.complete;
+      const bool improved = out.plans == 0 || p.cost < out.cost - kCostEpsilon;
+      out.plan = names;
+      out.cost = p.cost;
+      out.phase = p.phase;
+      out.optimal = optimal;
+      out.status = SearchStatus::Solved;
+      if (improved) ++out.plans;
+      const double ms =
+          std::chrono::duration<double, std::milli>(Clock::now() - call.start).count();
+      if (out.first_plan_ms < 0) out.first_plan_ms = ms;
+      if (options.on_plan) options.on_plan({names, p.cost, ms, p.phase, optimal});
+    };
+    const AnytimeResult r = searchAnytime(task, ao);
+    out.search_ms += r.search_ms;
+    out.expanded += r.expanded;
+    out.landmarks = r.landmarks;
+    if (out.plans > 0) return out;
+    out.status = r.status == SearchStatus::Solved ? SearchStatus::Limit : r.status;
+    // a restricted task without a plan: the full task may still have one
+    if (r.status == SearchStatus::Unsolvable && !task.stats.complete) {
+      go.stop_at_goal_layer = false;
+      continue;
+    }
+    return out;
+  }
+}
+
+void adopt(PlanResult& total, const PlanResult& r) {
+  total.status = r.status;
+  total.plan = r.plan;
+  total.cost = r.cost;
+  total.atoms = r.atoms;
+  total.actions = r.actions;
+  total.optimal = r.optimal;
+  total.phase = r.phase;
+  total.landmarks = r.landmarks;
+  if (total.first_plan_ms < 0) total.first_plan_ms = r.first_plan_ms;
+  total.plans += r.plans;
+}
+
+PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
+                              const PlannerOptions& options) {
+  PlanResult total;
+  AnytimeCall call;
+  call.start = Clock::now();
+  call.deadline = call.start + std::chrono::duration_cast<Clock::duration>(
+                                   std::chrono::duration<double>(options.time_limit_s));
+  call.first_only = options.algorithm == SearchAlgorithm::LazyGbfs;
+  if (options.object_reduction) {
+    // (fanout, depth) of the object neighbourhoods tried before the full problem
+    static constexpr std::pair<int, int> kSteps[] = {{1, 2}, {2, 3}, {4, 3}, {8, 4}};
+    std::size_t last = 0;
+    for (const auto& [fanout, depth] : kSteps) {
+      const std::vector<char> keep = importantObjects(domain, problem, fanout, depth);
+      const auto kept = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
+      if (kept >= problem.objects.size()) break;
+      if (kept == last) continue;
+      last = kept;
+      const Problem sub = restrictProblem(domain, problem, keep);
+      AnytimeCall reduced = call;
+      reduced.first_only = true;
+      reduced.reduced = true;
+      reduced.max_expansions = options.reduced_max_expansions;
+      reduced.accept = [&](const std::vector<std::string>& plan) {
+        std::string text;
+        for (const auto& step : plan) text += step + "\n";
+        return validatePlan(domain, problem, parsePlan(text)).valid;
+      };
+      PlanResult r = planAnytime(domain, sub, options, reduced);
+      accumulate(total, r);
+      ++total.reductions;
+      if (r.status != SearchStatus::Solved) continue;
+      adopt(total, r);
+      total.objects = static_cast<int>(kept);
+      if (!call.first_only && secondsLeft(call.deadline) > 0) {
+        // improve on the same reduced problem (the full one may be far too large to ground)
+        reduced.first_only = false;
+        reduced.max_expansions = options.max_expansions;
+        reduced.bound = r.cost;
+        const PlanResult better = planAnytime(domain, sub, options, reduced);
+        accumulate(total, better);
+        if (better.status == SearchStatus::Solved) adopt(total, better);
+      }
+      return total;
+    }
+  }
+  call.max_expansions = options.max_expansions;
+  const PlanResult r = planAnytime(domain, problem, options, call);
+  accumulate(total, r);
+  adopt(total, r);
+  total.objects = static_cast<int>(problem.objects.size());
+  return total;
+}
+
 }  // namespace
 
 PlanResult planProblem(const Domain& domain, const Problem& problem,
                        const PlannerOptions& options) {
+  if (options.algorithm == SearchAlgorithm::LazyGbfs ||
+      options.algorithm == SearchAlgorithm::Anytime) {
+    return planProblemAnytime(domain, problem, options);
+  }
   PlanResult total;
   total.groundings = 0;
   const bool astar = options.algorithm == SearchAlgorithm::AStar;
@@ -399,6 +834,9 @@ PlanResult planProblem(const Domain& domain, const Problem& problem,
       total.atoms = r.atoms;
       total.actions = r.actions;
       total.objects = static_cast<int>(kept);
+      total.plans = 1;
+      total.phase = "eager-gbfs";
+      total.first_plan_ms = total.ground_ms + total.search_ms;
       return total;
     }
   }
@@ -410,6 +848,10 @@ PlanResult planProblem(const Domain& domain, const Problem& problem,
   total.atoms = r.atoms;
   total.actions = r.actions;
   total.objects = static_cast<int>(problem.objects.size());
+  total.optimal = astar && total.status == SearchStatus::Solved;
+  total.plans = total.status == SearchStatus::Solved ? 1 : 0;
+  total.phase = astar ? "astar" : "eager-gbfs";
+  if (total.plans > 0) total.first_plan_ms = total.ground_ms + total.search_ms;
   return total;
 }
 

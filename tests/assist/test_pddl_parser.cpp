@@ -1,6 +1,8 @@
 // Parser features one by one on small inline domains, and error messages with line and column.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "mobimo/assist/pddl.hpp"
@@ -192,6 +194,101 @@ TEST(PddlParser, CaseInsensitiveAndComments) {
   EXPECT_TRUE(d.findPredicate("p"));
 }
 
+// ---------------------------------------------------------------- constructs of the IPC domains
+
+TEST(PddlParser, QuestionMarkStartsAToken) {
+  // zenotravel writes `(aircraft?a)`
+  const Domain d = parseDomain(
+      "(define (domain z) (:predicates (aircraft?a) (at ?a?c))\n"
+      " (:action fly :parameters (?a?c) :precondition (aircraft?a) :effect (at?a ?c)))",
+      "z.pddl");
+  ASSERT_TRUE(d.findPredicate("aircraft"));
+  EXPECT_EQ(d.predicates[static_cast<std::size_t>(*d.findPredicate("aircraft"))].parameters.size(),
+            1U);
+  EXPECT_EQ(d.predicates[static_cast<std::size_t>(*d.findPredicate("at"))].parameters.size(), 2U);
+  EXPECT_EQ(d.actions[0].num_parameters, 2);
+  EXPECT_EQ(d.actions[0].variables[1].name, "?c");
+}
+
+TEST(PddlParser, DuplicateNamesInPredicateDeclarations) {
+  // logistics declares `(in ?obj ?obj)`: only the arity counts
+  const Domain d = parseDomain(
+      "(define (domain l) (:predicates (in ?obj ?obj) (at ?x ?x ?y))\n"
+      " (:action a :parameters (?p ?q) :precondition (in ?p ?q) :effect (at ?p ?p ?q)))",
+      "l.pddl");
+  EXPECT_EQ(d.predicates[0].parameters.size(), 2U);
+  EXPECT_EQ(d.predicates[1].parameters.size(), 3U);
+}
+
+TEST(PddlParser, NestedQuantifiersConditionsAndImply) {
+  const Domain d = parseDomain(R"((define (domain n)
+  (:requirements :adl)
+  (:types t)
+  (:predicates (p ?x - t) (q ?x ?y - t) (r ?x - t))
+  (:action a :parameters (?x - t)
+    :precondition (and (imply (p ?x) (exists (?y - t) (forall (?z - t) (or (q ?y ?z) (r ?z))))))
+    :effect (forall (?y - t) (when (p ?y) (forall (?z - t) (when (q ?y ?z) (and (r ?z) (not (p ?y))))))))))",
+                               "n.pddl");
+  const Action& a = d.actions[0];
+  EXPECT_EQ(a.precondition.kind, Formula::Kind::And);
+  EXPECT_EQ(a.precondition.children[0].kind, Formula::Kind::Imply);
+  ASSERT_EQ(a.effects.size(), 2U);
+  // both effects sit under the two foralls and both conditions
+  for (const Effect& e : a.effects) {
+    EXPECT_EQ(e.forall_variables.size(), 2U);
+    EXPECT_EQ(e.condition.kind, Formula::Kind::And);
+    EXPECT_EQ(e.condition.children.size(), 2U);
+  }
+  EXPECT_EQ(a.effects[0].kind, Effect::Kind::Add);
+  EXPECT_EQ(a.effects[1].kind, Effect::Kind::Delete);
+}
+
+const char* kDerivedDomain = R"((define (domain dp)
+  (:requirements :adl :derived-predicates)
+  (:types node)
+  (:predicates (edge ?x ?y - node) (open ?x - node) (reach ?x ?y - node) (cut ?x - node)
+               (isolated ?x - node))
+  (:derived (reach ?x ?y - node) (or (and (edge ?x ?y) (open ?y))
+                                     (exists (?z - node) (and (reach ?x ?z) (reach ?z ?y)))))
+  (:derived (isolated ?x) (forall (?y - node) (not (reach ?x ?y))))
+  (:action close :parameters (?x - node) :precondition (open ?x)
+    :effect (not (open ?x))))
+)";
+
+TEST(PddlParser, DerivedPredicatesAreStratified) {
+  const Domain d = parseDomain(kDerivedDomain, "dp.pddl");
+  ASSERT_EQ(d.axioms.size(), 2U);
+  const Predicate& reach = d.predicates[static_cast<std::size_t>(*d.findPredicate("reach"))];
+  const Predicate& isolated = d.predicates[static_cast<std::size_t>(*d.findPredicate("isolated"))];
+  EXPECT_TRUE(reach.is_derived);
+  EXPECT_TRUE(isolated.is_derived);
+  EXPECT_FALSE(d.predicates[0].is_derived);
+  // isolated uses reach negatively: a later stratum
+  EXPECT_EQ(reach.stratum, 1);
+  EXPECT_EQ(isolated.stratum, 2);
+  EXPECT_EQ(d.axioms[0].num_parameters, 2);
+  EXPECT_EQ(d.axioms[0].body.kind, Formula::Kind::Or);
+  // the untyped head variable takes the declared type
+  EXPECT_EQ(d.axioms[1].variables[0].types, std::vector<int>{*d.findType("node")});
+}
+
+TEST(PddlParser, ActionCostsMayBeStaticFunctions) {
+  const Domain d = parseDomain(R"((define (domain c) (:requirements :action-costs)
+  (:predicates (at ?x)) (:functions (road ?x ?y) (total-cost))
+  (:action go :parameters (?x ?y) :precondition (at ?x)
+    :effect (and (not (at ?x)) (at ?y) (increase (total-cost) (road ?x ?y))))))",
+                               "c.pddl");
+  const Problem p = parseProblem(
+      "(define (problem q) (:domain c) (:objects a b) (:init (at a) (= (road a b) 2.5)"
+      " (= (total-cost) 0)) (:goal (at b)) (:metric minimize (total-cost)))",
+      d, "q.pddl");
+  ASSERT_EQ(p.numeric_init.size(), 2U);
+  EXPECT_DOUBLE_EQ(
+      actionCost(d, p, d.actions[0],
+                 [&](const Term& t) { return t.isVariable() ? (t.index == 0 ? 0 : 1) : t.index; }),
+      2.5);
+}
+
 // ---------------------------------------------------------------- errors
 
 std::string errorOf(const std::string& domain_text, const std::string& problem_text = "") {
@@ -248,6 +345,85 @@ TEST(PddlParserErrors, ProblemErrors) {
             "problem.pddl:1:1: problem has no :goal");
   EXPECT_EQ(errorOf(domain, "(define (problem q) (:domain d)\n (:objects a - u) (:goal (and)))"),
             "problem.pddl:2:16: unknown type 'u'");
+}
+
+TEST(PddlParserErrors, DerivedPredicateErrors) {
+  const std::string head =
+      "(define (domain d) (:requirements :derived-predicates)\n (:predicates (p ?x) (q ?x))\n";
+  EXPECT_EQ(errorOf(head + " (:derived (p ?x) (not (p ?x))))"),
+            "domestic.pddl:1:1: the derived predicates are not stratified: 'p' depends "
+            "negatively on itself");
+  EXPECT_EQ(errorOf(head + " (:derived (r ?x) (q ?x)))"),
+            "domestic.pddl:3:13: derived predicate 'r' is not declared in :predicates");
+  EXPECT_EQ(errorOf(head + " (:derived (p ?x ?y) (q ?x)))"),
+            "domestic.pddl:3:12: 'p' is declared with 1 arguments, the rule has 2");
+  EXPECT_EQ(
+      errorOf(head + " (:derived (p ?x) (q ?x))\n (:action a :parameters (?x) :effect (p ?x)))"),
+      "domestic.pddl:1:1: action 'a' changes the derived predicate 'p'");
+  EXPECT_EQ(errorOf(head + " (:derived (p ?x) (q ?x)))",
+                    "(define (problem r) (:domain d) (:objects a)\n (:init (p a)) (:goal (q a)))"),
+            "problem.pddl:2:10: derived predicate 'p' cannot be set in :init");
+  EXPECT_EQ(errorOf("(define (domain d)\n (:durative-action a))"),
+            "domestic.pddl:2:3: ':durative-action' (temporal planning) is not supported");
+}
+
+TEST(PddlParserErrors, DeepNestingIsAMessageNotACrash) {
+  // 10^5 '(' used to overflow the stack (issue 13)
+  const std::string deep = "(define (domain d)\n (:predicates (p))\n (:action a :precondition " +
+                           std::string(100000, '(') + "))";
+  EXPECT_EQ(errorOf(deep), "domestic.pddl:3:1025: nesting deeper than 1000 levels");
+  const std::string domain = "(define (domain d) (:predicates (p)))";
+  EXPECT_EQ(errorOf(domain, "(define (problem q) (:domain d) (:goal " + std::string(100000, '(')),
+            "problem.pddl:1:1038: nesting deeper than 1000 levels");
+}
+
+TEST(PddlParserErrors, NonFiniteOrNegativeCostsAreBadInput) {
+  const auto domain_with_cost = [](const std::string& cost) {
+    return "(define (domain d) (:requirements :action-costs)\n (:predicates (p))\n"
+           " (:functions (total-cost))\n"
+           " (:action a :effect (and (p) (increase (total-cost) " +
+           cost + "))))";
+  };
+  EXPECT_EQ(errorOf(domain_with_cost("nan")),
+            "domestic.pddl:4:53: action costs must be finite, found 'nan'");
+  EXPECT_EQ(errorOf(domain_with_cost("inf")),
+            "domestic.pddl:4:53: action costs must be finite, found 'inf'");
+  EXPECT_EQ(errorOf(domain_with_cost("1e309")),
+            "domestic.pddl:4:53: expected a number, found '1e309'");
+  EXPECT_EQ(errorOf(domain_with_cost("-1")),
+            "domestic.pddl:4:53: action costs must be non-negative, found '-1'");
+  EXPECT_EQ(errorOf(domain_with_cost("2x")), "domestic.pddl:4:53: expected a number, found '2x'");
+  const std::string domain =
+      "(define (domain d) (:requirements :action-costs) (:predicates (p ?x))\n"
+      " (:functions (c ?x) (total-cost))\n"
+      " (:action a :parameters (?x) :effect (and (p ?x) (increase (total-cost) (c ?x)))))";
+  EXPECT_EQ(errorOf(domain,
+                    "(define (problem q) (:domain d) (:objects o)\n"
+                    " (:init (= (c o) NaN)) (:goal (p o)))"),
+            "problem.pddl:2:18: action costs must be finite, found 'nan'");
+}
+
+TEST(PddlParserErrors, MessagesNameThePathAsGiven) {
+  const auto dir = std::filesystem::temp_directory_path() / "mobimo_pddl_parser_test";
+  std::filesystem::create_directories(dir / "sub");
+  const auto file = dir / "sub" / "bad.pddl";
+  {
+    std::ofstream out(file);
+    out << "(define (domain d)\n (:predicates (p))\n (:action a :effect (q)))";
+  }
+  try {
+    loadDomain(file);
+    FAIL() << "expected an error";
+  } catch (const PddlError& e) {
+    EXPECT_EQ(std::string(e.what()), file.string() + ":3:22: unknown predicate 'q'");
+  }
+  try {
+    loadDomain(dir / "missing.pddl");
+    FAIL() << "expected an error";
+  } catch (const PddlError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "missing.pddl").string()), std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PddlParserErrors, FileErrorCarriesLocation) {

@@ -2,6 +2,9 @@
 // relaxed reachability of goals.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -189,6 +192,122 @@ TEST(Search, UnsolvableIsAStatus) {
   EXPECT_TRUE(goalRelaxedReachable(d, q));
   EXPECT_EQ(planProblem(d, q, astar).status, SearchStatus::Unsolvable);
   EXPECT_EQ(planProblem(d, q).status, SearchStatus::Unsolvable);
+}
+
+// Derived predicates in two strata, recursion and negation: rooms reachable through open doors,
+// a flag when some room is dark, and "all lit" as its negation (a second stratum).
+const char* kDoors = R"((define (domain doors)
+  (:requirements :adl :derived-predicates :action-costs)
+  (:types room)
+  (:predicates (door ?a ?b - room) (open ?a ?b - room) (at ?r - room) (lit ?r - room)
+               (reachable ?r - room) (dark-somewhere) (all-lit))
+  (:functions (total-cost) - number)
+  (:derived (reachable ?r - room)
+    (or (at ?r) (exists (?q - room) (and (reachable ?q) (open ?q ?r)))))
+  (:derived (dark-somewhere) (exists (?r - room) (not (lit ?r))))
+  (:derived (all-lit) (not (dark-somewhere)))
+  (:action open :parameters (?a ?b - room)
+    :precondition (and (reachable ?a) (door ?a ?b) (not (open ?a ?b)))
+    :effect (and (open ?a ?b) (open ?b ?a) (increase (total-cost) 1)))
+  (:action close :parameters (?a ?b - room)
+    :precondition (and (open ?a ?b) (not (at ?a)) (not (at ?b)))
+    :effect (and (not (open ?a ?b)) (not (open ?b ?a)) (increase (total-cost) 1)))
+  (:action light :parameters (?r - room)
+    :precondition (and (reachable ?r) (not (lit ?r)))
+    :effect (and (lit ?r) (increase (total-cost) 2)))
+  (:action go :parameters (?a ?b - room)
+    :precondition (and (at ?a) (reachable ?b) (not (= ?a ?b)))
+    :effect (and (not (at ?a)) (at ?b) (increase (total-cost) 3))))
+)";
+
+std::string doorsProblem(int rooms, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::string s = "(define (problem d) (:domain doors) (:objects";
+  for (int r = 0; r < rooms; ++r) s += " r" + std::to_string(r);
+  s += " - room) (:init (at r0) (= (total-cost) 0)";
+  for (int r = 1; r < rooms; ++r) {
+    // a spanning chain plus random extra doors; some rooms start lit
+    const int q = static_cast<int>(rng() % static_cast<unsigned>(r));
+    s += " (door r" + std::to_string(q) + " r" + std::to_string(r) + ")";
+    s += " (door r" + std::to_string(r) + " r" + std::to_string(q) + ")";
+    if (rng() % 3 == 0) s += " (lit r" + std::to_string(r) + ")";
+  }
+  s += ") (:goal (and (all-lit) (at r" + std::to_string(rooms - 1) + ")";
+  if (seed % 2 == 0) s += " (not (open r0 r1))";
+  s += ")) (:metric minimize (total-cost)))";
+  return s;
+}
+
+TEST(Search, DerivedPredicatesAStarIsOptimal) {
+  const Domain d = parseDomain(kDoors, "doors.pddl");
+  int solvable = 0;
+  std::pair<std::int64_t, std::int64_t> expanded{0, 0};
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const Problem p = parseProblem(doorsProblem(3 + static_cast<int>(seed % 2), seed), d);
+    expectOptimal(d, p, "doors seed " + std::to_string(seed), expanded);
+    solvable += testing::optimalCost(LiftedModel(d, p)).has_value() ? 1 : 0;
+  }
+  EXPECT_GE(solvable, 6);
+}
+
+TEST(Search, AnytimeFindsAndProvesTheOptimum) {
+  // gripper (conditional effects) and doors (derived predicates, costs): the anytime search's
+  // last plan has the lifted uniform-cost search's cost and is marked optimal; every reported
+  // plan is valid and no worse than the one before
+  const Domain gripper = parseDomain(kGripper, "gripper.pddl");
+  const Domain doors = parseDomain(kDoors, "doors.pddl");
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const Domain& d = seed % 2 == 0 ? gripper : doors;
+    const Problem p =
+        parseProblem(seed % 2 == 0 ? gripperProblem(3, 2, seed) : doorsProblem(4, seed), d);
+    const auto reference = testing::optimalCost(LiftedModel(d, p));
+    if (!reference) continue;
+    PlannerOptions options;
+    options.algorithm = SearchAlgorithm::Anytime;
+    options.object_reduction = false;  // optimality is only claimed on the full problem
+    options.time_limit_s = 30.0;
+    double last = std::numeric_limits<double>::infinity();
+    options.on_plan = [&](const PlanImprovement& plan) {
+      std::string text;
+      for (const auto& step : plan.plan) text += step + "\n";
+      const ValidationResult v = validatePlan(d, p, parsePlan(text));
+      EXPECT_TRUE(v.valid) << seed << ": " << v.reason;
+      EXPECT_DOUBLE_EQ(v.cost, plan.cost) << seed;
+      EXPECT_LE(plan.cost, last) << seed;
+      last = plan.cost;
+    };
+    const PlanResult r = planProblem(d, p, options);
+    ASSERT_EQ(r.status, SearchStatus::Solved) << seed;
+    EXPECT_TRUE(r.optimal) << seed;
+    EXPECT_DOUBLE_EQ(r.cost, *reference) << seed;
+    EXPECT_GE(r.first_plan_ms, 0.0);
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+}
+
+TEST(Search, AnytimeStopsOnTheFlag) {
+  const Domain d = parseDomain(kGripper, "gripper.pddl");
+  const Problem p = parseProblem(gripperProblem(4, 8, 3), d);
+  std::atomic<bool> stop{false};
+  PlannerOptions options;
+  options.algorithm = SearchAlgorithm::Anytime;
+  options.time_limit_s = 60.0;
+  options.stop = &stop;
+  int plans = 0;
+  // stop as soon as the first plan is reported: the search returns it at once
+  options.on_plan = [&](const PlanImprovement&) {
+    ++plans;
+    stop = true;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult r = planProblem(d, p, options);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.status, SearchStatus::Solved);
+  EXPECT_EQ(plans, 1);
+  EXPECT_EQ(r.plans, 1);
+  EXPECT_LT(s, 30.0);  // far below the 60 s budget (the proof of 8 balls takes much longer)
 }
 
 TEST(Search, HeuristicsOrdering) {

@@ -13,6 +13,10 @@
 // Atoms that can never become true are simplified away, static predicates are evaluated against the
 // initial state.
 //
+// Derived predicates: every `:derived` rule is grounded like an action whose precondition is the
+// rule's body and whose effect adds the head (zero cost); the resulting instances become
+// GroundAxioms, evaluated in every state by AxiomEvaluator.
+//
 // With `stop_at_goal_layer` the fixpoint stops as soon as the goal is relaxed-reachable (plus
 // `extra_layers`); the result is a restriction of the full task (every plan of it is a plan of the
 // full task), which keeps grounding small when the goal is near the initial state.
@@ -44,6 +48,15 @@ struct GroundAction {
   std::vector<GroundEffect> effects;  ///< the unconditional one (if any) first
 };
 
+/// A ground derived-predicate rule: `head` holds when all `body_pos` are true and all `body_neg`
+/// false. One rule per disjunct of the lifted body; `stratum` orders the evaluation.
+struct GroundAxiom {
+  int head = -1;
+  std::vector<int> body_pos;
+  std::vector<int> body_neg;
+  int stratum = 1;
+};
+
 /// Options of ground().
 struct GroundingOptions {
   bool stop_at_goal_layer = false;  ///< stop the fixpoint once the goal is relaxed-reachable
@@ -72,11 +85,13 @@ struct GroundTask {
   const Problem* problem = nullptr;  ///< not owned: must outlive the task
   std::vector<GroundAtom> atoms;     ///< predicate -1 marks the artificial goal atom
   std::vector<GroundAction> actions;
-  std::vector<int> init;         ///< atoms true initially (sorted)
-  std::vector<int> goal_pos;     ///< atoms that must be true in a goal state
-  std::vector<int> goal_neg;     ///< atoms that must be false in a goal state
-  bool goal_impossible = false;  ///< the goal simplified to false (unreachable atoms)
-  bool unit_cost = true;         ///< all real actions cost 1
+  std::vector<GroundAxiom> axioms;  ///< sorted by stratum; empty without `:derived`
+  std::vector<int> derived_atoms;   ///< heads of the axioms (sorted): never set by actions
+  std::vector<int> init;            ///< atoms true initially (sorted; derived atoms not included)
+  std::vector<int> goal_pos;        ///< atoms that must be true in a goal state
+  std::vector<int> goal_neg;        ///< atoms that must be false in a goal state
+  bool goal_impossible = false;     ///< the goal simplified to false (unreachable atoms)
+  bool unit_cost = true;            ///< all real actions cost 1
   GroundingStats stats;
 
   int numAtoms() const { return static_cast<int>(atoms.size()); }
@@ -84,6 +99,25 @@ struct GroundTask {
   /// Number of actions excluding the artificial goal actions.
   int numRealActions() const;
   std::string atomName(int atom) const;
+};
+
+/// Evaluates the derived atoms of a packed state (bit i = atom i): clears them and computes the
+/// stratified least fixpoint of `task.axioms`, stratum by stratum, each by counting unsatisfied
+/// positive body atoms (linear in the size of the rules). Holds a reference: `task` must outlive
+/// it; allocates nothing after construction.
+class AxiomEvaluator {
+ public:
+  explicit AxiomEvaluator(const GroundTask& task);
+  bool empty() const { return task_.axioms.empty(); }
+  void evaluate(std::uint64_t* state);
+
+ private:
+  const GroundTask& task_;
+  std::vector<int> stratum_begin_;             // axioms of stratum k: [begin[k], begin[k+1])
+  std::vector<int> trigger_begin_, triggers_;  // atom -> axioms of its own stratum using it
+  std::vector<int> atom_stratum_;              // 0 for basic atoms
+  std::vector<int> unsatisfied_;               // -1: blocked in this state
+  std::vector<int> queue_;
 };
 
 /// True when the goal of `problem` is reachable under delete relaxation (lifted exploration that

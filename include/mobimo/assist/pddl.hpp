@@ -2,8 +2,9 @@
 // PDDL domain and problem descriptions and their parser.
 //
 // Supported: STRIPS, typing (type hierarchies where a type may have several parents,
-// `(either ...)`), constants, negative and disjunctive preconditions, equality, existential and
-// universal preconditions, conditional (`when`) and universal (`forall`) effects, action costs
+// `(either ...)`), constants, negative and disjunctive preconditions, `imply`, equality,
+// existential and universal preconditions, conditional (`when`) and universal (`forall`) effects,
+// derived predicates (`:derived`, stratified), action costs
 // (`:action-costs`, `(increase (total-cost) N)` with N a number or a static numeric function), and
 // PDDL 3.1 `:object-fluents` (functions whose values are objects).
 //
@@ -76,7 +77,9 @@ struct Term {
 struct Predicate {
   std::string name;
   std::vector<Variable> parameters;
-  bool is_fluent = false;  ///< compiled object fluent: last parameter is the value
+  bool is_fluent = false;   ///< compiled object fluent: last parameter is the value
+  bool is_derived = false;  ///< defined by `:derived` rules (Domain::axioms), never by effects
+  int stratum = 0;          ///< derived: evaluation stratum (1, 2, ...); basic predicates: 0
 };
 
 /// A numeric function (only used for action costs: `total-cost` and static cost tables).
@@ -124,6 +127,17 @@ struct Action {
   std::vector<CostTerm> costs;  ///< summed; empty means cost 1 (unit cost)
 };
 
+/// A derived-predicate rule (PDDL 2.2 `:derived`): `(predicate ?v0 ... )` holds in a state when
+/// `body` does. Rules are evaluated as a stratified least fixpoint: strata in increasing order
+/// (Predicate::stratum), each to its fixpoint, so a predicate used negatively is complete first.
+/// Variables [0, num_parameters) are the head's arguments; quantifiers in the body add the rest.
+struct Axiom {
+  int predicate = -1;
+  int num_parameters = 0;
+  std::vector<Variable> variables;
+  Formula body;
+};
+
 /// A parsed domain.
 struct Domain {
   std::string name;
@@ -134,6 +148,7 @@ struct Domain {
   std::vector<Predicate> predicates;
   std::vector<NumericFunction> numeric_functions;
   std::vector<Action> actions;
+  std::vector<Axiom> axioms;       ///< derived-predicate rules
   bool uses_action_costs = false;  ///< some action increases total-cost
 
   std::optional<int> findType(std::string_view name) const;
@@ -184,7 +199,7 @@ Domain parseDomain(std::string_view text, const std::string& file = "<domain>");
 /// Parse a problem of `domain` from text. Throws PddlError.
 Problem parseProblem(std::string_view text, const Domain& domain,
                      const std::string& file = "<problem>");
-/// Read and parse a domain file (the message names the file's base name). Throws PddlError.
+/// Read and parse a domain file (messages name the file by the path as given). Throws PddlError.
 Domain loadDomain(const std::filesystem::path& path);
 /// Read and parse a problem file. Throws PddlError.
 Problem loadProblem(const std::filesystem::path& path, const Domain& domain);

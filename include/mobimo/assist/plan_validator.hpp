@@ -24,7 +24,11 @@ class LiftedModel {
 
   const Domain& domain() const { return domain_; }
   const Problem& problem() const { return problem_; }
+  /// The initial state, derived predicates included.
   State initialState() const;
+  /// Recomputes the derived atoms of `state` from its basic atoms (stratified fixpoint of
+  /// Domain::axioms, evaluated naively from the definition).
+  void derive(State& state) const;
   /// Objects matching any of `types` (a variable's domain).
   std::vector<int> candidates(const std::vector<int>& types) const;
   /// Truth of `formula` in `state`; `binding` (dim variables.size(), -1 = unbound) gives the values
@@ -33,7 +37,8 @@ class LiftedModel {
              std::vector<int>& binding) const;
   /// True when `args` (dim action.num_parameters) type-check and the precondition holds.
   bool isApplicable(const State& state, int action, const std::vector<int>& args) const;
-  /// Successor state (PDDL semantics: conditions read the old state, deletes before adds).
+  /// Successor state (PDDL semantics: conditions read the old state, deletes before adds;
+  /// derived atoms recomputed).
   State apply(const State& state, int action, const std::vector<int>& args) const;
   /// Cost of the ground action (1 when the domain has no action costs).
   double cost(int action, const std::vector<int>& args) const;

@@ -35,7 +35,10 @@ class RelaxationHeuristic {
   double hAdd(StateWords state);
   /// h_FF: cost of a relaxed plan; fills `preferred` (if given) with the relaxed plan's actions
   /// applicable in `state` (helpful actions). kInfinity for relaxed dead ends.
-  double hFf(StateWords state, std::vector<int>* preferred = nullptr);
+  /// `action_costs` (dim actions + axioms, optional) replaces the actions' costs, e.g. unit
+  /// costs (LAMA's cost type "one") or cost + 1 ("plusone").
+  double hFf(StateWords state, std::vector<int>* preferred = nullptr,
+             const double* action_costs = nullptr);
   /// Relaxed costs of every atom from the last evaluation (dim task.numAtoms()).
   const std::vector<double>& atomCosts() const { return cost_; }
 

@@ -6,7 +6,10 @@
 //   as in Fast Downward's "eager greedy with preferred operators"): fast, not optimal.
 // States are packed bit vectors stored in one flat pool and deduplicated with an open-addressing
 // hash set; expansions allocate only when the pool or the open lists grow.
+#include <atomic>
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -15,7 +18,14 @@
 
 namespace mobimo::assist {
 
-enum class SearchAlgorithm { AStar, Gbfs };
+/// AStar: A* with an admissible heuristic (optimal). Gbfs: eager greedy best-first search with
+/// h_FF and preferred operators (the previous default). LazyGbfs: the first phase of Anytime only.
+/// Anytime: LAMA's iterated search (Richter & Westphal 2010) — lazy greedy best-first search
+/// with deferred evaluation, alternating h_FF and landmark-count open lists, each with a
+/// preferred-operator list; then lazy weighted A* restarts (w = 5, 3, 2, 1) bounded by the best
+/// cost so far; then A* with LM-cut bounded by it, which proves the last plan optimal when it
+/// finishes within the time limit.
+enum class SearchAlgorithm { AStar, Gbfs, LazyGbfs, Anytime };
 
 /// Admissible heuristic of A*.
 enum class AdmissibleHeuristic { LmCut, HMax };
@@ -34,6 +44,10 @@ struct SearchOptions {
   AdmissibleHeuristic admissible = AdmissibleHeuristic::LmCut;  ///< A* only
   std::int64_t max_expansions = 5'000'000;
   double time_limit_s = 60.0;
+  /// A*: prune states with g + h >= bound (an admissible h keeps every cheaper plan); Unsolvable
+  /// then means "no plan cheaper than bound".
+  double bound = std::numeric_limits<double>::infinity();
+  const std::atomic<bool>* stop = nullptr;  ///< stops at the next expansion (status Limit)
 };
 
 struct SearchResult {
@@ -47,8 +61,58 @@ struct SearchResult {
   double search_ms = 0.0;
 };
 
-/// Search `task` from its initial state.
+/// Search `task` from its initial state (AStar or Gbfs; the others go through searchAnytime).
 SearchResult search(const GroundTask& task, const SearchOptions& options = {});
+
+/// A plan found by the anytime search.
+struct AnytimePlan {
+  std::vector<int> plan;  ///< ground action ids, without the artificial goal actions
+  double cost = 0.0;
+  double ms = 0.0;       ///< since the search started
+  std::string phase;     ///< "lazy-gbfs", "wastar-5", ..., "astar-lmcut"
+  bool optimal = false;  ///< proved optimal (by the bounded A* with LM-cut)
+};
+
+/// Options of searchAnytime. The executor passes its budget, a callback and a stop flag.
+struct AnytimeOptions {
+  double time_limit_s = 10.0;                          ///< wall-clock budget of all phases together
+  std::vector<double> weights = {5.0, 3.0, 2.0, 1.0};  ///< weighted A* restarts after the GBFS
+  bool first_plan_only = false;  ///< stop after the lazy GBFS (SearchAlgorithm::LazyGbfs)
+  bool prove_optimal = true;     ///< finish with A* + LM-cut bounded by the best cost
+  std::int64_t max_expansions = 50'000'000;                ///< per phase
+  double bound = std::numeric_limits<double>::infinity();  ///< only plans cheaper than this
+  /// Set from another thread to stop at the next expansion; the best plan so far is returned.
+  const std::atomic<bool>* stop = nullptr;
+  /// Called (on the searching thread) for each plan cheaper than the previous one.
+  std::function<void(const AnytimePlan&)> on_plan;
+};
+
+/// Result of searchAnytime: the best plan found.
+struct AnytimeResult {
+  SearchStatus status = SearchStatus::Unsolvable;  ///< Solved when some plan was found
+  std::vector<int> plan;
+  double cost = 0.0;
+  bool optimal = false;         ///< proved optimal (A* + LM-cut finished, or a phase proved it)
+  double first_plan_ms = -1.0;  ///< time to the first plan (-1: none)
+  int plans = 0;                ///< improving plans found
+  std::string phase;            ///< phase that found the returned plan
+  std::int64_t expanded = 0;
+  std::int64_t evaluated = 0;
+  double search_ms = 0.0;
+  int landmarks = 0;  ///< fact landmarks found
+};
+
+/// LAMA-style anytime search on `task` (see SearchAlgorithm::Anytime).
+AnytimeResult searchAnytime(const GroundTask& task, const AnytimeOptions& options = {});
+
+/// A plan reported while the anytime pipeline goes on (PlannerOptions::on_plan).
+struct PlanImprovement {
+  std::vector<std::string> plan;  ///< "(action arg ...)" per step
+  double cost = 0.0;
+  double ms = 0.0;       ///< since planProblem started (grounding included)
+  std::string phase;     ///< search phase that found it
+  bool optimal = false;  ///< proved optimal
+};
 
 /// Options of the PDDL pipeline (ground, search, and for GBFS: ground incrementally).
 struct PlannerOptions {
@@ -63,7 +127,15 @@ struct PlannerOptions {
   /// Expansion limit of each search on a reduced problem (then the next, larger one is tried).
   std::int64_t reduced_max_expansions = 20'000;
   std::int64_t max_expansions = 5'000'000;
-  double time_limit_s = 60.0;
+  double time_limit_s = 60.0;  ///< of the whole pipeline; Anytime uses all of it unless proved
+  /// Anytime: weighted A* restarts after the first plan.
+  std::vector<double> weights = {5.0, 3.0, 2.0, 1.0};
+  /// Anytime: finish with A* + LM-cut bounded by the best cost (proves optimality).
+  bool prove_optimal = true;
+  /// LazyGbfs / Anytime: stop at the next expansion when set (from another thread).
+  const std::atomic<bool>* stop = nullptr;
+  /// LazyGbfs / Anytime: called for every cheaper plan, each validated on the full problem.
+  std::function<void(const PlanImprovement&)> on_plan;
 };
 
 /// Result of planning a PDDL problem.
@@ -74,11 +146,16 @@ struct PlanResult {
   std::int64_t expanded = 0;
   double ground_ms = 0.0;
   double search_ms = 0.0;
-  int atoms = 0;       ///< of the last task searched
-  int actions = 0;     ///< of the last task searched (real actions)
-  int groundings = 0;  ///< groundings performed (reductions, goal-layer and full groundings)
-  int reductions = 0;  ///< reduced problems tried
-  int objects = 0;     ///< objects of the problem the returned plan was found on
+  int atoms = 0;         ///< of the last task searched
+  int actions = 0;       ///< of the last task searched (real actions)
+  int groundings = 0;    ///< groundings performed (reductions, goal-layer and full groundings)
+  int reductions = 0;    ///< reduced problems tried
+  int objects = 0;       ///< objects of the problem the returned plan was found on
+  bool optimal = false;  ///< proved optimal (A* always; Anytime when its proof finished)
+  double first_plan_ms = -1.0;  ///< since planProblem started, grounding included (-1: none)
+  int plans = 0;                ///< plans found (Anytime: each cheaper than the one before)
+  std::string phase;            ///< search phase of the returned plan
+  int landmarks = 0;            ///< fact landmarks of the last task searched (Anytime)
 };
 
 /// Plan `problem` of `domain`.

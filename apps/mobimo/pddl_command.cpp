@@ -220,6 +220,10 @@ int runGround(const PlanArgs& a) {
                             {"layers", task.stats.layers},
                             {"goal_relaxed_reachable", task.stats.goal_relaxed_reachable},
                             {"join_steps", task.stats.join_steps},
+                            {"axioms", task.axioms.size()},
+                            {"mutex_pairs", task.stats.mutex_pairs},
+                            {"mutex_pruned_actions", task.stats.mutex_pruned_actions},
+                            {"mutex_ms", task.stats.mutex_ms},
                             {"ground_ms", task.stats.ms}};
   if (a.json) {
     printJson(j);
@@ -348,6 +352,7 @@ int runBench(const BenchArgs& a) {
     std::vector<double> plan_cpu;
     std::vector<double> plan_wall;
     std::vector<double> first_plan;
+    std::vector<double> first_plan_cpu;
     assist::PlanResult r;
     for (int rep = 0; rep < std::min(a.repeat, 3); ++rep) {
       const double c0 = cpuMs();
@@ -357,7 +362,13 @@ int runBench(const BenchArgs& a) {
       assist::PlannerOptions options;
       options.algorithm = parseSearch(a.search);
       options.time_limit_s = a.time_limit;
+      double first_cpu = -1.0;
+      options.on_plan = [&](const assist::PlanImprovement&) {
+        if (first_cpu < 0) first_cpu = cpuMs() - c0;
+      };
       r = assist::planProblem(domain, problem, options);
+      // searches without callbacks (eager GBFS, A*) return their only plan
+      first_plan_cpu.push_back(first_cpu >= 0 ? first_cpu : cpuMs() - c0);
       plan_cpu.push_back(cpuMs() - c0);
       plan_wall.push_back(wallMs() - w0);
       // wall time from the start of parsing to the first plan
@@ -410,6 +421,7 @@ int runBench(const BenchArgs& a) {
                      {"root_wall_ms", median(root_wall)},
                      {"refine_wall_ms_max", median(refine_wall)},
                      {"plan_wall_ms", median(plan_wall)},
+                     {"first_plan_ms", median(first_plan_cpu)},
                      {"first_plan_wall_ms", median(first_plan)},
                      {"optimal", r.optimal},
                      {"explore_ms", median(explore_cpu)},

@@ -1089,6 +1089,133 @@ bool goalRelaxedReachable(const Domain& domain, const Problem& problem) {
 
 namespace {
 
+// h^2 reachability over atom pairs (an over-approximation of the pairs true together in some
+// reachable state: negative preconditions ignored, conditional effects may all fire, and only
+// deletes that surely happen remove a pair). The matrix is filled one-sidedly during a pass and
+// symmetrised after it; passes repeat until nothing changes. Then actions whose preconditions
+// hold an unreachable pair are dropped, and an unreachable goal pair makes the goal impossible.
+void pruneByMutexes(GroundTask& task, int max_atoms) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n = static_cast<std::size_t>(task.numAtoms());
+  if (!task.axioms.empty() || n == 0 || n > static_cast<std::size_t>(max_atoms)) return;
+  const std::size_t words = (n + 63) / 64;
+  std::vector<std::uint64_t> m(n * words, 0);
+  const auto row = [&](std::size_t p) { return m.data() + p * words; };
+  const auto has = [&](int p, int q) {
+    const auto pu = static_cast<std::size_t>(p);
+    const auto qu = static_cast<std::size_t>(q);
+    return ((row(pu)[qu >> 6U] >> (qu & 63U)) & 1U) != 0;
+  };
+  const auto set = [&](int p, int q) {
+    const auto qu = static_cast<std::size_t>(q);
+    row(static_cast<std::size_t>(p))[qu >> 6U] |= 1ULL << (qu & 63U);
+  };
+  for (const int p : task.init) {
+    for (const int q : task.init) set(p, q);
+  }
+  const auto compatible = [&](const std::vector<int>& a, const std::vector<int>& b) {
+    for (const int p : a) {
+      for (const int q : b) {
+        if (!has(p, q)) return false;
+      }
+    }
+    return true;
+  };
+  std::vector<std::uint64_t> survivors(words);
+  std::vector<std::uint64_t> effect_survivors(words);
+  std::vector<int> adds;
+  std::vector<int> cond;
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (const GroundAction& a : task.actions) {
+      if (!compatible(a.pre_pos, a.pre_pos)) continue;
+      // atoms that may hold together with the precondition and survive the sure deletes
+      if (a.pre_pos.empty()) {
+        for (std::size_t w = 0; w < words; ++w) survivors[w] = 0;
+        for (std::size_t p = 0; p < n; ++p) {
+          if (has(static_cast<int>(p), static_cast<int>(p)))
+            survivors[p >> 6U] |= 1ULL << (p & 63U);
+        }
+      } else {
+        std::copy(row(static_cast<std::size_t>(a.pre_pos[0])),
+                  row(static_cast<std::size_t>(a.pre_pos[0])) + words, survivors.begin());
+        for (std::size_t k = 1; k < a.pre_pos.size(); ++k) {
+          const std::uint64_t* r = row(static_cast<std::size_t>(a.pre_pos[k]));
+          for (std::size_t w = 0; w < words; ++w) survivors[w] &= r[w];
+        }
+      }
+      for (const GroundEffect& e : a.effects) {
+        if (!e.condition_pos.empty()) continue;
+        for (const int d : e.del)
+          survivors[static_cast<unsigned>(d) >> 6U] &= ~(1ULL << (static_cast<unsigned>(d) & 63U));
+      }
+      adds.clear();
+      for (const GroundEffect& e : a.effects) {
+        if (e.add.empty()) continue;
+        cond = a.pre_pos;
+        cond.insert(cond.end(), e.condition_pos.begin(), e.condition_pos.end());
+        if (!compatible(e.condition_pos, cond)) continue;  // this effect never fires
+        effect_survivors = survivors;
+        for (const int c : e.condition_pos) {
+          const std::uint64_t* r = row(static_cast<std::size_t>(c));
+          for (std::size_t w = 0; w < words; ++w) effect_survivors[w] &= r[w];
+        }
+        for (const int d : e.del)
+          effect_survivors[static_cast<unsigned>(d) >> 6U] &=
+              ~(1ULL << (static_cast<unsigned>(d) & 63U));
+        for (const int q : e.add) {
+          std::uint64_t* r = row(static_cast<std::size_t>(q));
+          for (std::size_t w = 0; w < words; ++w) {
+            const std::uint64_t merged = r[w] | effect_survivors[w];
+            if (merged != r[w]) {
+              r[w] = merged;
+              changed = true;
+            }
+          }
+        }
+        adds.insert(adds.end(), e.add.begin(), e.add.end());
+      }
+      for (const int p : adds) {
+        for (const int q : adds) {
+          if (!has(p, q)) {
+            set(p, q);
+            changed = true;
+          }
+        }
+      }
+    }
+    // symmetrise
+    for (std::size_t p = 0; p < n; ++p) {
+      for (std::size_t q = p + 1; q < n; ++q) {
+        const bool pq = has(static_cast<int>(p), static_cast<int>(q));
+        const bool qp = has(static_cast<int>(q), static_cast<int>(p));
+        if (pq != qp) {
+          set(static_cast<int>(p), static_cast<int>(q));
+          set(static_cast<int>(q), static_cast<int>(p));
+          changed = true;
+        }
+      }
+    }
+  }
+  int pairs = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t q = p + 1; q < n; ++q) {
+      if (!has(static_cast<int>(p), static_cast<int>(q))) ++pairs;
+    }
+  }
+  const std::size_t before = task.actions.size();
+  task.actions.erase(
+      std::remove_if(task.actions.begin(), task.actions.end(),
+                     [&](const GroundAction& a) { return !compatible(a.pre_pos, a.pre_pos); }),
+      task.actions.end());
+  if (!compatible(task.goal_pos, task.goal_pos)) task.goal_impossible = true;
+  task.stats.mutex_pairs = pairs;
+  task.stats.mutex_pruned_actions = static_cast<int>(before - task.actions.size());
+  task.stats.mutex_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // The domain with one action per derived-predicate rule, appended after the real actions.
 Domain withAxiomActions(const Domain& domain) {
   Domain extended = domain;
@@ -1141,7 +1268,14 @@ void splitAxioms(GroundTask& task, const Domain& domain) {
 }  // namespace
 
 GroundTask ground(const Domain& domain, const Problem& problem, const GroundingOptions& options) {
-  if (domain.axioms.empty()) return Grounder(domain, problem, options).run();
+  if (domain.axioms.empty()) {
+    GroundTask task = Grounder(domain, problem, options).run();
+    if (options.instantiate && options.mutex_pruning) {
+      pruneByMutexes(task, options.mutex_max_atoms);
+      task.stats.ms += task.stats.mutex_ms;
+    }
+    return task;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const Domain extended = withAxiomActions(domain);
   // a task restricted to the goal layer would miss rules, and a missing rule makes a negated

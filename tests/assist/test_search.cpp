@@ -188,8 +188,13 @@ TEST(Search, UnsolvableIsAStatus) {
       "(define (problem v) (:domain gripper) (:objects r0 r1 - room b0 - ball left - gripper)"
       " (:init (at-robby r0) (free left) (at b0 r0)) (:goal (and (at b0 r0) (at b0 r1))))",
       d);
-  EXPECT_TRUE(goalRelaxedReachable(ground(d, q)));
+  GroundingOptions no_mutexes;
+  no_mutexes.mutex_pruning = false;
+  EXPECT_TRUE(goalRelaxedReachable(ground(d, q, no_mutexes)));
   EXPECT_TRUE(goalRelaxedReachable(d, q));
+  // h^2 sees it: the two goal atoms are never true together
+  EXPECT_TRUE(ground(d, q).goal_impossible);
+  EXPECT_GT(ground(d, q).stats.mutex_pairs, 0);
   EXPECT_EQ(planProblem(d, q, astar).status, SearchStatus::Unsolvable);
   EXPECT_EQ(planProblem(d, q).status, SearchStatus::Unsolvable);
 }

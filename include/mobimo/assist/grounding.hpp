@@ -62,16 +62,24 @@ struct GroundingOptions {
   bool stop_at_goal_layer = false;  ///< stop the fixpoint once the goal is relaxed-reachable
   int extra_layers = 0;     ///< layers to add after the goal layer (with stop_at_goal_layer)
   bool instantiate = true;  ///< false: only explore (stats filled, no atoms or actions)
+  /// Invariant pruning: drop actions whose preconditions contain a pair of atoms that is never
+  /// true together (h^2 mutexes, Haslum & Geffner 2000); tasks without derived predicates and
+  /// with at most `mutex_max_atoms` atoms.
+  bool mutex_pruning = true;
+  int mutex_max_atoms = 6000;
 };
 
 /// Sizes and timing of a grounding.
 struct GroundingStats {
   int layers = 0;  ///< relaxed layers explored
   bool goal_relaxed_reachable = false;
-  bool complete = true;         ///< false when stopped at the goal layer before the fixpoint
-  std::int64_t join_steps = 0;  ///< candidate atoms tried during instantiation
-  int action_instances = 0;     ///< reachable (schema, arguments) pairs
-  double ms = 0.0;
+  bool complete = true;          ///< false when stopped at the goal layer before the fixpoint
+  std::int64_t join_steps = 0;   ///< candidate atoms tried during instantiation
+  int action_instances = 0;      ///< reachable (schema, arguments) pairs
+  int mutex_pairs = -1;          ///< unreachable atom pairs found (-1: mutexes not computed)
+  int mutex_pruned_actions = 0;  ///< actions dropped for mutex preconditions
+  double mutex_ms = 0.0;
+  double ms = 0.0;  ///< total grounding time (mutexes included)
 };
 
 /// A propositional planning task. Atom ids index `atoms`; states are sets of atom ids.

@@ -753,7 +753,8 @@ PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
   call.deadline = call.start + std::chrono::duration_cast<Clock::duration>(
                                    std::chrono::duration<double>(options.time_limit_s));
   call.first_only = options.algorithm == SearchAlgorithm::LazyGbfs;
-  if (options.object_reduction) {
+  if (options.object_reduction &&
+      static_cast<int>(problem.objects.size()) >= options.reduction_min_objects) {
     // (fanout, depth) of the object neighbourhoods tried before the full problem
     static constexpr std::pair<int, int> kSteps[] = {{1, 2}, {2, 3}, {4, 3}, {8, 4}};
     std::size_t last = 0;
@@ -810,7 +811,8 @@ PlanResult planProblem(const Domain& domain, const Problem& problem,
   PlanResult total;
   total.groundings = 0;
   const bool astar = options.algorithm == SearchAlgorithm::AStar;
-  if (!astar && options.object_reduction) {
+  if (!astar && options.object_reduction &&
+      static_cast<int>(problem.objects.size()) >= options.reduction_min_objects) {
     // (fanout, depth) of the object neighbourhoods tried before the full problem
     static constexpr std::pair<int, int> kSteps[] = {{1, 2}, {2, 3}, {4, 3}, {8, 4}};
     std::size_t last = 0;

@@ -124,6 +124,11 @@ struct PlannerOptions {
   /// GBFS only: plan on object-importance reductions of the problem first (problem_reduction.hpp);
   /// a plan is returned only after it validated on the full problem.
   bool object_reduction = true;
+  /// Reductions only for problems with at least this many objects (constants included): each
+  /// reduction costs a grounding and a bounded search, which pays off only when the full task is
+  /// expensive to ground (the domestic domain: 7 228 actions in 61 ms at 81 objects, 185 490
+  /// actions in 1.3 s at 231).
+  int reduction_min_objects = 150;
   /// Expansion limit of each search on a reduced problem (then the next, larger one is tried).
   std::int64_t reduced_max_expansions = 20'000;
   std::int64_t max_expansions = 5'000'000;

@@ -37,7 +37,7 @@ def problems(root):
 
 
 def val_check(validate, domain, problem, plan):
-    if not plan or not os.path.isfile(plan):
+    if not validate or not plan or not os.path.isfile(plan):
         return None
     r = subprocess.run([validate, domain, problem, plan], capture_output=True, text=True)
     return r.returncode == 0 and "Plan valid" in r.stdout
@@ -48,17 +48,61 @@ def plan_length(plan):
         return sum(1 for line in f if line.strip().startswith("("))
 
 
+def summarize(rows, args):
+    both = [r for r in rows if r["mobimo"]["solved"] and r["lama"]["solved"]]
+    med = lambda xs: statistics.median(xs) if xs else None
+    return {
+        "problems": len(rows),
+        "time_limit_s": args.time_limit,
+        "search": args.search,
+        "mobimo_solved": sum(r["mobimo"]["solved"] for r in rows),
+        "lama_solved": sum(r["lama"]["solved"] for r in rows),
+        "mobimo_val_valid": sum(bool(r["mobimo"]["val"]) for r in rows),
+        "mobimo_first_val_valid": sum(bool(r["mobimo"]["val_first"]) for r in rows),
+        "lama_val_valid": sum(bool(r["lama"]["val"]) for r in rows),
+        "both_solved": len(both),
+        "mobimo_time_s_median_both": med([r["mobimo"]["time_s"] for r in both]),
+        "mobimo_process_s_median_both": med([r["mobimo"]["process_s"] for r in both]),
+        "mobimo_first_time_s_median_both": med([r["mobimo"]["first_time_s"] for r in both]),
+        "lama_time_s_median_both": med([r["lama"]["time_s"] for r in both]),
+        "length_ratio_median_both": med([r["mobimo"]["length"] / max(1, r["lama"]["length"]) for r in both]),
+        "first_length_ratio_median_both": med([r["mobimo"]["first_length"] / max(1, r["lama"]["length"]) for r in both]),
+        "length_sum_both": {"mobimo": sum(r["mobimo"]["length"] for r in both),
+                            "mobimo_first": sum(r["mobimo"]["first_length"] for r in both),
+                            "lama": sum(r["lama"]["length"] for r in both)},
+        "per_problem": rows,
+    }
+
+
+def revalidate(args):
+    with open(args.revalidate) as f:
+        rows = json.load(f)["per_problem"]
+    files = {(d, n): (dom, prob) for d, n, dom, prob in problems(args.dir)}
+    for r in rows:
+        dom, prob = files[(r["domain"], r["problem"])]
+        base = os.path.join(args.out, r["domain"] + "__" + r["problem"])
+        r["mobimo"]["val"] = val_check(args.validate, dom, prob, base + ".plan") if r["mobimo"]["solved"] else None
+        r["mobimo"]["val_first"] = val_check(args.validate, dom, prob, base + ".first.plan") if r["mobimo"]["solved"] else None
+        r["lama"]["val"] = val_check(args.validate, dom, prob, base + ".lama.plan") if r["lama"]["solved"] else None
+    json.dump(summarize(rows, args), sys.stdout, indent=1)
+    print()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--mobimo", required=True)
     ap.add_argument("--fd", required=True, help="fast-downward.py")
-    ap.add_argument("--validate", required=True, help="VAL's Validate")
+    ap.add_argument("--validate", default="", help="VAL's Validate (empty: later, --revalidate)")
     ap.add_argument("--dir", required=True)
     ap.add_argument("--time-limit", type=float, default=10.0)
     ap.add_argument("--search", default="lazy-gbfs", help="mobimo's --search")
     ap.add_argument("--out", required=True, help="folder for the plans")
     ap.add_argument("--filter", default="")
+    ap.add_argument("--revalidate", help="a result.json of an earlier run: only run VAL on its plans")
     args = ap.parse_args()
+    if args.revalidate:
+        revalidate(args)
+        return
     os.makedirs(args.out, exist_ok=True)
     rows = []
     for domain, name, dom, prob in problems(args.dir):
@@ -100,27 +144,7 @@ def main():
             row["mobimo"]["length"], "ok " if solved else "-- ", wall, row["lama"]["length"]),
             file=sys.stderr)
         rows.append(row)
-    both = [r for r in rows if r["mobimo"]["solved"] and r["lama"]["solved"]]
-    summary = {
-        "problems": len(rows),
-        "time_limit_s": args.time_limit,
-        "search": args.search,
-        "mobimo_solved": sum(r["mobimo"]["solved"] for r in rows),
-        "lama_solved": sum(r["lama"]["solved"] for r in rows),
-        "mobimo_val_valid": sum(bool(r["mobimo"]["val"]) for r in rows),
-        "mobimo_first_val_valid": sum(bool(r["mobimo"]["val_first"]) for r in rows),
-        "lama_val_valid": sum(bool(r["lama"]["val"]) for r in rows),
-        "both_solved": len(both),
-        "mobimo_time_s_median_both": statistics.median([r["mobimo"]["time_s"] for r in both]) if both else None,
-        "mobimo_first_time_s_median_both": statistics.median([r["mobimo"]["first_time_s"] for r in both]) if both else None,
-        "lama_time_s_median_both": statistics.median([r["lama"]["time_s"] for r in both]) if both else None,
-        "length_ratio_median_both": statistics.median([r["mobimo"]["length"] / max(1, r["lama"]["length"]) for r in both]) if both else None,
-        "first_length_ratio_median_both": statistics.median([r["mobimo"]["first_length"] / max(1, r["lama"]["length"]) for r in both]) if both else None,
-        "length_sum_both": {"mobimo": sum(r["mobimo"]["length"] for r in both),
-                            "mobimo_first": sum(r["mobimo"]["first_length"] for r in both),
-                            "lama": sum(r["lama"]["length"] for r in both)},
-        "per_problem": rows,
-    }
+    summary = summarize(rows, args)
     json.dump(summary, sys.stdout, indent=1)
     print()
 

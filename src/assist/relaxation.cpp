@@ -2,6 +2,7 @@
 #include "mobimo/assist/relaxation.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 
 namespace mobimo::assist {
@@ -64,6 +65,9 @@ RelaxationHeuristic::RelaxationHeuristic(const GroundTask& task) : task_(task) {
     }
   }
   op_supporter_.assign(op_action_.size(), -1);
+  integral_task_costs_ = std::all_of(op_cost_.begin(), op_cost_.end(), [](double c) {
+    return c >= 0 && c == std::floor(c) && c < 1e6;
+  });
   const std::size_t units = task.actions.size() + task.axioms.size();
   action_cost_.assign(units, 0.0);
   zone_.assign(na, 0);
@@ -86,10 +90,51 @@ double RelaxationHeuristic::explore(StateWords state, bool additive, bool full,
     op_acc_[op] = 0.0;
   }
   heap_.clear();
+  // integer costs (unit or integral task costs; not LM-cut's reduced costs): FIFO buckets
+  // instead of the binary heap (Dial's algorithm)
+  bool buckets = false;
+  if (action_costs == nullptr) {
+    buckets = integral_task_costs_;
+  } else if (action_costs != action_cost_.data()) {
+    if (action_costs != checked_costs_) {
+      checked_costs_ = action_costs;
+      checked_integral_ = true;
+      for (std::size_t a = 0; a < action_cost_.size(); ++a) {
+        const double c = action_costs[a];
+        checked_integral_ = checked_integral_ && c >= 0 && c == std::floor(c) && c < 1e6;
+      }
+    }
+    buckets = checked_integral_;
+  }
+  for (auto& b : buckets_) b.clear();
+  std::size_t bucket_min = 0;
+  std::size_t bucket_count = 0;
   const auto greater = std::greater<>{};
   auto push = [&](double c, int atom) {
+    if (buckets && c < kMaxBucket) {
+      const auto k = static_cast<std::size_t>(c);
+      if (k >= buckets_.size()) buckets_.resize(k + 1);
+      buckets_[k].push_back(atom);
+      bucket_min = std::min(bucket_min, k);
+      ++bucket_count;
+      return;
+    }
     heap_.emplace_back(c, atom);
     std::push_heap(heap_.begin(), heap_.end(), greater);
+  };
+  // smallest (cost, atom): buckets hold every cost below kMaxBucket, the heap the rest
+  auto pop = [&]() -> std::pair<double, int> {
+    if (bucket_count > 0) {
+      while (buckets_[bucket_min].empty()) ++bucket_min;
+      const int atom = buckets_[bucket_min].back();
+      buckets_[bucket_min].pop_back();
+      --bucket_count;
+      return {static_cast<double>(bucket_min), atom};
+    }
+    std::pop_heap(heap_.begin(), heap_.end(), greater);
+    const auto top = heap_.back();
+    heap_.pop_back();
+    return top;
   };
   for (std::size_t p = 0; p < na; ++p) {
     if (testBit(state, static_cast<int>(p))) {
@@ -117,10 +162,8 @@ double RelaxationHeuristic::explore(StateWords state, bool additive, bool full,
   // goals still to be reached (stop early once all are popped)
   std::size_t goals_left = task_.goal_pos.size();
   for (const int g : task_.goal_pos) atom_marked_[static_cast<std::size_t>(g)] = 1;
-  while (!heap_.empty() && (full || goals_left > 0)) {
-    std::pop_heap(heap_.begin(), heap_.end(), greater);
-    const auto [c, p] = heap_.back();
-    heap_.pop_back();
+  while ((bucket_count > 0 || !heap_.empty()) && (full || goals_left > 0)) {
+    const auto [c, p] = pop();
     const auto pu = static_cast<std::size_t>(p);
     if (c > cost_[pu]) continue;
     if (atom_marked_[pu] != 0) {

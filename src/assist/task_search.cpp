@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <queue>
@@ -46,8 +47,7 @@ class StatePool {
     if ((count_ + 1) * 2 > slots_.size()) grow();
     std::size_t i = hash(s) & (slots_.size() - 1);
     while (slots_[i] >= 0) {
-      if (std::memcmp(get(slots_[i]), s, words_ * sizeof(std::uint64_t)) == 0)
-        return {slots_[i], false};
+      if (equal(get(slots_[i]), s)) return {slots_[i], false};
       i = (i + 1) & (slots_.size() - 1);
     }
     const int id = static_cast<int>(count_++);
@@ -57,6 +57,13 @@ class StatePool {
   }
 
  private:
+  bool equal(const std::uint64_t* a, const std::uint64_t* b) const {
+    for (std::size_t k = 0; k < words_; ++k) {
+      if (a[k] != b[k]) return false;
+    }
+    return true;
+  }
+
   std::size_t hash(const std::uint64_t* s) const {
     std::uint64_t h = 0x9E3779B97F4A7C15ULL;
     for (std::size_t k = 0; k < words_; ++k) {
@@ -372,6 +379,10 @@ class AnytimeSearch {
       plusone_costs_[a] = goal_action ? 0.0 : task.actions[a].cost + 1.0;
     }
     best_cost_ = options.bound;
+    integral_costs_ =
+        std::all_of(task.actions.begin(), task.actions.end(), [](const GroundAction& a) {
+          return a.cost >= 0 && a.cost == std::floor(a.cost) && a.cost < 1e6;
+        });
   }
 
   AnytimeResult run() {
@@ -460,7 +471,56 @@ class AnytimeSearch {
       return order > o.order;
     }
   };
-  using Queue = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+  // Open list: FIFO buckets when every key is a small non-negative integer (unit costs, integer
+  // costs with integer weights: the usual case, O(1) per operation), a binary heap otherwise.
+  class Queue {
+   public:
+    explicit Queue(bool integral) : integral_(integral) {}
+    bool empty() const { return size_ == 0; }
+    void push(const Entry& e) {
+      ++size_;
+      if (!integral_ || e.key >= kMaxBucket) {
+        heap_.push(e);
+        return;
+      }
+      const auto k = static_cast<std::size_t>(e.key);
+      if (k >= buckets_.size()) buckets_.resize(k + 1);
+      buckets_[k].items.push_back(e);
+      min_ = std::min(min_, k);
+    }
+    // lowest key, first in; heap entries only hold keys >= kMaxBucket (or all, non-integral)
+    Entry pop() {
+      --size_;
+      while (min_ < buckets_.size()) {
+        Bucket& b = buckets_[min_];
+        if (b.head < b.items.size()) {
+          const Entry e = b.items[b.head++];
+          if (b.head == b.items.size()) {
+            b.items.clear();
+            b.head = 0;
+          }
+          return e;
+        }
+        ++min_;
+      }
+      min_ = std::numeric_limits<std::size_t>::max();
+      const Entry e = heap_.top();
+      heap_.pop();
+      return e;
+    }
+
+   private:
+    static constexpr double kMaxBucket = 1 << 20;
+    struct Bucket {
+      std::vector<Entry> items;
+      std::size_t head = 0;
+    };
+    bool integral_;
+    std::vector<Bucket> buckets_;
+    std::size_t min_ = std::numeric_limits<std::size_t>::max();
+    std::size_t size_ = 0;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap_;
+  };
 
   // Lazy search (deferred evaluation): successors enter the open lists with their parent's
   // heuristic values and are generated and evaluated only when popped. Four lists, alternated
@@ -480,7 +540,12 @@ class AnytimeSearch {
     std::vector<std::uint64_t> accepted;
     std::vector<std::uint64_t> child(words_, 0);
     std::vector<const GroundEffect*> firing;
-    std::array<Queue, 4> open;  // ff, lm, ff preferred, lm preferred
+    // keys are integers when the step costs, the heuristics' costs and the weight are
+    const bool integral = phase.weight < 0
+                              ? (phase.unit || integral_costs_)
+                              : (integral_costs_ && phase.weight == std::floor(phase.weight));
+    std::array<Queue, 4> open{Queue(integral), Queue(integral), Queue(integral),
+                              Queue(integral)};  // ff, lm, ff preferred, lm preferred
     std::array<int, 4> priority{0, 0, 0, 0};
     std::int64_t order = 0;
     std::vector<int> applicable;
@@ -570,8 +635,7 @@ class AnytimeSearch {
             list = i;
         }
         if (list < 0) return true;  // exhausted
-        const Entry e = open[static_cast<std::size_t>(list)].top();
-        open[static_cast<std::size_t>(list)].pop();
+        const Entry e = open[static_cast<std::size_t>(list)].pop();
         ++priority[static_cast<std::size_t>(list)];
         const auto pu = static_cast<std::size_t>(e.parent);
         const GroundAction& ga = task_.actions[static_cast<std::size_t>(e.action)];
@@ -609,6 +673,7 @@ class AnytimeSearch {
   std::vector<double> unit_costs_;
   std::vector<double> plusone_costs_;
   double best_cost_ = std::numeric_limits<double>::infinity();
+  bool integral_costs_ = true;
   AnytimeResult result_;
 };
 

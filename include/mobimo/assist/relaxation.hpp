@@ -63,6 +63,11 @@ class RelaxationHeuristic {
   std::vector<int> unsatisfied_;
   std::vector<double> op_acc_;
   std::vector<std::pair<double, int>> heap_;
+  static constexpr double kMaxBucket = 1 << 16;
+  std::vector<std::vector<int>> buckets_;  // Dial's buckets for integer costs
+  bool integral_task_costs_ = false;
+  const double* checked_costs_ = nullptr;  // last cost vector checked for integrality
+  bool checked_integral_ = false;
   std::vector<char> action_marked_;
   std::vector<char> atom_marked_;
   std::vector<int> stack_;

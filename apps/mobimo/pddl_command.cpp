@@ -240,6 +240,7 @@ struct PddlBenchArgs {
   std::string filter;
   std::string plans_dir;
   bool no_reduction = false;
+  bool cpu_time = false;
   bool json = false;
 };
 
@@ -282,6 +283,7 @@ int runPddlBench(const PddlBenchArgs& a) {
   options.planner.algorithm = parseSearch(a.search);
   options.planner.time_limit_s = a.time_limit;
   options.planner.object_reduction = !a.no_reduction;
+  options.planner.cpu_time = a.cpu_time;
   options.filter = a.filter;
   options.on_problem = [&](const assist::BenchProblemResult& r) {
     std::cerr << r.domain << "/" << r.problem << ": "
@@ -308,6 +310,7 @@ int runPddlBench(const PddlBenchArgs& a) {
                             {"time_s_median", b.time_s_median},
                             {"first_time_s_median", b.first_time_s_median},
                             {"time_limit_s", a.time_limit},
+                            {"time_limit_clock", a.cpu_time ? "cpu" : "wall"},
                             {"search", a.search},
                             {"per_problem", per}};
   if (a.json) {
@@ -604,6 +607,9 @@ void addPddlCommand(CLI::App& app, Context& context) {
                      "only problems whose domain/problem contains this text");
   pbench->add_option("--plans", pbench_args->plans_dir,
                      "write DOMAIN__PROBLEM.plan (returned) and .first.plan here (for VAL)");
+  pbench->add_flag("--cpu-time", pbench_args->cpu_time,
+                   "the limit counts CPU time, not wall-clock time (Fast Downward's limits are "
+                   "CPU time)");
   pbench->add_flag("--no-reduction", pbench_args->no_reduction,
                    "plan on the full problems only (no object-importance reduction)");
   pbench->add_flag("--json", pbench_args->json,

@@ -91,7 +91,8 @@ BenchResult runBench(const std::vector<BenchProblemFiles>& problems, const Bench
       r.parsed = true;
       r.parse_ms = seconds() * 1e3;
       PlannerOptions planner = options.planner;
-      // the limit covers parsing, as the peer's covers its translator
+      // the limit covers parsing, as the peer's covers its translator (a CPU-time limit: the
+      // parse time is taken as CPU time too, an upper bound on it)
       planner.time_limit_s = std::max(0.0, options.planner.time_limit_s - seconds());
       planner.on_plan = [&](const PlanImprovement& p) {
         if (r.first_time_s < 0) {

@@ -9,6 +9,8 @@
 #include <functional>
 #include <queue>
 
+#include <time.h>
+
 #include "mobimo/assist/landmarks.hpp"
 #include "mobimo/assist/plan_validator.hpp"
 #include "mobimo/assist/problem_reduction.hpp"
@@ -31,6 +33,15 @@ const char* toString(SearchStatus status) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Seconds on the budget's clock: wall-clock, or the process's CPU time (as Fast Downward limits
+// its planner) when `cpu`.
+double budgetNow(bool cpu) {
+  if (!cpu) return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
 
 // Flat pool of packed states with an open-addressing hash set over them.
 class StatePool {
@@ -205,8 +216,7 @@ constexpr double kCostEpsilon = 1e-9;
 
 SearchResult search(const GroundTask& task, const SearchOptions& options) {
   const auto t0 = Clock::now();
-  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
-                                 std::chrono::duration<double>(options.time_limit_s));
+  const double deadline = budgetNow(options.cpu_time) + options.time_limit_s;
   SearchResult result;
   auto finish = [&](SearchStatus status) {
     result.status = status;
@@ -278,7 +288,9 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
     }
     ++result.expanded;
     if (result.expanded >= options.max_expansions) return finish(SearchStatus::Limit);
-    if ((result.expanded & 255) == 0 && Clock::now() > deadline) return finish(SearchStatus::Limit);
+    if ((result.expanded & 255) == 0 && budgetNow(options.cpu_time) > deadline) {
+      return finish(SearchStatus::Limit);
+    }
     if (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) {
       return finish(SearchStatus::Limit);
     }
@@ -368,8 +380,7 @@ class AnytimeSearch {
         successors_(task),
         axioms_(task),
         t0_(Clock::now()),
-        deadline_(t0_ + std::chrono::duration_cast<Clock::duration>(
-                            std::chrono::duration<double>(options.time_limit_s))) {
+        deadline_(budgetNow(options.cpu_time) + options.time_limit_s) {
     const std::size_t units = task.actions.size() + task.axioms.size();
     unit_costs_.assign(units, 0.0);
     plusone_costs_.assign(units, 0.0);
@@ -417,7 +428,7 @@ class AnytimeSearch {
 
   bool outOfTime() const {
     if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed)) return true;
-    return Clock::now() > deadline_;
+    return budgetNow(options_.cpu_time) > deadline_;
   }
 
   AnytimeResult finish() {
@@ -445,7 +456,8 @@ class AnytimeSearch {
     so.algorithm = SearchAlgorithm::AStar;
     so.admissible = AdmissibleHeuristic::LmCut;
     so.max_expansions = options_.max_expansions;
-    so.time_limit_s = std::chrono::duration<double>(deadline_ - Clock::now()).count();
+    so.time_limit_s = deadline_ - budgetNow(options_.cpu_time);
+    so.cpu_time = options_.cpu_time;
     so.bound = best_cost_;
     so.stop = options_.stop;
     if (so.time_limit_s <= 0) return;
@@ -669,7 +681,7 @@ class AnytimeSearch {
   SuccessorGenerator successors_;
   AxiomEvaluator axioms_;
   Clock::time_point t0_;
-  Clock::time_point deadline_;
+  double deadline_;  // on the budget's clock (budgetNow)
   std::vector<double> unit_costs_;
   std::vector<double> plusone_costs_;
   double best_cost_ = std::numeric_limits<double>::infinity();
@@ -697,6 +709,7 @@ PlanResult planOnce(const Domain& domain, const Problem& problem, const PlannerO
   so.admissible = options.admissible;
   so.max_expansions = max_expansions;
   so.time_limit_s = options.time_limit_s;
+  so.cpu_time = options.cpu_time;
   while (true) {
     const GroundTask task = ground(domain, problem, go);
     ++out.groundings;
@@ -728,8 +741,8 @@ void accumulate(PlanResult& total, const PlanResult& part) {
   total.groundings += part.groundings;
 }
 
-double secondsLeft(Clock::time_point deadline) {
-  return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count());
+double secondsLeft(double deadline, bool cpu) {
+  return std::max(0.0, deadline - budgetNow(cpu));
 }
 
 // Ground and search one problem with the anytime search. `accept` (optional) must agree to a
@@ -741,7 +754,8 @@ struct AnytimeCall {
   std::int64_t max_expansions = 0;
   double bound = std::numeric_limits<double>::infinity();
   Clock::time_point start;
-  Clock::time_point deadline;
+  double deadline = 0.0;  // on the budget's clock
+  bool cpu = false;
   std::function<bool(const std::vector<std::string>&)> accept;
 };
 
@@ -758,7 +772,8 @@ PlanResult planAnytime(const Domain& domain, const Problem& problem, const Plann
     out.atoms = task.numAtoms();
     out.actions = task.numRealActions();
     AnytimeOptions ao;
-    ao.time_limit_s = secondsLeft(call.deadline);
+    ao.time_limit_s = secondsLeft(call.deadline, call.cpu);
+    ao.cpu_time = call.cpu;
     ao.weights = options.weights;
     ao.first_plan_only = call.first_only;
     ao.prove_optimal = options.prove_optimal && !call.reduced && task.stats.complete;
@@ -815,8 +830,8 @@ PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
   PlanResult total;
   AnytimeCall call;
   call.start = Clock::now();
-  call.deadline = call.start + std::chrono::duration_cast<Clock::duration>(
-                                   std::chrono::duration<double>(options.time_limit_s));
+  call.cpu = options.cpu_time;
+  call.deadline = budgetNow(call.cpu) + options.time_limit_s;
   call.first_only = options.algorithm == SearchAlgorithm::LazyGbfs;
   if (options.object_reduction &&
       static_cast<int>(problem.objects.size()) >= options.reduction_min_objects) {
@@ -845,7 +860,7 @@ PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
       if (r.status != SearchStatus::Solved) continue;
       adopt(total, r);
       total.objects = static_cast<int>(kept);
-      if (!call.first_only && secondsLeft(call.deadline) > 0) {
+      if (!call.first_only && secondsLeft(call.deadline, call.cpu) > 0) {
         // improve on the same reduced problem (the full one may be far too large to ground)
         reduced.first_only = false;
         reduced.max_expansions = options.max_expansions;

@@ -48,6 +48,7 @@ struct SearchOptions {
   /// then means "no plan cheaper than bound".
   double bound = std::numeric_limits<double>::infinity();
   const std::atomic<bool>* stop = nullptr;  ///< stops at the next expansion (status Limit)
+  bool cpu_time = false;  ///< time_limit_s counts the process's CPU time, not wall-clock time
 };
 
 struct SearchResult {
@@ -75,7 +76,8 @@ struct AnytimePlan {
 
 /// Options of searchAnytime. The executor passes its budget, a callback and a stop flag.
 struct AnytimeOptions {
-  double time_limit_s = 10.0;                          ///< wall-clock budget of all phases together
+  double time_limit_s = 10.0;  ///< wall-clock budget of all phases together
+  bool cpu_time = false;       ///< count the process's CPU time instead (as Fast Downward does)
   std::vector<double> weights = {5.0, 3.0, 2.0, 1.0};  ///< weighted A* restarts after the GBFS
   bool first_plan_only = false;  ///< stop after the lazy GBFS (SearchAlgorithm::LazyGbfs)
   bool prove_optimal = true;     ///< finish with A* + LM-cut bounded by the best cost
@@ -133,6 +135,9 @@ struct PlannerOptions {
   std::int64_t reduced_max_expansions = 20'000;
   std::int64_t max_expansions = 5'000'000;
   double time_limit_s = 60.0;  ///< of the whole pipeline; Anytime uses all of it unless proved
+  /// time_limit_s counts the process's CPU time instead of wall-clock time (Fast Downward's
+  /// limits are CPU time: on a loaded machine this is the like-for-like budget).
+  bool cpu_time = false;
   /// Anytime: weighted A* restarts after the first plan.
   std::vector<double> weights = {5.0, 3.0, 2.0, 1.0};
   /// Anytime: finish with A* + LM-cut bounded by the best cost (proves optimality).

@@ -315,6 +315,34 @@ TEST(Search, AnytimeStopsOnTheFlag) {
   EXPECT_LT(s, 30.0);  // far below the 60 s budget (the proof of 8 balls takes much longer)
 }
 
+TEST(Search, MutexPruningKeepsEveryOptimalPlan) {
+  // h^2 pruning may only drop actions that no reachable state allows: the optimal cost on the
+  // pruned task equals the lifted uniform-cost search's, and the pruned task is not larger
+  const Domain d = parseDomain(kGripper, "gripper.pddl");
+  int compared = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const Problem p = parseProblem(gripperProblem(3, 2, seed), d);
+    const auto reference = testing::optimalCost(LiftedModel(d, p));
+    GroundingOptions plain;
+    plain.mutex_pruning = false;
+    const GroundTask full = ground(d, p, plain);
+    const GroundTask pruned = ground(d, p);
+    EXPECT_LE(pruned.numActions(), full.numActions());
+    EXPECT_GE(pruned.stats.mutex_pairs, 0);
+    SearchOptions astar;
+    astar.algorithm = SearchAlgorithm::AStar;
+    const SearchResult r = search(pruned, astar);
+    if (!reference) {
+      EXPECT_NE(r.status, SearchStatus::Solved) << seed;
+      continue;
+    }
+    ASSERT_EQ(r.status, SearchStatus::Solved) << seed;
+    EXPECT_DOUBLE_EQ(r.cost, *reference) << seed;
+    ++compared;
+  }
+  EXPECT_GE(compared, 4);
+}
+
 TEST(Search, HeuristicsOrdering) {
   // h_max <= optimal cost <= ... and h_max <= h_add on random states of the initial task
   const Domain d = parseDomain(kGripper, "gripper.pddl");

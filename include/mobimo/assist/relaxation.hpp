@@ -35,7 +35,10 @@ class RelaxationHeuristic {
   double hAdd(StateWords state);
   /// h_FF: cost of a relaxed plan; fills `preferred` (if given) with the relaxed plan's actions
   /// applicable in `state` (helpful actions). kInfinity for relaxed dead ends.
-  double hFf(StateWords state, std::vector<int>* preferred = nullptr);
+  /// `action_costs` (dim actions + axioms, optional) replaces the actions' costs, e.g. unit
+  /// costs (LAMA's cost type "one") or cost + 1 ("plusone").
+  double hFf(StateWords state, std::vector<int>* preferred = nullptr,
+             const double* action_costs = nullptr);
   /// Relaxed costs of every atom from the last evaluation (dim task.numAtoms()).
   const std::vector<double>& atomCosts() const { return cost_; }
 
@@ -60,6 +63,11 @@ class RelaxationHeuristic {
   std::vector<int> unsatisfied_;
   std::vector<double> op_acc_;
   std::vector<std::pair<double, int>> heap_;
+  static constexpr double kMaxBucket = 1 << 16;
+  std::vector<std::vector<int>> buckets_;  // Dial's buckets for integer costs
+  bool integral_task_costs_ = false;
+  const double* checked_costs_ = nullptr;  // last cost vector checked for integrality
+  bool checked_integral_ = false;
   std::vector<char> action_marked_;
   std::vector<char> atom_marked_;
   std::vector<int> stack_;

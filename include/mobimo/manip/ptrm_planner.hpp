@@ -1,0 +1,114 @@
+#pragma once
+// PTRM queries (seed Section 6.4.2): start = the current end-effector pose, several goal poses
+// tried nearest first; for each, a straight line first, then A* on the road-map with Euclidean
+// cost and heuristic. Every edge is checked by stepping a Jacobian IK along the straight
+// task-space line (Levenberg-Marquardt from the previous step's configuration), each step
+// checked for joint limits, joint jumps and collision (ArmChecker, dense between steps).
+//
+// Edge configurations depend on the path that leads to an edge (a redundant arm drifts in its
+// null space), so edge verdicts hold for one query only. Two searches:
+//  - PtrmSearch::Eager (faithful reading of the seed): A* checks an edge when it relaxes it,
+//    from the configuration the search reached its tail node with.
+//  - PtrmSearch::Lazy (default, after Bohlin and Kavraki's Lazy PRM): A* on the unchecked
+//    graph, then the path's edges are checked from the start; a failing edge is removed and A*
+//    runs again (the checked prefix is reused). Same answers on free maps, far fewer checks.
+//
+//   manip::PtrmPlanner planner(map);
+//   manip::PtrmPath path = planner.plan(checker, q_start, goals_in_root);
+#include <mobimo/core/ik.hpp>
+#include <mobimo/manip/arm_checker.hpp>
+#include <mobimo/manip/ptrm.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mobimo::manip {
+
+/// Stepping IK along a straight task-space line.
+struct LineStepParams {
+  double linear_step = 0.01;       ///< [m] between consecutive IK targets
+  double angular_step = 0.05;      ///< [rad] between consecutive IK targets (slerp)
+  double joint_resolution = 0.02;  ///< [rad] collision checks between consecutive IK solutions
+  /// [rad] largest joint change between two IK steps; more is a branch switch or a
+  /// singularity, where the joint motion would leave the line: the edge fails.
+  double max_joint_step = 0.2;
+  double position_tolerance = 1e-5;     ///< [m] of each IK step
+  double orientation_tolerance = 1e-4;  ///< [rad] of each IK step
+  int ik_iterations = 30;               ///< per step (no restarts: the motion must stay smooth)
+};
+
+enum class LineFailure { None, Unreachable, JointJump, Collision };
+const char* toString(LineFailure failure);
+
+/// Scratch of the line stepper (one per thread).
+struct LineStepper {
+  explicit LineStepper(const core::Chain& chain) : data(chain), ik(chain) {}
+  core::ChainData data;
+  core::IkWorkspace ik;
+};
+
+/// Move from q (dim chain.dof(), updated in place) to the tip pose `to` (chain root frame) along
+/// the straight line from the tip pose at q (position linear, orientation by slerp). Appends
+/// every IK solution after q to `out` (when not null). q is left at the last valid step.
+LineFailure stepLine(ArmChecker& checker, LineStepper& stepper, Eigen::VectorXd& q,
+                     const core::Transform& to, const LineStepParams& params,
+                     std::vector<Eigen::VectorXd>* out);
+
+enum class PtrmSearch { Eager, Lazy };
+
+struct PtrmQueryOptions {
+  PtrmSearch search = PtrmSearch::Lazy;
+  bool straight_line_first = true;  ///< seed: "initially attempt ... a straight line"
+  int connect_k = 8;                ///< start and goal join their k nearest nodes ...
+  double connect_radius = 0.0;      ///< ... within this radius [m]; 0: 2 x the edge radius
+  int max_searches = 60;            ///< Lazy: A* runs per goal; Eager: x 100 edge checks
+  LineStepParams step;
+};
+
+enum class PtrmStatus { Solved, StartInvalid, NoPath };
+const char* toString(PtrmStatus status);
+
+struct PtrmPath {
+  PtrmStatus status = PtrmStatus::NoPath;
+  int goal = -1;               ///< index of the goal reached
+  bool straight_line = false;  ///< solved by the straight line
+  std::vector<int> nodes;      ///< map nodes on the path (empty for a straight line)
+  /// Tip poses in the chain root frame: start, the nodes, the goal.
+  std::vector<core::Transform> waypoints;
+  /// Arm configurations (dim dof) at every IK step from the start (first) to the goal (last).
+  std::vector<Eigen::VectorXd> configurations;
+  double length_m = 0.0;  ///< Euclidean length of the waypoint polyline
+  double plan_ms = 0.0;   ///< wall time
+  int searches = 0;       ///< A* runs
+  int edges_checked = 0;  ///< edges stepped (straight lines included)
+  std::string reason;     ///< why not solved
+  bool solved() const { return status == PtrmStatus::Solved; }
+};
+
+class PtrmPlanner {
+ public:
+  /// Builds the k-d tree of the nodes; `map` must outlive the planner.
+  explicit PtrmPlanner(const PtrmMap& map);
+  ~PtrmPlanner();
+  PtrmPlanner(const PtrmPlanner&) = delete;
+  PtrmPlanner& operator=(const PtrmPlanner&) = delete;
+
+  const PtrmMap& map() const { return map_; }
+
+  /// Plan from q_start (dim dof) to the first reachable of `goals` (tip poses, chain root
+  /// frame), nearest (Euclidean, from the start tip) first. `checker` holds the world.
+  PtrmPath plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
+                const std::vector<core::Transform>& goals, const PtrmQueryOptions& options = {});
+
+  /// A* with Euclidean cost and heuristic on the map alone (every edge assumed valid) between
+  /// two nodes; the node sequence, empty without a path. For tests and pictures.
+  std::vector<int> shortestPath(int from, int to);
+
+ private:
+  struct Search;
+  const PtrmMap& map_;
+  std::unique_ptr<Search> search_;
+};
+
+}  // namespace mobimo::manip

@@ -1,0 +1,129 @@
+#pragma once
+// The manipulation skills grasp, drop, pour, give and drink (seed Section 6.4.2) as free
+// functions over a mutable world::WorldState. Each plans with the PTRM of its orientation,
+// executes with the task-space controller, moves the object in the state (attached to the
+// tip while held) and returns a world::SkillResult. A failure leaves the state consistent:
+// the arm where the controller stopped it, the object on its holder or in the gripper, never
+// half-way.
+//
+//   manip::ManipSetup setup = manip::ManipSetup::fromWorldFile("worlds/apartment.yaml", "maps");
+//   world::WorldState state = setup.initialState();
+//   world::SkillResult r = manip::grasp(setup, state, "g6", "couch-table", hooks);
+#include <mobimo/manip/arm_checker.hpp>
+#include <mobimo/manip/grasp_poses.hpp>
+#include <mobimo/manip/ptrm_planner.hpp>
+#include <mobimo/manip/task_space_controller.hpp>
+#include <mobimo/world/skill_result.hpp>
+#include <mobimo/world/world.hpp>
+#include <mobimo/world/world_state.hpp>
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mobimo::manip {
+
+struct ManipParams {
+  std::string chain_root = "lwr_link_0", chain_tip = "tcp", reference = "base_link";
+  int map_nodes = 5000;      ///< road-maps built when no file is found
+  double map_radius = 0.10;  ///< [m]
+  double lift_m = 0.06;      ///< lift after a grasp, height above the surface before a drop
+  double retreat_m = 0.10;   ///< back off along the approach after letting go
+  double pour_angle = 1.9;   ///< [rad] tilt about the approach axis (beyond horizontal)
+  double sip_angle = 0.5;    ///< [rad] tilt at the mouth
+  PtrmQueryOptions query;
+  ControllerParams controller;
+  GraspSampling grasps;
+};
+
+/// The robot, its road-maps and the world description the skills work in. Owns everything it
+/// refers to (heap members: safe to move).
+class ManipSetup {
+ public:
+  ManipSetup(std::shared_ptr<const world::WorldDescription> description, std::string map_dir,
+             ManipParams params = {});
+  /// Throws world::WorldError on a bad file.
+  static ManipSetup fromWorldFile(const std::string& path, const std::string& map_dir,
+                                  ManipParams params = {});
+  ~ManipSetup();
+  ManipSetup(ManipSetup&&) noexcept;
+  ManipSetup& operator=(ManipSetup&&) noexcept;
+
+  const core::Model& model() const;
+  const core::Chain& chain() const;
+  const world::WorldDescription& description() const;
+  const ManipParams& params() const { return params_; }
+  world::WorldState initialState() const;
+  /// The road-map of an orientation preset: map_dir/<name>.h5 when it exists and fits, else
+  /// built (and saved there when map_dir is set). Throws PtrmFileError on a corrupt file.
+  const PtrmMap& map(const std::string& orientation);
+  PtrmPlanner& planner(const std::string& orientation);
+  /// The arm checker of a state: the world's environment, the held object attached to the
+  /// tip where the state has it, the base and arm of the state.
+  ArmChecker makeChecker(const world::WorldState& state) const;
+  /// Furniture by name or, for an empty name, the first with a support surface. Throws
+  /// std::invalid_argument naming an unknown furniture.
+  const world::Furniture& furnitureForBench(const std::string& name) const;
+  /// Full robot configuration of a state (base pose and arm).
+  Eigen::VectorXd configuration(const world::WorldState& state) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  ManipParams params_;
+};
+
+/// The support surfaces of a piece of furniture, in the world.
+std::vector<Surface> furnitureSurfaces(const world::Furniture& furniture);
+/// Base pose (x, y, yaw) facing an edge of the furniture with the arm base `standoff` [m]
+/// outside it and in line with the work point: the edge nearest to `toward` (world), or the
+/// front edge (+x of the furniture) at its surfaces' centre. A stand-in for `approach` (which
+/// uses the inverse reachability map) when a skill runs on its own.
+Eigen::Vector3d standoffBasePose(const ManipSetup& setup, const world::Furniture& furniture,
+                                 double standoff,
+                                 const std::optional<Eigen::Vector3d>& toward = std::nullopt);
+/// Same for a place name: furniture (working at `object` when it stands there), or a person
+/// (faced at their hand-over point). Throws std::invalid_argument on an unknown place.
+Eigen::Vector3d standoffBasePoseFor(const ManipSetup& setup, const world::WorldState& state,
+                                    const std::string& place, double standoff,
+                                    const std::string& object = "");
+
+/// One action of the knowledge base: verb and arguments.
+struct ManipAction {
+  std::string verb, robot, object, target;  ///< target: furniture, vessel or person
+  std::string place;  ///< where the robot must be: furniture of the object, or the person
+};
+/// Parse "grasp omnirob g6 couch-table" etc.; throws std::invalid_argument naming the unknown
+/// verb, object, furniture or person, or the wrong argument count.
+ManipAction parseAction(const std::string& text, const world::WorldState& state);
+
+/// What a skill did, for reports and pictures.
+struct SkillReport {
+  std::string orientation = "upright";
+  PtrmPath path;  ///< the main road-map query
+  double path_length_m = 0.0, max_tracking_error_m = 0.0;
+  std::map<std::string, std::string> changes;  ///< state changes, e.g. "g6.on": "omnirob"
+};
+
+world::SkillResult grasp(ManipSetup& setup, world::WorldState& state, const std::string& object,
+                         const std::string& furniture, const world::SkillHooks& hooks = {},
+                         SkillReport* report = nullptr);
+world::SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string& object,
+                        const std::string& furniture, const world::SkillHooks& hooks = {},
+                        SkillReport* report = nullptr);
+world::SkillResult pour(ManipSetup& setup, world::WorldState& state, const std::string& source,
+                        const std::string& target, const world::SkillHooks& hooks = {},
+                        SkillReport* report = nullptr);
+world::SkillResult give(ManipSetup& setup, world::WorldState& state, const std::string& object,
+                        const std::string& person, const world::SkillHooks& hooks = {},
+                        SkillReport* report = nullptr);
+world::SkillResult drink(ManipSetup& setup, world::WorldState& state, const std::string& vessel,
+                         const std::string& person, const world::SkillHooks& hooks = {},
+                         SkillReport* report = nullptr);
+/// Dispatch a parsed action to its skill.
+world::SkillResult runAction(ManipSetup& setup, world::WorldState& state, const ManipAction& action,
+                             const world::SkillHooks& hooks = {}, SkillReport* report = nullptr);
+
+}  // namespace mobimo::manip

@@ -1,0 +1,672 @@
+// The manipulation skills over a world state (built only with the world module).
+#ifdef MOBIMO_MANIP_HAS_WORLD
+#include <mobimo/core/kinematics.hpp>
+#include <mobimo/manip/ptrm_io.hpp>
+#include <mobimo/manip/skills.hpp>
+#include <mobimo/world/world_collision.hpp>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+namespace mobimo::manip {
+
+using world::SkillResult;
+using world::SkillStatus;
+
+struct ManipSetup::Impl {
+  std::shared_ptr<const world::WorldDescription> description;
+  std::string map_dir;
+  core::Model model;
+  std::unique_ptr<core::Chain> chain;
+  std::map<std::string, std::unique_ptr<PtrmMap>> maps;
+  std::map<std::string, std::unique_ptr<PtrmPlanner>> planners;
+};
+
+ManipSetup::ManipSetup(std::shared_ptr<const world::WorldDescription> description,
+                       std::string map_dir, ManipParams params)
+    : impl_(std::make_unique<Impl>()), params_(std::move(params)) {
+  if (!description) throw std::invalid_argument("ManipSetup: no world description");
+  impl_->description = std::move(description);
+  impl_->map_dir = std::move(map_dir);
+  impl_->model = core::buildModelFromUrdfFile(impl_->description->robot.urdf);
+  impl_->chain = std::make_unique<core::Chain>(impl_->model, params_.chain_root, params_.chain_tip);
+}
+
+ManipSetup ManipSetup::fromWorldFile(const std::string& path, const std::string& map_dir,
+                                     ManipParams params) {
+  return ManipSetup(std::make_shared<const world::WorldDescription>(world::loadWorld(path)),
+                    map_dir, std::move(params));
+}
+
+ManipSetup::~ManipSetup() = default;
+ManipSetup::ManipSetup(ManipSetup&&) noexcept = default;
+ManipSetup& ManipSetup::operator=(ManipSetup&&) noexcept = default;
+
+const core::Model& ManipSetup::model() const {
+  return impl_->model;
+}
+const core::Chain& ManipSetup::chain() const {
+  return *impl_->chain;
+}
+const world::WorldDescription& ManipSetup::description() const {
+  return *impl_->description;
+}
+world::WorldState ManipSetup::initialState() const {
+  return world::WorldState(impl_->description);
+}
+
+const PtrmMap& ManipSetup::map(const std::string& orientation) {
+  auto& slot = impl_->maps[orientation];
+  if (slot) return *slot;
+  const std::string file =
+      impl_->map_dir.empty()
+          ? ""
+          : (std::filesystem::path(impl_->map_dir) / (orientation + ".h5")).string();
+  if (!file.empty() && std::filesystem::exists(file)) {
+    auto loaded = std::make_unique<PtrmMap>(loadPtrm(file));
+    checkPtrmFitsChain(*loaded, model(), chain());
+    slot = std::move(loaded);
+    return *slot;
+  }
+  PtrmBuildOptions o;
+  o.orientation_name = orientation;
+  o.orientation = presetOrientation(model(), chain(), orientation,
+                                    model().findFrame(params_.reference) ? params_.reference : "");
+  o.nodes = params_.map_nodes;
+  o.edge_radius = params_.map_radius;
+  const auto self = collision::CollisionWorld::fromUrdfFile(model(), description().robot.urdf);
+  slot = std::make_unique<PtrmMap>(buildPtrm(model(), chain(), self, o));
+  if (!file.empty()) {
+    std::filesystem::create_directories(impl_->map_dir);
+    savePtrm(*slot, file);
+  }
+  return *slot;
+}
+
+PtrmPlanner& ManipSetup::planner(const std::string& orientation) {
+  auto& slot = impl_->planners[orientation];
+  if (!slot) slot = std::make_unique<PtrmPlanner>(map(orientation));
+  return *slot;
+}
+
+Eigen::VectorXd ManipSetup::configuration(const world::WorldState& state) const {
+  const core::Model& m = model();
+  Eigen::VectorXd q = m.clampToLimits(Eigen::VectorXd::Zero(m.nq));
+  // base joints: the prismatic x, y and revolute yaw joints before the arm (URDF order)
+  const auto set = [&](const char* joint, double value) {
+    if (const auto v = m.findVariable(joint)) q[*v] = value;
+  };
+  set("base_x", state.base_pose.x());
+  set("base_y", state.base_pose.y());
+  set("base_theta", state.base_pose.z());
+  if (state.arm.size() == chain().dof()) chain().scatter(state.arm, q);
+  return q;
+}
+
+namespace {
+
+core::Transform objectPose(const world::ObjectState& o) {
+  return {Eigen::AngleAxisd(o.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(), o.position};
+}
+
+core::Transform tipInWorld(const ManipSetup& setup, const world::WorldState& state) {
+  core::Data data(setup.model());
+  core::forwardKinematics(setup.model(), data, setup.configuration(state));
+  return core::framePose(setup.model(), data, setup.model().frameIndex(setup.chain().tipName()));
+}
+
+}  // namespace
+
+ArmChecker ManipSetup::makeChecker(const world::WorldState& state) const {
+  world::CollisionParams params;
+  params.tool_link = chain().tipName();
+  if (state.attached())
+    params.attached_in_tool =
+        tipInWorld(*this, state).inverse() * objectPose(state.object(*state.attached()));
+  ArmChecker checker(model(), chain(), world::buildCollisionWorld(state, model(), params));
+  checker.setBaseConfiguration(configuration(state));
+  return checker;
+}
+
+const world::Furniture& ManipSetup::furnitureForBench(const std::string& name) const {
+  if (!name.empty()) {
+    const world::Furniture* f = description().findFurniture(name);
+    if (!f) throw std::invalid_argument("unknown furniture '" + name + "'");
+    return *f;
+  }
+  for (const auto& f : description().furniture)
+    if (!f.surfaces.empty()) return f;
+  throw std::invalid_argument(description().source + ": no furniture with a support surface");
+}
+
+std::vector<Surface> furnitureSurfaces(const world::Furniture& furniture) {
+  std::vector<Surface> out;
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(furniture.pose.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (const auto& s : furniture.surfaces)
+    out.push_back({furniture.name + "/" + s.name,
+                   furniture.name,
+                   {r, furniture.toWorld({s.center.x(), s.center.y(), s.height})},
+                   s.size});
+  return out;
+}
+
+namespace {
+
+// Base pose with the arm root `standoff` in front of the world point `front` (on the floor
+// plane) facing along `facing` (unit, xy), the arm in line with `front`.
+Eigen::Vector3d faceFrom(const ManipSetup& setup, const Eigen::Vector2d& front,
+                         const Eigen::Vector2d& facing, double standoff) {
+  const double yaw = std::atan2(facing.y(), facing.x());
+  core::Data data(setup.model());
+  core::forwardKinematics(setup.model(), data,
+                          setup.model().clampToLimits(Eigen::VectorXd::Zero(setup.model().nq)));
+  const core::Transform base = core::framePose(setup.model(), data, 0);
+  const core::Transform root =
+      core::framePose(setup.model(), data, setup.model().frameIndex(setup.chain().rootName()));
+  const Eigen::Vector3d root_in_base = base.inverse() * root.translation;
+  const Eigen::Vector2d root_world = front - standoff * facing;
+  const Eigen::Rotation2Dd rot(yaw);
+  const Eigen::Vector2d base_xy = root_world - rot * root_in_base.head<2>();
+  return {base_xy.x(), base_xy.y(), yaw};
+}
+
+}  // namespace
+
+Eigen::Vector3d standoffBasePose(const ManipSetup& setup, const world::Furniture& furniture,
+                                 double standoff, const std::optional<Eigen::Vector3d>& toward) {
+  const double c = std::cos(furniture.pose.z()), sn = std::sin(furniture.pose.z());
+  const Eigen::Matrix2d r = (Eigen::Matrix2d() << c, -sn, sn, c).finished();
+  const Eigen::Vector2d half = furniture.size.head<2>() / 2;
+  Eigen::Vector2d local(0, 0);  // the point to work at, furniture frame
+  if (toward) {
+    local = r.transpose() * (toward->head<2>() - furniture.pose.head<2>());
+  } else {
+    for (const auto& surface : furniture.surfaces) local += surface.center;
+    if (!furniture.surfaces.empty()) local /= static_cast<double>(furniture.surfaces.size());
+  }
+  // the edge nearest to that point (the front, +x, without a point)
+  Eigen::Vector2d normal(1, 0), edge(half.x(), local.y());
+  if (toward) {
+    const double gaps[4] = {half.x() - local.x(), half.x() + local.x(), half.y() - local.y(),
+                            half.y() + local.y()};
+    const int best = static_cast<int>(std::min_element(gaps, gaps + 4) - gaps);
+    const Eigen::Vector2d normals[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    normal = normals[best];
+    edge = best < 2 ? Eigen::Vector2d(normal.x() * half.x(), local.y())
+                    : Eigen::Vector2d(local.x(), normal.y() * half.y());
+  }
+  const Eigen::Vector2d edge_world = furniture.pose.head<2>() + r * edge;
+  return faceFrom(setup, edge_world, -(r * normal), standoff);
+}
+
+Eigen::Vector3d standoffBasePoseFor(const ManipSetup& setup, const world::WorldState& state,
+                                    const std::string& place, double standoff,
+                                    const std::string& object) {
+  if (const auto* f = state.description().findFurniture(place)) {
+    std::optional<Eigen::Vector3d> toward;
+    if (!object.empty() && state.object(object).on == place) toward = state.object(object).position;
+    return standoffBasePose(setup, *f, standoff, toward);
+  }
+  if (const auto* p = state.description().findPerson(place)) {
+    const Eigen::Vector3d hand = p->toWorld(p->hand);
+    const Eigen::Vector2d facing(-std::cos(p->pose.z()), -std::sin(p->pose.z()));
+    return faceFrom(setup, hand.head<2>(), facing, standoff + 0.25);
+  }
+  throw std::invalid_argument("unknown place '" + place +
+                              "' (no furniture or person of that name)");
+}
+
+ManipAction parseAction(const std::string& text, const world::WorldState& state) {
+  std::istringstream in(text);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  for (auto& w : words) {  // accept "(grasp omnirob g6 couch-table)"
+    if (!w.empty() && w.front() == '(') w.erase(0, 1);
+    if (!w.empty() && w.back() == ')') w.pop_back();
+  }
+  if (words.size() != 4)
+    throw std::invalid_argument("action '" + text + "': expected VERB ROBOT OBJECT TARGET");
+  ManipAction a{words[0], words[1], words[2], words[3], ""};
+  const auto& d = state.description();
+  if (a.robot != d.robot.name) throw std::invalid_argument("unknown robot '" + a.robot + "'");
+  if (!d.findObject(a.object)) throw std::invalid_argument("unknown object '" + a.object + "'");
+  if (a.verb == "grasp" || a.verb == "drop") {
+    if (!d.findFurniture(a.target))
+      throw std::invalid_argument("unknown furniture '" + a.target + "'");
+    a.place = a.target;
+  } else if (a.verb == "give" || a.verb == "drink") {
+    if (!d.findPerson(a.target)) throw std::invalid_argument("unknown person '" + a.target + "'");
+    a.place = a.target;
+  } else if (a.verb == "pour") {
+    if (!d.findObject(a.target)) throw std::invalid_argument("unknown object '" + a.target + "'");
+    const auto& on = state.object(a.target).on;
+    a.place = state.at.empty() ? on : state.at;
+  } else {
+    throw std::invalid_argument("unknown action '" + a.verb + "' (grasp, drop, pour, give, drink)");
+  }
+  return a;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+SkillResult failure(SkillStatus status, std::string reason) {
+  SkillResult r;
+  r.status = status;
+  r.reason = std::move(reason);
+  return r;
+}
+
+double objectHeight(const world::WorldDescription& d, const std::string& name) {
+  return d.findObject(name)->height;
+}
+
+// One skill run: the checker of the state, the arm configuration, the held object's grasp.
+class Session {
+ public:
+  Session(ManipSetup& setup, world::WorldState& state, const world::SkillHooks& hooks,
+          SkillReport* report)
+      : setup_(setup),
+        state_(state),
+        hooks_(hooks),
+        report_(report),
+        checker_(setup.makeChecker(state)) {
+    q_ = state.arm.size() == setup.chain().dof() ? state.arm
+                                                 : Eigen::VectorXd(setup.chain().lowerLimits() * 0);
+    if (state.attached())
+      object_in_tip_ = tipWorld().inverse() * objectPose(state.object(*state.attached()));
+  }
+  ArmChecker& checker() { return checker_; }
+  core::Transform tipWorld() {
+    core::ChainData data(setup_.chain());
+    return checker_.rootInWorld() * core::chainForwardKinematics(setup_.chain(), data, q_);
+  }
+  Eigen::Matrix3d mapRotationWorld(const std::string& orientation) {
+    return checker_.rootInWorld().rotation * setup_.map(orientation).orientation;
+  }
+  const core::Transform& objectInTip() const { return object_in_tip_; }
+  void setObjectInTip(const core::Transform& t) { object_in_tip_ = t; }
+
+  // Plan to the first reachable of the world goals; false with `result` set on failure.
+  bool planTo(const std::vector<core::Transform>& goals_world, const std::string& orientation,
+              PtrmPath& path, SkillResult& result) {
+    std::vector<core::Transform> goals;
+    for (const auto& g : goals_world) goals.push_back(checker_.rootInWorld().inverse() * g);
+    path = setup_.planner(orientation).plan(checker_, q_, goals, setup_.params().query);
+    plan_ms_ += path.plan_ms;
+    if (path.solved()) return true;
+    if (path.status == PtrmStatus::StartInvalid) {
+      result = failure(SkillStatus::kCollisionAhead, "the arm starts in collision: " + path.reason);
+      return false;
+    }
+    // no path: unreachable when no goal pose has a valid IK solution at all
+    core::ChainData data(setup_.chain());
+    core::IkWorkspace ws(setup_.chain());
+    core::ExactIkParams p;
+    p.max_restarts = 20;
+    bool any = false;
+    for (const auto& g : goals) {
+      Eigen::VectorXd q = q_;
+      any = any ||
+            (core::solveExact(setup_.chain(), data, ws, core::IkTask::pose(g), q, p).converged() &&
+             checker_.isValid(q));
+      if (any) break;
+    }
+    result =
+        any ? failure(SkillStatus::kNoPath, "no collision-free road-map path: " + path.reason)
+            : failure(SkillStatus::kUnreachable, "no goal pose is reachable from this base pose");
+    return false;
+  }
+  // Straight tip line to a world pose, checked, then executed; false with `result` on failure.
+  bool line(const core::Transform& to_world, SkillResult& result) {
+    PtrmPath p;
+    Eigen::VectorXd q = q_;
+    std::vector<Eigen::VectorXd> configs{q_};
+    LineStepper stepper(setup_.chain());
+    const core::Transform to = checker_.rootInWorld().inverse() * to_world;
+    const auto t0 = Clock::now();
+    const LineFailure f = stepLine(checker_, stepper, q, to, setup_.params().query.step, &configs);
+    plan_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (f != LineFailure::None) {
+      result =
+          failure(f == LineFailure::Collision ? SkillStatus::kNoPath : SkillStatus::kUnreachable,
+                  std::string("straight move failed: ") + toString(f));
+      return false;
+    }
+    core::ChainData data(setup_.chain());
+    const core::Transform from = core::chainForwardKinematics(setup_.chain(), data, q_);
+    return execute({from, to}, configs, result);
+  }
+  bool execute(const std::vector<core::Transform>& waypoints,
+               const std::vector<Eigen::VectorXd>& plan, SkillResult& result) {
+    const ExecutionResult r = executePath(checker_, waypoints, plan, q_, setup_.params().controller,
+                                          &hooks_, state_.base_pose, state_.time_s + duration_s_);
+    duration_s_ += r.duration_s;
+    max_error_ = std::max(max_error_, r.max_tracking_error_m);
+    syncState();
+    if (r.status == ExecutionStatus::Collision) {
+      result = failure(SkillStatus::kCollisionAhead, "the arm stopped before a collision");
+      return false;
+    }
+    if (r.status == ExecutionStatus::Interrupted) {
+      result = failure(SkillStatus::kInterrupted, "stopped on request");
+      return false;
+    }
+    return true;
+  }
+  // arm and held object into the state
+  void syncState() {
+    state_.arm = q_;
+    if (state_.attached()) {
+      auto& o = state_.object(*state_.attached());
+      const core::Transform pose = tipWorld() * object_in_tip_;
+      o.position = pose.translation;
+      o.yaw = std::atan2(pose.rotation(1, 0), pose.rotation(0, 0));
+    }
+  }
+  SkillResult finish(SkillResult r) {
+    r.plan_ms = plan_ms_;
+    r.duration_s = duration_s_;
+    state_.time_s += duration_s_;
+    if (report_) report_->max_tracking_error_m = max_error_;
+    if (hooks_.progress && r.ok()) hooks_.progress(1.0);
+    return r;
+  }
+  std::vector<std::string> handLinks() const {
+    std::vector<std::string> out;
+    const auto& m = setup_.model();
+    const int tip_body =
+        m.frames[static_cast<std::size_t>(m.frameIndex(setup_.chain().tipName()))].body;
+    for (const auto& name : checker_.world().linkNames())
+      if (m.frames[static_cast<std::size_t>(m.frameIndex(name))].body == tip_body)
+        out.push_back(name);
+    return out;
+  }
+  void allowHand(const std::string& entity, bool allowed) {
+    for (const auto& link : handLinks()) checker_.world().allowCollision(link, entity, allowed);
+  }
+  /// Rebuild the checker from the state (after attach / detach).
+  void rebuild() { checker_ = setup_.makeChecker(state_); }
+  void record(const PtrmPath& path) {
+    if (!report_) return;
+    report_->path = path;
+    report_->path_length_m = path.length_m;
+  }
+  void change(const std::string& key, const std::string& value) {
+    if (report_) report_->changes[key] = value;
+  }
+
+ private:
+  ManipSetup& setup_;
+  world::WorldState& state_;
+  const world::SkillHooks& hooks_;
+  SkillReport* report_;
+  ArmChecker checker_;
+  Eigen::VectorXd q_;
+  core::Transform object_in_tip_;
+  double plan_ms_ = 0, duration_s_ = 0, max_error_ = 0;
+};
+
+const char* kUpright = "upright";
+
+// Carry the held object to one of the object-pose goals and execute.
+bool carryTo(Session& s, const std::vector<core::Transform>& object_goals, SkillResult& result,
+             PtrmPath& path) {
+  std::vector<core::Transform> tips;
+  for (const auto& g : object_goals) tips.push_back(g * s.objectInTip().inverse());
+  if (!s.planTo(tips, kUpright, path, result)) return false;
+  s.record(path);
+  return s.execute(path.waypoints, path.configurations, result);
+}
+
+}  // namespace
+
+SkillResult grasp(ManipSetup& setup, world::WorldState& state, const std::string& object,
+                  const std::string& furniture, const world::SkillHooks& hooks,
+                  SkillReport* report) {
+  const auto& d = state.description();
+  if (!d.findObject(object))
+    return failure(SkillStatus::kBadInput, "unknown object '" + object + "'");
+  if (!d.findFurniture(furniture))
+    return failure(SkillStatus::kBadInput, "unknown furniture '" + furniture + "'");
+  if (state.attached())
+    return failure(SkillStatus::kBadInput, "the gripper already holds '" + *state.attached() + "'");
+  if (state.object(object).on != furniture)
+    return failure(SkillStatus::kObjectLost, "'" + object + "' is not on '" + furniture + "'");
+  Session s(setup, state, hooks, report);
+  SkillResult result;
+  const auto& o = state.object(object);
+  const auto grasps = sampleGrasps(o.position, objectHeight(d, object),
+                                   s.mapRotationWorld(kUpright), setup.params().grasps);
+  std::vector<core::Transform> approaches;
+  for (const auto& g : grasps) approaches.push_back(g.approach);
+  PtrmPath path;
+  if (!s.planTo(approaches, kUpright, path, result)) return s.finish(result);
+  s.record(path);
+  if (!s.execute(path.waypoints, path.configurations, result)) return s.finish(result);
+  const GraspPose& chosen = grasps[static_cast<std::size_t>(path.goal)];
+  // close in: the fingers go around the object (hand-object contact allowed)
+  s.allowHand(object, true);
+  if (!s.line(chosen.grasp, result)) return s.finish(result);
+  state.attach(object);
+  s.setObjectInTip(s.tipWorld().inverse() * objectPose(state.object(object)));
+  s.change(object + ".on", state.object(object).on);
+  s.rebuild();
+  // lift off the surface (contact with the furniture allowed for this move)
+  s.checker().world().allowCollision(object, furniture, true);
+  core::Transform lift = s.tipWorld();
+  lift.translation.z() += setup.params().lift_m;
+  if (!s.line(lift, result)) return s.finish(result);
+  SkillResult ok;
+  ok.status = SkillStatus::kSucceeded;
+  return s.finish(ok);
+}
+
+SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string& object,
+                 const std::string& furniture, const world::SkillHooks& hooks,
+                 SkillReport* report) {
+  const auto& d = state.description();
+  const world::Furniture* f = d.findFurniture(furniture);
+  if (!d.findObject(object))
+    return failure(SkillStatus::kBadInput, "unknown object '" + object + "'");
+  if (!f) return failure(SkillStatus::kBadInput, "unknown furniture '" + furniture + "'");
+  if (state.attached() != object)
+    return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + object + "'");
+  Session s(setup, state, hooks, report);
+  SkillResult result;
+  const double h = objectHeight(d, object);
+  PlacementProbe probe(d.findObject(object)->geometry);
+  world::CollisionParams env;
+  world::addEnvironment(probe.world(), state, env);
+  std::vector<core::Transform> above;
+  std::vector<std::pair<Eigen::Vector3d, std::string>> spots;
+  std::uint64_t seed = 11;
+  for (const auto& surface : furnitureSurfaces(*f))
+    for (const auto& p : samplePlacements(probe, surface, h, 12, seed++, 0.05, furniture)) {
+      const double yaw = state.object(object).yaw;
+      const core::Transform placed{
+          Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(), p};
+      core::Transform high = placed;
+      high.translation.z() += setup.params().lift_m;
+      above.push_back(high);
+      spots.emplace_back(p, surface.name.substr(surface.name.find('/') + 1));
+    }
+  if (above.empty())
+    return s.finish(failure(SkillStatus::kUnreachable, "no free placement on '" + furniture + "'"));
+  PtrmPath path;
+  if (!carryTo(s, above, result, path)) return s.finish(result);
+  const auto& [spot, surface_name] = spots[static_cast<std::size_t>(path.goal)];
+  // lower onto the surface (contact with the furniture allowed), let go, back off
+  s.checker().world().allowCollision(object, furniture, true);
+  core::Transform down = s.tipWorld();
+  down.translation.z() -= setup.params().lift_m;
+  if (!s.line(down, result)) return s.finish(result);
+  const core::Transform placed = s.tipWorld() * s.objectInTip();
+  // resting on the surface (the placement was lifted 2 mm to be free of it)
+  const Eigen::Vector3d rest(placed.translation.x(), placed.translation.y(), spot.z() - 0.002);
+  state.detach(rest, std::atan2(placed.rotation(1, 0), placed.rotation(0, 0)), furniture,
+               surface_name);
+  s.change(object + ".on", furniture);
+  s.rebuild();
+  s.allowHand(object, true);
+  core::Transform back = s.tipWorld();
+  back.translation -= setup.params().retreat_m * back.rotation.col(2);
+  if (!s.line(back, result)) return s.finish(result);
+  SkillResult ok;
+  ok.status = SkillStatus::kSucceeded;
+  return s.finish(ok);
+}
+
+namespace {
+
+// Tilt the held vessel about the tip's approach axis by `angle` and back.
+bool tilt(Session& s, double angle, SkillResult& result) {
+  const core::Transform start = s.tipWorld();
+  core::Transform tilted = start;
+  tilted.rotation =
+      start.rotation * Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return s.line(tilted, result) && s.line(start, result);
+}
+
+double volume(const world::WorldDescription& d, const std::string& name) {
+  const auto* o = d.findObject(name);
+  if (const auto* c = std::get_if<collision::Cylinder>(&o->geometry))
+    return std::numbers::pi * c->radius * c->radius * c->length;
+  if (const auto* b = std::get_if<collision::Box>(&o->geometry)) return b->size.prod();
+  return 1e-4;
+}
+
+}  // namespace
+
+SkillResult pour(ManipSetup& setup, world::WorldState& state, const std::string& source,
+                 const std::string& target, const world::SkillHooks& hooks, SkillReport* report) {
+  const auto& d = state.description();
+  if (!d.findObject(source) || !d.findObject(target))
+    return failure(SkillStatus::kBadInput,
+                   "unknown object '" + (d.findObject(source) ? target : source) + "'");
+  if (source == target) return failure(SkillStatus::kBadInput, "cannot pour a vessel into itself");
+  if (state.attached() != source)
+    return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + source + "'");
+  if (state.object(source).content.empty() || state.object(source).fill <= 0)
+    return failure(SkillStatus::kBadInput, "'" + source + "' is empty");
+  Session s(setup, state, hooks, report);
+  SkillResult result;
+  // the source's centre above the target, shifted so that its mouth comes over the target's
+  // centre when tilted: the tilt about the tip's z swings the vessel's top (tip x) towards tip y
+  const auto& t = state.object(target);
+  const double hs = objectHeight(d, source), ht = objectHeight(d, target);
+  const core::Transform held = objectPose(state.object(source));
+  const Eigen::Vector3d side = s.tipWorld().rotation.col(1);
+  std::vector<core::Transform> goals;
+  for (const double lift : {0.03, 0.06})
+    for (const double shift : {hs / 2, hs / 2 + 0.02})
+      goals.push_back({held.rotation,
+                       t.position + Eigen::Vector3d(0, 0, ht / 2 + hs / 2 + lift) - shift * side});
+  PtrmPath path;
+  if (!carryTo(s, goals, result, path)) return s.finish(result);
+  s.checker().world().allowCollision(source, target, true);
+  if (!tilt(s, setup.params().pour_angle, result)) return s.finish(result);
+  // the poured amount: what the target can take of what the source holds
+  auto& src = state.object(source);
+  auto& dst = state.object(target);
+  const double vs = volume(d, source), vt = volume(d, target);
+  const double amount = std::min(src.fill * vs, (1.0 - dst.fill) * vt);
+  dst.fill = std::min(1.0, dst.fill + amount / vt);
+  dst.content = src.content;
+  src.fill = std::max(0.0, src.fill - amount / vs);
+  s.change(target + ".content", dst.content);
+  s.change(target + ".fill", std::to_string(dst.fill));
+  s.change(source + ".fill", std::to_string(src.fill));
+  SkillResult ok;
+  ok.status = SkillStatus::kSucceeded;
+  return s.finish(ok);
+}
+
+SkillResult give(ManipSetup& setup, world::WorldState& state, const std::string& object,
+                 const std::string& person, const world::SkillHooks& hooks, SkillReport* report) {
+  const auto& d = state.description();
+  const world::Person* p = d.findPerson(person);
+  if (!d.findObject(object))
+    return failure(SkillStatus::kBadInput, "unknown object '" + object + "'");
+  if (!p) return failure(SkillStatus::kBadInput, "unknown person '" + person + "'");
+  if (state.attached() != object)
+    return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + object + "'");
+  Session s(setup, state, hooks, report);
+  SkillResult result;
+  const Eigen::Vector3d hand = p->toWorld(p->hand);
+  std::vector<core::Transform> goals;
+  const Eigen::Matrix3d r = objectPose(state.object(object)).rotation;
+  for (const double dz : {0.0, 0.04, -0.04})
+    for (const double dx : {0.0, -0.04}) goals.push_back({r, hand + Eigen::Vector3d(dx, 0, dz)});
+  PtrmPath path;
+  s.checker().world().allowCollision(object, person, true);  // the hand takes it
+  if (!carryTo(s, goals, result, path)) return s.finish(result);
+  const core::Transform held = s.tipWorld() * s.objectInTip();
+  state.detach(held.translation, std::atan2(held.rotation(1, 0), held.rotation(0, 0)), person);
+  s.change(object + ".on", person);
+  s.rebuild();
+  s.allowHand(object, true);
+  s.checker().world().allowCollision(object, person, true);
+  core::Transform back = s.tipWorld();
+  back.translation -= setup.params().retreat_m * back.rotation.col(2);
+  if (!s.line(back, result)) return s.finish(result);
+  SkillResult ok;
+  ok.status = SkillStatus::kSucceeded;
+  return s.finish(ok);
+}
+
+SkillResult drink(ManipSetup& setup, world::WorldState& state, const std::string& vessel,
+                  const std::string& person, const world::SkillHooks& hooks, SkillReport* report) {
+  const auto& d = state.description();
+  const world::Person* p = d.findPerson(person);
+  if (!d.findObject(vessel))
+    return failure(SkillStatus::kBadInput, "unknown object '" + vessel + "'");
+  if (!p) return failure(SkillStatus::kBadInput, "unknown person '" + person + "'");
+  if (state.attached() != vessel)
+    return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + vessel + "'");
+  if (state.object(vessel).content.empty())
+    return failure(SkillStatus::kBadInput, "'" + vessel + "' is empty");
+  Session s(setup, state, hooks, report);
+  SkillResult result;
+  // the rim at the mouth: vessel centre half its height below and a little in front
+  const double h = objectHeight(d, vessel);
+  const Eigen::Vector3d mouth = p->toWorld(p->mouth);
+  const Eigen::Vector3d forward(std::cos(p->pose.z()), std::sin(p->pose.z()), 0);
+  std::vector<core::Transform> goals;
+  const Eigen::Matrix3d r = objectPose(state.object(vessel)).rotation;
+  for (const double ahead : {0.05, 0.08})
+    for (const double dz : {0.0, 0.03})
+      goals.push_back({r, mouth + ahead * forward - Eigen::Vector3d(0, 0, h / 2 - dz)});
+  s.checker().world().allowCollision(vessel, person, true);  // the lips touch the rim
+  PtrmPath path;
+  if (!carryTo(s, goals, result, path)) return s.finish(result);
+  if (!tilt(s, setup.params().sip_angle, result)) return s.finish(result);
+  auto& v = state.object(vessel);
+  s.change(person + ".drank", v.content);
+  v.content.clear();  // the knowledge base: (assign (content ?v) undefined)
+  v.fill = 0.0;
+  s.change(vessel + ".content", "");
+  SkillResult ok;
+  ok.status = SkillStatus::kSucceeded;
+  return s.finish(ok);
+}
+
+SkillResult runAction(ManipSetup& setup, world::WorldState& state, const ManipAction& a,
+                      const world::SkillHooks& hooks, SkillReport* report) {
+  if (a.verb == "grasp") return grasp(setup, state, a.object, a.target, hooks, report);
+  if (a.verb == "drop") return drop(setup, state, a.object, a.target, hooks, report);
+  if (a.verb == "pour") return pour(setup, state, a.object, a.target, hooks, report);
+  if (a.verb == "give") return give(setup, state, a.object, a.target, hooks, report);
+  if (a.verb == "drink") return drink(setup, state, a.object, a.target, hooks, report);
+  return failure(SkillStatus::kBadInput, "unknown action '" + a.verb + "'");
+}
+
+}  // namespace mobimo::manip
+#endif

@@ -3,8 +3,10 @@
 
 #include <mobimo/core/ik.hpp>
 #include <mobimo/core/kinematics.hpp>
+#include <mobimo/core/manipulability.hpp>
 #include <mobimo/manip/arm_checker.hpp>
 #include <mobimo/manip/ptrm.hpp>
+#include <mobimo/manip/ptrm_planner.hpp>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -14,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <stdexcept>
 
@@ -122,6 +125,103 @@ void connectPtrm(PtrmMap& map, double radius) {
   }
 }
 
+void harmonizeConfigurations(PtrmMap& map, const core::Model& model, const core::Chain& chain,
+                             const collision::CollisionWorld& self_world) {
+  const std::size_t n = map.size();
+  const int dof = chain.dof();
+  if (map.offsets.size() != n + 1) throw std::invalid_argument("PTRM: connect the map first");
+  core::ChainData data(chain);
+  core::IkWorkspace ws(chain);
+  ArmChecker checker(model, chain, self_world);
+  core::ExactIkParams params;
+  params.max_restarts = 0;
+  params.position_tolerance = 1e-5;
+  params.orientation_tolerance = 1e-4;
+  // roots by decreasing manipulability: the best-conditioned posture of each component
+  std::vector<double> manipulability(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    core::chainForwardKinematics(chain, data, map.configuration(i));
+    manipulability[i] = core::yoshikawaManipulability(core::chainJacobian(chain, data));
+  }
+  std::vector<std::size_t> roots(n);
+  std::iota(roots.begin(), roots.end(), std::size_t{0});
+  std::stable_sort(roots.begin(), roots.end(), [&](std::size_t a, std::size_t b) {
+    return manipulability[a] > manipulability[b];
+  });
+  std::vector<std::uint8_t> seen(n, 0);
+  std::vector<std::size_t> queue;
+  Eigen::VectorXd q(dof);
+  for (const std::size_t root : roots) {
+    if (seen[root]) continue;
+    seen[root] = 1;
+    queue.assign(1, root);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::size_t u = queue[head];
+      const Eigen::VectorXd qu = map.configuration(u);
+      for (std::uint32_t e = map.offsets[u]; e < map.offsets[u + 1]; ++e) {
+        const std::size_t v = map.targets[e];
+        if (seen[v]) continue;
+        seen[v] = 1;
+        queue.push_back(v);
+        q = qu;
+        if (core::solveExact(chain, data, ws, core::IkTask::pose(map.pose(v)), q, params)
+                .converged() &&
+            checker.isValid(q))
+          std::copy(q.data(), q.data() + dof,
+                    map.configurations.begin() + static_cast<std::ptrdiff_t>(v * dof));
+      }
+    }
+  }
+  map.consistent_configurations = true;
+}
+
+void pruneEdges(PtrmMap& map, const core::Model& model, const core::Chain& chain,
+                const collision::CollisionWorld& self_world) {
+  const std::size_t n = map.size();
+  std::vector<std::uint8_t> keep(map.targets.size(), 0);
+  struct Local {
+    Local(const core::Model& m, const core::Chain& c, const collision::CollisionWorld& w)
+        : checker(m, c, w), stepper(c) {}
+    ArmChecker checker;
+    LineStepper stepper;
+  };
+  tbb::enumerable_thread_specific<std::unique_ptr<Local>> locals;
+  const LineStepParams params;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      auto& local = locals.local();
+                      if (!local) local = std::make_unique<Local>(model, chain, self_world);
+                      for (std::size_t u = range.begin(); u != range.end(); ++u)
+                        for (std::uint32_t e = map.offsets[u]; e < map.offsets[u + 1]; ++e) {
+                          const std::uint32_t v = map.targets[e];
+                          if (v < u) continue;
+                          Eigen::VectorXd q = map.configuration(u);
+                          const Eigen::VectorXd qv = map.configuration(v);
+                          keep[e] = stepLine(local->checker, local->stepper, q, map.pose(v), params,
+                                             nullptr, &qv) == LineFailure::None;
+                        }
+                    });
+  // the verdict of u -> v (u < v) holds for both directions
+  for (std::size_t u = 0; u < n; ++u)
+    for (std::uint32_t e = map.offsets[u]; e < map.offsets[u + 1]; ++e) {
+      const std::uint32_t v = map.targets[e];
+      if (v >= u) continue;
+      const auto begin = map.targets.begin() + map.offsets[v];
+      const auto end = map.targets.begin() + map.offsets[v + 1];
+      keep[e] = keep[static_cast<std::size_t>(
+          std::lower_bound(begin, end, static_cast<std::uint32_t>(u)) - map.targets.begin())];
+    }
+  std::vector<std::uint32_t> offsets(n + 1, 0), targets;
+  for (std::size_t u = 0; u < n; ++u) {
+    for (std::uint32_t e = map.offsets[u]; e < map.offsets[u + 1]; ++e)
+      if (keep[e]) targets.push_back(map.targets[e]);
+    offsets[u + 1] = static_cast<std::uint32_t>(targets.size());
+  }
+  map.offsets = std::move(offsets);
+  map.targets = std::move(targets);
+  map.pruned_edges = true;
+}
+
 PtrmMap buildPtrm(const core::Model& model, const core::Chain& chain,
                   const collision::CollisionWorld& self_world, const PtrmBuildOptions& options) {
   if (options.nodes < 1) throw std::invalid_argument("PTRM: nodes must be >= 1");
@@ -204,6 +304,9 @@ PtrmMap buildPtrm(const core::Model& model, const core::Chain& chain,
   }
   map.candidates = drawn;
   arena.execute([&] { connectPtrm(map, options.edge_radius); });
+  if (options.consistent_configurations) harmonizeConfigurations(map, model, chain, self_world);
+  if (options.consistent_configurations && options.prune_edges)
+    arena.execute([&] { pruneEdges(map, model, chain, self_world); });
   map.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return map;
 }

@@ -61,6 +61,9 @@ PtrmBenchResult benchPtrm(const PtrmMap& map, ArmChecker& checker, PlacementProb
       query.ptrm_ms = path.plan_ms;
       query.ptrm_length_m = path.length_m;
       query.ptrm_edges_checked = path.edges_checked;
+      query.ptrm_reason = path.reason + " (unreachable " + std::to_string(path.edge_failures[1]) +
+                          ", joint jumps " + std::to_string(path.edge_failures[2]) +
+                          ", collisions " + std::to_string(path.edge_failures[3]) + ")";
       ptrm_ms.push_back(path.plan_ms);
       if (options.ompl) {
         OmplArmOptions o = options.ompl_options;

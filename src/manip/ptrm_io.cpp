@@ -207,6 +207,8 @@ void savePtrm(const PtrmMap& map, const std::string& path) {
   w.numbers("hull_radius", {map.hull_radius});
   w.numbers("min_height", {map.min_height});
   w.integer("candidates", static_cast<std::uint64_t>(map.candidates));
+  w.integer("consistent_configurations", map.consistent_configurations ? 1 : 0);
+  w.integer("pruned_edges", map.pruned_edges ? 1 : 0);
   w.numbers("build_s", {map.build_s}, false);
   std::vector<double> positions;
   positions.reserve(map.size() * 3);
@@ -241,6 +243,8 @@ PtrmMap loadPtrm(const std::string& path) {
   map.hull_radius = r.numbers("hull_radius", 1)[0];
   map.min_height = r.numbers("min_height", 1)[0];
   map.candidates = static_cast<std::int64_t>(r.integer("candidates"));
+  map.consistent_configurations = r.integer("consistent_configurations") != 0;
+  map.pruned_edges = r.integer("pruned_edges") != 0;
   map.build_s = r.numbers("build_s", 1, false)[0];
   const auto positions = r.dataset<double>("positions", 3);
   map.configurations =

@@ -41,14 +41,18 @@ const char* toString(PtrmStatus status) {
 
 LineFailure stepLine(ArmChecker& checker, LineStepper& stepper, Eigen::VectorXd& q,
                      const core::Transform& to, const LineStepParams& params,
-                     std::vector<Eigen::VectorXd>* out) {
+                     std::vector<Eigen::VectorXd>* out, const Eigen::VectorXd* to_config) {
   const core::Chain& chain = checker.chain();
   const core::Transform from = core::chainForwardKinematics(chain, stepper.data, q);
   const Eigen::Vector3d delta = to.translation - from.translation;
   const Eigen::Quaterniond qa(from.rotation), qb(to.rotation);
   const double angle = qa.angularDistance(qb);
-  const int steps = std::max({1, static_cast<int>(std::ceil(delta.norm() / params.linear_step)),
-                              static_cast<int>(std::ceil(angle / params.angular_step))});
+  int steps = std::max({1, static_cast<int>(std::ceil(delta.norm() / params.linear_step)),
+                        static_cast<int>(std::ceil(angle / params.angular_step))});
+  const Eigen::VectorXd q0 = q;
+  if (to_config)  // joint seeds at most half the jump limit apart
+    steps = std::max(steps, static_cast<int>(std::ceil((*to_config - q0).cwiseAbs().maxCoeff() /
+                                                       (0.5 * params.max_joint_step))));
   core::ExactIkParams ik;
   ik.max_restarts = 0;
   ik.max_iterations = params.ik_iterations;
@@ -58,7 +62,10 @@ LineFailure stepLine(ArmChecker& checker, LineStepper& stepper, Eigen::VectorXd&
   for (int k = 1; k <= steps; ++k) {
     const double s = static_cast<double>(k) / steps;
     const core::Transform target{qa.slerp(s, qb).toRotationMatrix(), from.translation + s * delta};
-    candidate = q;
+    if (to_config)
+      candidate = q0 + s * (*to_config - q0);
+    else
+      candidate = q;
     if (!core::solveExact(chain, stepper.data, stepper.ik, core::IkTask::pose(target), candidate,
                           ik)
              .converged())
@@ -84,6 +91,7 @@ struct PtrmPlanner::Search {
     edge_invalid.assign(m.targets.size(), 0);
     goal_link.assign(m.size(), -1.0);
     goal_link_invalid.assign(m.size(), 0);
+    node_status.assign(m.size(), 0);
   }
   const PtrmMap& map;
   detail::PositionIndex index;
@@ -99,6 +107,22 @@ struct PtrmPlanner::Search {
   std::vector<int> goal_linked;   ///< nodes with a goal link (to reset)
   std::vector<std::uint8_t> goal_link_invalid, edge_invalid;
   std::vector<std::size_t> invalid_edges;  ///< CSR entries set in edge_invalid (to reset)
+  /// Per query: 0 unknown, 1 the node's configuration is valid here, 2 it is not (skipped).
+  std::vector<std::uint8_t> node_status;
+  std::vector<int> checked_nodes;  ///< nodes with a status (to reset)
+  void resetNodes() {
+    for (const int v : checked_nodes) node_status[static_cast<std::size_t>(v)] = 0;
+    checked_nodes.clear();
+  }
+  /// Is node v's configuration valid in the checker's world (cached for the query)?
+  bool nodeValid(int v, ArmChecker& checker) {
+    auto& status = node_status[static_cast<std::size_t>(v)];
+    if (status == 0) {
+      status = checker.isValid(map.configuration(static_cast<std::size_t>(v))) ? 1 : 2;
+      checked_nodes.push_back(v);
+    }
+    return status == 1;
+  }
   // A*
   std::vector<double> g;
   std::vector<int> parent;
@@ -137,37 +161,53 @@ struct PtrmPlanner::Search {
       }
     }
   }
-  void resetGoal() {
+  /// Forget the goal's links; `keep_edges`: node and start edge verdicts stay (they do not
+  /// depend on the path when the arm arrives at nodes in their configurations).
+  void resetGoal(bool keep_edges = false) {
     for (const int v : goal_linked) {
       goal_link[static_cast<std::size_t>(v)] = -1.0;
       goal_link_invalid[static_cast<std::size_t>(v)] = 0;
     }
     goal_linked.clear();
+    if (keep_edges) return;
     for (const std::size_t e : invalid_edges) edge_invalid[e] = 0;
     invalid_edges.clear();
     std::fill(start_link_invalid.begin(), start_link_invalid.end(), 0);
   }
-  void linkGoal(const core::Transform& pose, int k, double radius) {
+  /// The configuration to arrive in at graph node v (nullptr: the goal, or not used).
+  const Eigen::VectorXd* arrival(int v, bool use, Eigen::VectorXd& buffer) const {
+    if (!use || v >= static_cast<int>(map.size())) return nullptr;
+    buffer = map.configuration(static_cast<std::size_t>(v));
+    return &buffer;
+  }
+  /// The k nearest nodes of p within radius that pass `usable`, nearest first.
+  template <class Usable>
+  void nearestUsable(const Eigen::Vector3d& p, int k, double radius, Usable&& usable,
+                     std::vector<std::pair<int, double>>& out) const {
+    out.clear();
+    const std::size_t pool = static_cast<std::size_t>(8 * k);
+    std::vector<std::uint32_t> ids(pool);
+    std::vector<double> d2(pool);
+    const std::size_t found = index.nearest(p, pool, ids.data(), d2.data());
+    for (std::size_t i = 0; i < found && static_cast<int>(out.size()) < k; ++i)
+      if (d2[i] <= radius * radius && usable(static_cast<int>(ids[i])))
+        out.emplace_back(static_cast<int>(ids[i]), std::sqrt(d2[i]));
+  }
+  template <class Usable>
+  void linkGoal(const core::Transform& pose, int k, double radius, Usable&& usable) {
     goal_pose = pose;
     goal_position = pose.translation;
-    std::vector<std::uint32_t> ids(static_cast<std::size_t>(k));
-    std::vector<double> d2(static_cast<std::size_t>(k));
-    const std::size_t found = index.nearest(goal_position, ids.size(), ids.data(), d2.data());
-    for (std::size_t i = 0; i < found; ++i)
-      if (d2[i] <= radius * radius) {
-        goal_link[ids[i]] = std::sqrt(d2[i]);
-        goal_linked.push_back(static_cast<int>(ids[i]));
-      }
+    std::vector<std::pair<int, double>> links;
+    nearestUsable(goal_position, k, radius, usable, links);
+    for (const auto& [v, d] : links) {
+      goal_link[static_cast<std::size_t>(v)] = d;
+      goal_linked.push_back(v);
+    }
   }
-  void linkStart(const Eigen::Vector3d& p, int k, double radius) {
+  template <class Usable>
+  void linkStart(const Eigen::Vector3d& p, int k, double radius, Usable&& usable) {
     start_position = p;
-    start_links.clear();
-    std::vector<std::uint32_t> ids(static_cast<std::size_t>(k));
-    std::vector<double> d2(static_cast<std::size_t>(k));
-    const std::size_t found = index.nearest(p, ids.size(), ids.data(), d2.data());
-    for (std::size_t i = 0; i < found; ++i)
-      if (d2[i] <= radius * radius)
-        start_links.emplace_back(static_cast<int>(ids[i]), std::sqrt(d2[i]));
+    nearestUsable(p, k, radius, usable, start_links);
     start_link_invalid.assign(start_links.size(), 0);
   }
 
@@ -176,7 +216,9 @@ struct PtrmPlanner::Search {
   void forEachEdge(int u, F&& f) const {
     if (u == start()) {
       for (std::size_t i = 0; i < start_links.size(); ++i)
-        if (!start_link_invalid[i]) f(start_links[i].first, start_links[i].second);
+        if (!start_link_invalid[i] &&
+            node_status[static_cast<std::size_t>(start_links[i].first)] != 2)
+          f(start_links[i].first, start_links[i].second);
       return;
     }
     const auto uu = static_cast<std::size_t>(u);
@@ -184,6 +226,7 @@ struct PtrmPlanner::Search {
     for (std::uint32_t e = map.offsets[uu]; e < map.offsets[uu + 1]; ++e) {
       if (edge_invalid[e]) continue;
       const std::uint32_t v = map.targets[e];
+      if (node_status[v] == 2) continue;
       f(static_cast<int>(v), (map.positions[v] - pu).norm());
     }
     if (goal_link[uu] >= 0 && !goal_link_invalid[uu]) f(goal(), goal_link[uu]);
@@ -298,9 +341,17 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
   const double radius =
       options.connect_radius > 0 ? options.connect_radius : 2.0 * map_.edge_radius;
   const int k = std::max(1, options.connect_k);
-  s.linkStart(start_pose.translation, k, radius);
+  // with node configurations, links go to nodes whose configuration is valid here (the arm
+  // arrives at a node in its configuration); else to any node (their verdict is per path)
+  s.resetNodes();
+  const auto usable = [&](int v) {
+    return !options.node_configurations || s.nodeValid(v, checker);
+  };
+  s.linkStart(start_pose.translation, k, radius, usable);
   std::vector<Eigen::VectorXd> configs;
+  Eigen::VectorXd arrival_buffer(map_.dof());
   std::string last_failure = "no road-map path";
+  bool first_goal = true;
 
   // Step along `path` (graph ids) from q_start; on success fill result. Returns the index of
   // the first failing edge (its tail) or -1. `from_edge` / `q_from` resume a checked prefix.
@@ -312,6 +363,7 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
           stepLine(checker, stepper, q, s.pose(path[e + 1]), options.step, &configs);
       if (f != LineFailure::None) {
         last_failure = std::string("edge ") + toString(f);
+        ++result.edge_failures[static_cast<std::size_t>(f)];
         return static_cast<int>(e);
       }
       config_marks.push_back(configs.size());
@@ -336,8 +388,10 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
         return finish(result);
       }
     }
-    s.resetGoal();
-    s.linkGoal(goal, k, radius);
+    // the start edges were reset with linkStart; node edges stay known across goals
+    s.resetGoal(options.node_configurations && !first_goal);
+    first_goal = false;
+    s.linkGoal(goal, k, radius, usable);
     std::vector<int> path;
     bool solved = false;
     if (options.search == PtrmSearch::Lazy) {
@@ -365,13 +419,24 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
           configs.resize(marks.back());
         }
         bool failed = false;
+        if (options.node_configurations) {
+          // with node configurations an invalid node blocks every edge into it: drop it
+          for (std::size_t i = 1; i + 1 < path.size(); ++i)
+            if (!s.nodeValid(path[i], checker)) failed = true;
+          if (failed) {
+            configs.resize(marks.back());
+            continue;
+          }
+        }
         for (std::size_t e = common - 1; e + 1 < path.size(); ++e) {
           ++result.edges_checked;
           Eigen::VectorXd q = node_configs.back();
           const LineFailure f =
-              stepLine(checker, stepper, q, s.pose(path[e + 1]), options.step, &configs);
+              stepLine(checker, stepper, q, s.pose(path[e + 1]), options.step, &configs,
+                       s.arrival(path[e + 1], options.node_configurations, arrival_buffer));
           if (f != LineFailure::None) {
             last_failure = std::string("edge ") + toString(f);
+            ++result.edge_failures[static_cast<std::size_t>(f)];
             s.invalidate(path[e], path[e + 1]);
             configs.resize(marks.back());
             failed = true;
@@ -411,9 +476,11 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
           ++checks;
           ++result.edges_checked;
           Eigen::VectorXd q = qu;
-          const LineFailure f = stepLine(checker, stepper, q, s.pose(v), options.step, nullptr);
+          const LineFailure f = stepLine(checker, stepper, q, s.pose(v), options.step, nullptr,
+                                         s.arrival(v, options.node_configurations, arrival_buffer));
           if (f != LineFailure::None) {
             last_failure = std::string("edge ") + toString(f);
+            ++result.edge_failures[static_cast<std::size_t>(f)];
             return;
           }
           s.g[static_cast<std::size_t>(v)] = gu + cost;

@@ -59,61 +59,64 @@ ExecutionResult executePath(ArmChecker& checker, const std::vector<core::Transfo
   const core::Chain& chain = checker.chain();
   const int n = chain.dof();
   core::ChainData data(chain);
-  const double ratio = params.max_speed / params.max_angular_speed;  // m per rad
-  // cumulative path parameter of the waypoints and of the planner's configurations
-  std::vector<double> s_way(waypoints.size(), 0.0);
-  for (std::size_t i = 1; i < waypoints.size(); ++i)
-    s_way[i] = s_way[i - 1] + segmentLength(waypoints[i - 1], waypoints[i], ratio);
-  const double total = waypoints.empty() ? 0.0 : s_way.back();
-  std::vector<double> s_plan(plan.size(), 0.0);
-  {
-    core::Transform previous;
-    for (std::size_t i = 0; i < plan.size(); ++i) {
-      const core::Transform pose = core::chainForwardKinematics(chain, data, plan[i]);
-      if (i > 0) s_plan[i] = s_plan[i - 1] + segmentLength(previous, pose, ratio);
-      previous = pose;
-    }
-    const double plan_total = s_plan.empty() ? 0.0 : s_plan.back();
-    if (plan_total > 0)
-      for (double& s : s_plan) s *= total / plan_total;
-  }
-  const auto desired = [&](double s, core::Transform& pose, std::size_t& segment) {
-    segment = 0;
-    while (segment + 2 < waypoints.size() && s > s_way[segment + 1]) ++segment;
-    if (waypoints.size() == 1) {
-      pose = waypoints[0];
-      return;
-    }
-    const double len = s_way[segment + 1] - s_way[segment];
-    const double f = len > 0 ? std::clamp((s - s_way[segment]) / len, 0.0, 1.0) : 1.0;
-    const core::Transform& a = waypoints[segment];
-    const core::Transform& b = waypoints[segment + 1];
-    pose.translation = a.translation + f * (b.translation - a.translation);
-    pose.rotation =
-        Eigen::Quaterniond(a.rotation).slerp(f, Eigen::Quaterniond(b.rotation)).toRotationMatrix();
-  };
-  Eigen::VectorXd q_ref(n), qdot(n), q_next(n), vlim(n);
+  Eigen::VectorXd vlim(n);
   for (int i = 0; i < n; ++i) {
     const double v =
         checker.model().velocity_limits[chain.variables()[static_cast<std::size_t>(i)]];
     vlim[i] = v > 0 ? v : 1.0;
   }
-  const auto reference = [&](double s) {
-    if (plan.empty()) return false;
-    const auto it = std::upper_bound(s_plan.begin(), s_plan.end(), s);
-    if (it == s_plan.begin()) {
-      q_ref = plan.front();
-    } else if (it == s_plan.end()) {
-      q_ref = plan.back();
-    } else {
-      const auto i = static_cast<std::size_t>(it - s_plan.begin());
-      const double len = s_plan[i] - s_plan[i - 1];
-      const double f = len > 0 ? (s - s_plan[i - 1]) / len : 1.0;
-      q_ref = plan[i - 1] + f * (plan[i] - plan[i - 1]);
+  // samples of the path: the planner's configurations with their tip poses when given (so that
+  // the task-space target and the null-space reference move together), else the waypoints
+  std::vector<core::Transform> poses;
+  if (!plan.empty()) {
+    for (const auto& qp : plan) poses.push_back(core::chainForwardKinematics(chain, data, qp));
+  } else {
+    poses = waypoints;
+  }
+  if (poses.empty()) return result;
+  // path parameter [m]: the tip distance, rotations at the angular speed limit, joint motion at
+  // the joint speed limits (all scaled to max_speed)
+  const double ratio = params.max_speed / params.max_angular_speed;
+  std::vector<double> s_at(poses.size(), 0.0);
+  for (std::size_t i = 1; i < poses.size(); ++i) {
+    double length = segmentLength(poses[i - 1], poses[i], ratio);
+    if (!plan.empty())
+      length =
+          std::max(length, ((plan[i] - plan[i - 1]).cwiseAbs().array() / vlim.array()).maxCoeff() *
+                               params.max_speed);
+    s_at[i] = s_at[i - 1] + length;
+  }
+  const double total = s_at.back();
+  Eigen::VectorXd q_ref(n), q_rate = Eigen::VectorXd::Zero(n), qdot(n), q_next(n), z(n), ff(n);
+  Eigen::VectorXi held(n);
+  core::Matrix6Xd J(6, n), Jh(6, n);
+  // pose, reference configuration and feed-forward direction at path parameter s
+  const auto sample = [&](double s, core::Transform& pose, core::Vector6d& direction) {
+    std::size_t i = 0;
+    while (i + 2 < poses.size() && s > s_at[i + 1]) ++i;
+    direction.setZero();
+    if (poses.size() == 1) {
+      pose = poses[0];
+      if (!plan.empty()) q_ref = plan[0];
+      return;
     }
-    return true;
+    const double len = s_at[i + 1] - s_at[i];
+    const double f = len > 0 ? std::clamp((s - s_at[i]) / len, 0.0, 1.0) : 1.0;
+    const core::Transform& a = poses[i];
+    const core::Transform& b = poses[i + 1];
+    pose.translation = a.translation + f * (b.translation - a.translation);
+    pose.rotation =
+        Eigen::Quaterniond(a.rotation).slerp(f, Eigen::Quaterniond(b.rotation)).toRotationMatrix();
+    if (!plan.empty()) {
+      q_ref = plan[i] + f * (plan[i + 1] - plan[i]);
+      q_rate = len > 0 ? Eigen::VectorXd((plan[i + 1] - plan[i]) / len) : Eigen::VectorXd::Zero(n);
+    }
+    if (len > 0) {
+      direction.head<3>() = (b.translation - a.translation) / len;
+      const Eigen::AngleAxisd turn(a.rotation.transpose() * b.rotation);
+      direction.tail<3>() = a.rotation * turn.axis() * (turn.angle() / len);
+    }
   };
-  if (waypoints.empty()) return result;
   const Profile profile(total, params.max_speed, params.max_acceleration);
   const double dt = 1.0 / params.rate_hz;
   core::Vector6d gain;
@@ -127,20 +130,8 @@ ExecutionResult executePath(ArmChecker& checker, const std::vector<core::Transfo
     }
     const auto [s, speed] = profile.at(t);
     core::Transform target;
-    std::size_t segment = 0;
-    desired(s, target, segment);
-    // feed-forward twist along the current segment
-    core::Vector6d twist = core::Vector6d::Zero();
-    if (waypoints.size() > 1) {
-      const core::Transform& a = waypoints[segment];
-      const core::Transform& b = waypoints[segment + 1];
-      const double len = s_way[segment + 1] - s_way[segment];
-      if (len > 0) {
-        twist.head<3>() = (b.translation - a.translation) / len * speed;
-        const Eigen::AngleAxisd turn(a.rotation.transpose() * b.rotation);
-        twist.tail<3>() = a.rotation * turn.axis() * (turn.angle() / len * speed);
-      }
-    }
+    core::Vector6d direction;
+    sample(s, target, direction);
     const core::Transform& tip = core::chainForwardKinematics(chain, data, q);
     const core::Vector6d error = core::poseError(target, tip);
     result.max_tracking_error_m = std::max(result.max_tracking_error_m, error.head<3>().norm());
@@ -154,16 +145,35 @@ ExecutionResult executePath(ArmChecker& checker, const std::vector<core::Transfo
         break;
       }
     }
-    const core::Matrix6Xd& J = core::chainJacobian(chain, data);
-    const core::Vector6d command = twist + gain.cwiseProduct(error);
-    core::Matrix6d system = J * J.transpose();
-    system.diagonal().array() += params.damping * params.damping;
-    const Eigen::LDLT<core::Matrix6d> ldlt(system);
-    qdot = J.transpose() * ldlt.solve(command);
-    if (reference(s)) {
-      // null-space motion towards the planned configuration: z - J+ (J z)
-      const Eigen::VectorXd z = params.nullspace_gain * (q_ref - q);
-      qdot += z - J.transpose() * ldlt.solve(J * z);
+    J = core::chainJacobian(chain, data);
+    // joint feed-forward along the planned configurations (zero without a plan); the task-space
+    // command corrects what it leaves: xdot_d + K e - J qdot_ff
+    ff = plan.empty() ? Eigen::VectorXd::Zero(n) : Eigen::VectorXd(q_rate * speed);
+    const core::Vector6d command = direction * speed + gain.cwiseProduct(error) - J * ff;
+    // active set (as the planner's IK): a joint at a limit that would move outwards is held and
+    // the others take over its share; two passes settle it in practice
+    held.setZero();
+    for (int pass = 0; pass < 3; ++pass) {
+      Jh = J;
+      for (int i = 0; i < n; ++i)
+        if (held[i]) Jh.col(i).setZero();
+      core::Matrix6d system = Jh * Jh.transpose();
+      system.diagonal().array() += params.damping * params.damping;
+      const Eigen::LDLT<core::Matrix6d> ldlt(system);
+      qdot = ff + Jh.transpose() * ldlt.solve(command);
+      if (!plan.empty()) {
+        // null-space motion towards the planned configuration: z - J+ (J z)
+        z = params.nullspace_gain * (q_ref - q);
+        for (int i = 0; i < n; ++i)
+          if (held[i]) z[i] = 0;
+        qdot += z - Jh.transpose() * ldlt.solve(Jh * z);
+      }
+      bool changed = false;
+      for (int i = 0; i < n; ++i)
+        if (!held[i] && ((q[i] <= chain.lowerLimits()[i] + 1e-9 && qdot[i] < 0) ||
+                         (q[i] >= chain.upperLimits()[i] - 1e-9 && qdot[i] > 0)))
+          held[i] = 1, changed = true;
+      if (!changed) break;
     }
     const double over = (qdot.cwiseAbs().array() / vlim.array()).maxCoeff();
     if (over > 1) qdot /= over;

@@ -32,7 +32,7 @@ Robot& robot() {
   return r;
 }
 
-manip::PtrmBuildOptions smallOptions(int nodes = 300) {
+manip::PtrmBuildOptions smallOptions(int nodes = 500) {
   manip::PtrmBuildOptions o;
   o.orientation = manip::presetOrientation(robot().model, robot().chain, "upright", "base_link");
   o.nodes = nodes;
@@ -47,6 +47,26 @@ const manip::PtrmMap& smallMap() {
   return map;
 }
 
+// the same nodes, every pair within the radius joined (no edge pruning)
+const manip::PtrmMap& unprunedMap() {
+  static const manip::PtrmMap map = [] {
+    auto o = smallOptions();
+    o.prune_edges = false;
+    return manip::buildPtrm(robot().model, robot().chain, robot().world, o);
+  }();
+  return map;
+}
+
+// denser, for the improved query around an obstacle (pruning thins a sparse map's long edges)
+const manip::PtrmMap& denseMap() {
+  static const manip::PtrmMap map = [] {
+    auto o = smallOptions(1200);
+    o.edge_radius = 0.15;
+    return manip::buildPtrm(robot().model, robot().chain, robot().world, o);
+  }();
+  return map;
+}
+
 std::string tempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
           (name + "_" + std::to_string(::getpid()) + ".h5"))
@@ -58,7 +78,7 @@ std::string tempPath(const std::string& name) {
 TEST(Ptrm, NodesAreReachedByTheirConfigurationWithTheMapOrientation) {
   const auto& map = smallMap();
   const auto& model = robot().model;
-  ASSERT_EQ(map.size(), 300u);
+  ASSERT_EQ(map.size(), 500u);
   // upright: tip z along base x (forward), tip x up, seen in the world at the neutral base
   core::Data data(model);
   collision::CollisionWorld world = robot().world;
@@ -82,7 +102,7 @@ TEST(Ptrm, NodesAreReachedByTheirConfigurationWithTheMapOrientation) {
 }
 
 TEST(Ptrm, EdgesAreExactlyThePairsWithinTheRadius) {
-  const auto& map = smallMap();
+  const auto& map = unprunedMap();
   std::size_t pairs = 0;
   for (std::size_t i = 0; i < map.size(); ++i) {
     std::vector<std::uint32_t> expected;
@@ -96,6 +116,38 @@ TEST(Ptrm, EdgesAreExactlyThePairsWithinTheRadius) {
   }
   EXPECT_EQ(map.edgeCount() * 2, pairs);
   EXPECT_GT(map.edgeCount(), map.size());
+}
+
+TEST(Ptrm, PrunedEdgesAreTheStepsThatPassWithoutTheWorld) {
+  const auto& pruned = smallMap();
+  const auto& all = unprunedMap();
+  ASSERT_EQ(pruned.positions, all.positions);
+  EXPECT_LT(pruned.edgeCount(), all.edgeCount());
+  EXPECT_GT(pruned.edgeCount(), all.edgeCount() / 2);
+  const auto& model = robot().model;
+  manip::ArmChecker checker(model, robot().chain, robot().world);
+  manip::LineStepper stepper(robot().chain);
+  int kept_checked = 0;
+  for (std::size_t u = 0; u < pruned.size(); u += 7)
+    for (std::uint32_t e = pruned.offsets[u]; e < pruned.offsets[u + 1]; ++e) {
+      const std::uint32_t v = pruned.targets[e];
+      if (v < u) continue;
+      // a kept edge: its IK steps, re-checked densely by the plan module's validator
+      Eigen::VectorXd q = pruned.configuration(u);
+      const Eigen::VectorXd qv = pruned.configuration(v);
+      std::vector<Eigen::VectorXd> steps{q};
+      ASSERT_EQ(manip::stepLine(checker, stepper, q, pruned.pose(v), {}, &steps, &qv),
+                manip::LineFailure::None);
+      std::vector<Eigen::VectorXd> full;
+      for (const auto& s : steps) full.push_back(checker.fullConfiguration(s));
+      plan::PathValidationOptions dense;
+      dense.resolution = 0.005;
+      ASSERT_TRUE(
+          plan::validatePath(model, checker.world(), "tcp", std::nullopt, full, dense).valid);
+      EXPECT_LT((q - qv).cwiseAbs().maxCoeff(), 1e-9);  // arrives in the node's configuration
+      ++kept_checked;
+    }
+  EXPECT_GT(kept_checked, 50);
 }
 
 TEST(Ptrm, BuildDoesNotDependOnTheThreadCount) {
@@ -153,7 +205,7 @@ TEST(PtrmIo, RoundTripAndCorruptFiles) {
 }
 
 TEST(PtrmPlanner, AStarCostEqualsBruteForceDijkstra) {
-  const auto& map = smallMap();
+  const auto& map = unprunedMap();  // its edges are exactly the pairs within the radius
   manip::PtrmPlanner planner(map);
   const std::size_t n = map.size();
   const auto cost = [&](const std::vector<int>& path) {
@@ -164,7 +216,7 @@ TEST(PtrmPlanner, AStarCostEqualsBruteForceDijkstra) {
                .norm();
     return c;
   };
-  for (int source : {0, 17, 123}) {
+  for (int source : {0, 17, 123, 402}) {
     // O(n^2) Dijkstra over the brute-force neighbour relation (no heap, no k-d tree, no CSR)
     std::vector<double> dist(n, std::numeric_limits<double>::infinity());
     std::vector<bool> done(n, false);
@@ -180,7 +232,7 @@ TEST(PtrmPlanner, AStarCostEqualsBruteForceDijkstra) {
         if (v != u && d < map.edge_radius) dist[v] = std::min(dist[v], dist[u] + d);
       }
     }
-    for (int target : {5, 42, 77, 250, 299}) {
+    for (int target : {5, 42, 77, 250, 299, 499}) {
       const auto path = planner.shortestPath(source, target);
       if (!std::isfinite(dist[static_cast<std::size_t>(target)])) {
         EXPECT_TRUE(path.empty());
@@ -196,21 +248,19 @@ TEST(PtrmPlanner, AStarCostEqualsBruteForceDijkstra) {
 
 namespace {
 
-// The robot at the origin with a wall in front of the arm; start and goal on either side.
+// The robot at the origin with a block in front of the arm; start and goal on either side.
 struct WallQuery {
   collision::CollisionWorld world = robot().world;
   manip::ArmChecker checker{robot().model, robot().chain, world};
   Eigen::VectorXd q_start;
   core::Transform goal;
   WallQuery() {
-    // wall: a slab at base x = 0.95 .. 1.0, y from -0.2 to 0.4 (the arm is at y = 0.18), low
-    // enough that the arm can pass above it
-    const core::Transform wall{Eigen::Matrix3d::Identity(), {0.975, 0.1, 0.55}};
-    checker.world().addObject("wall", collision::Box{{0.05, 0.6, 1.1}}, wall);
+    // block: 30 x 8 x 30 cm around (0.9, 0.18, 0.9), between the left and the right side
+    const core::Transform wall{Eigen::Matrix3d::Identity(), {0.9, 0.18, 0.9}};
+    checker.world().addObject("wall", collision::Box{{0.3, 0.08, 0.3}}, wall);
   }
   // node whose pose is closest to p (root frame) and whose configuration is valid
-  int validNodeNear(const Eigen::Vector3d& p_root) {
-    const auto& map = smallMap();
+  int validNodeNear(const Eigen::Vector3d& p_root, const manip::PtrmMap& map = smallMap()) {
     int best = -1;
     double best_d = 1e9;
     for (std::size_t i = 0; i < map.size(); ++i) {
@@ -256,17 +306,27 @@ void expectValidPath(const manip::PtrmPath& path, manip::ArmChecker& checker,
 
 TEST(PtrmPlanner, GoesAroundAWallThatBlocksTheStraightLine) {
   WallQuery query;
-  const int start = query.validNodeNear(query.toRoot({0.8, 0.18, 0.9}));
-  const int goal = query.validNodeNear(query.toRoot({1.2, 0.18, 0.8}));
-  ASSERT_GE(start, 0);
-  ASSERT_GE(goal, 0);
-  const auto& map = smallMap();
-  const Eigen::VectorXd q_start = map.configuration(static_cast<std::size_t>(start));
-  const core::Transform goal_pose = map.pose(static_cast<std::size_t>(goal));
-  manip::PtrmPlanner planner(map);
-  for (const auto search : {manip::PtrmSearch::Lazy, manip::PtrmSearch::Eager}) {
+  // faithful (any map, path-dependent edge steps) on the unpruned map, lazy and eager; the
+  // improved defaults on the pruned map
+  struct Variant {
+    const manip::PtrmMap* map;
+    manip::PtrmSearch search;
+    bool node_configurations;
+  };
+  for (const Variant& variant : {Variant{&unprunedMap(), manip::PtrmSearch::Lazy, false},
+                                 Variant{&unprunedMap(), manip::PtrmSearch::Eager, false},
+                                 Variant{&denseMap(), manip::PtrmSearch::Lazy, true}}) {
+    const auto& map = *variant.map;
+    const int start = query.validNodeNear(query.toRoot({0.9, -0.05, 0.9}), map);
+    const int goal = query.validNodeNear(query.toRoot({0.9, 0.41, 0.9}), map);
+    ASSERT_GE(start, 0);
+    ASSERT_GE(goal, 0);
+    const Eigen::VectorXd q_start = map.configuration(static_cast<std::size_t>(start));
+    const core::Transform goal_pose = map.pose(static_cast<std::size_t>(goal));
+    manip::PtrmPlanner planner(map);
     manip::PtrmQueryOptions options;
-    options.search = search;
+    options.search = variant.search;
+    options.node_configurations = variant.node_configurations;
     const manip::PtrmPath path = planner.plan(query.checker, q_start, {goal_pose}, options);
     expectValidPath(path, query.checker, goal_pose);
     EXPECT_FALSE(path.straight_line);
@@ -277,7 +337,7 @@ TEST(PtrmPlanner, GoesAroundAWallThatBlocksTheStraightLine) {
 TEST(PtrmPlanner, StraightLineWhenFreeAndNoPathIntoTheWall) {
   WallQuery query;
   const auto& map = smallMap();
-  const int start = query.validNodeNear(query.toRoot({0.75, 0.1, 0.9}));
+  const int start = query.validNodeNear(query.toRoot({0.9, -0.05, 0.9}));
   ASSERT_GE(start, 0);
   const Eigen::VectorXd q_start = map.configuration(static_cast<std::size_t>(start));
   manip::PtrmPlanner planner(map);
@@ -288,7 +348,7 @@ TEST(PtrmPlanner, StraightLineWhenFreeAndNoPathIntoTheWall) {
   expectValidPath(line, query.checker, near);
   EXPECT_TRUE(line.straight_line);
   // goals inside the wall, and one beyond reach, are not reached; the reachable one is
-  core::Transform inside{map.orientation, query.toRoot({0.975, 0.1, 0.6})};
+  core::Transform inside{map.orientation, query.toRoot({0.9, 0.18, 0.9})};
   core::Transform beyond{map.orientation, {3.0, 0.0, 0.0}};
   const auto none = planner.plan(query.checker, q_start, {inside, beyond});
   EXPECT_EQ(none.status, manip::PtrmStatus::NoPath);

@@ -34,6 +34,15 @@ struct PtrmBuildOptions {
   /// root (the shoulder) with the arm's straight length as radius, cut at this height [m] in
   /// the root frame (the floor, or the base top) from below.
   double min_height = -0.6;
+  /// Improvement over the seed (false = faithful: each node keeps the IK solution of its own
+  /// random restarts): re-solve the nodes' configurations breadth-first over the edges, each
+  /// seeded from its parent's, so that neighbours share one IK branch and the map carries a
+  /// smooth configuration per node that queries step between (path-independent edge checks).
+  bool consistent_configurations = true;
+  /// Improvement (needs consistent_configurations; false = faithful): keep only the edges
+  /// that the query's IK stepping passes without the world (joint limits, no joint jump, no
+  /// self-collision), checked once here from node to node configuration.
+  bool prune_edges = true;
   int threads = 0;                  ///< 0: all cores (TBB)
   std::int64_t max_candidates = 0;  ///< 0: 200 x nodes; the build stops there (fewer nodes)
 };
@@ -51,6 +60,8 @@ struct PtrmMap {
   Eigen::Vector3d hull_center = Eigen::Vector3d::Zero();  ///< [m] root frame
   double hull_radius = 0.0, min_height = 0.0;             ///< [m]
   std::int64_t candidates = 0;             ///< candidates drawn to reach the node count
+  bool consistent_configurations = false;  ///< built with that option (harmonizeConfigurations)
+  bool pruned_edges = false;               ///< built with PtrmBuildOptions::prune_edges
   double build_s = 0.0;                    ///< wall time of the build (not part of the checksum)
   std::vector<Eigen::Vector3d> positions;  ///< dim nodes: tip positions [m], root frame
   /// nodes x dof, row i = the IK solution that reached node i (a seed for queries).
@@ -91,6 +102,18 @@ PtrmMap buildPtrm(const core::Model& model, const core::Chain& chain,
 
 /// Join every pair of nodes closer than `radius` (k-d tree); fills map.offsets / map.targets.
 void connectPtrm(PtrmMap& map, double radius);
+
+/// Re-solve every node's configuration breadth-first over the edges from the node of highest
+/// manipulability (one tree per connected component), seeded from the parent's configuration;
+/// a node keeps its own solution when the seeded solve fails or leaves `self_world` valid
+/// configurations. Sequential (a few ms for 5000 nodes).
+void harmonizeConfigurations(PtrmMap& map, const core::Model& model, const core::Chain& chain,
+                             const collision::CollisionWorld& self_world);
+
+/// Drop the edges whose IK stepping from node to node configuration (the query's stepLine with
+/// default parameters, u -> v for u < v) fails without the world; parallel (TBB).
+void pruneEdges(PtrmMap& map, const core::Model& model, const core::Chain& chain,
+                const collision::CollisionWorld& self_world);
 
 /// Check that the map fits the chain (joint names, frames); throws std::invalid_argument.
 void checkPtrmFitsChain(const PtrmMap& map, const core::Model& model, const core::Chain& chain);

@@ -33,6 +33,7 @@ struct PtrmBenchQuery {
   bool ptrm_solved = false, ptrm_straight = false, ompl_solved = false;
   double ptrm_ms = 0, ompl_ms = 0, ptrm_length_m = 0;
   int ptrm_edges_checked = 0;
+  std::string ptrm_reason;  ///< why PTRM failed
 };
 
 struct PtrmBenchResult {

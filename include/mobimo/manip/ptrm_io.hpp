@@ -1,9 +1,10 @@
 #pragma once
 // PTRM storage in HDF5 (readable with h5py): attributes kind = "ptrm", format_version, robot,
 // root, tip, joint_names, orientation_name, orientation (3x3, row-major), edge_radius, seed,
-// hull_center, hull_radius, min_height, candidates, build_s, checksum (FNV-1a 64 over every
-// dataset and every attribute but build_s); datasets positions (nodes x 3), configurations
-// (nodes x dof), edge_offsets (nodes + 1), edge_targets (2 x edges).
+// hull_center, hull_radius, min_height, candidates, consistent_configurations, pruned_edges,
+// build_s, checksum (FNV-1a 64 over every dataset and every attribute but build_s); datasets
+// positions (nodes x 3), configurations (nodes x dof), edge_offsets (nodes + 1), edge_targets (2 x
+// edges).
 #include <mobimo/manip/ptrm.hpp>
 
 #include <stdexcept>

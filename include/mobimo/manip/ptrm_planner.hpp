@@ -19,6 +19,7 @@
 #include <mobimo/manip/arm_checker.hpp>
 #include <mobimo/manip/ptrm.hpp>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,11 +50,14 @@ struct LineStepper {
 };
 
 /// Move from q (dim chain.dof(), updated in place) to the tip pose `to` (chain root frame) along
-/// the straight line from the tip pose at q (position linear, orientation by slerp). Appends
-/// every IK solution after q to `out` (when not null). q is left at the last valid step.
+/// the straight line from the tip pose at q (position linear, orientation by slerp). Each step
+/// is solved from the previous step's solution or, with `to_config` (a configuration that
+/// reaches `to`, e.g. a node's), from the joint-space interpolation towards it, so that the arm
+/// arrives in that configuration (more steps when the joints have far to go). Appends every IK
+/// solution after q to `out` (when not null). q is left at the last valid step.
 LineFailure stepLine(ArmChecker& checker, LineStepper& stepper, Eigen::VectorXd& q,
                      const core::Transform& to, const LineStepParams& params,
-                     std::vector<Eigen::VectorXd>* out);
+                     std::vector<Eigen::VectorXd>* out, const Eigen::VectorXd* to_config = nullptr);
 
 enum class PtrmSearch { Eager, Lazy };
 
@@ -63,6 +67,10 @@ struct PtrmQueryOptions {
   int connect_k = 8;                ///< start and goal join their k nearest nodes ...
   double connect_radius = 0.0;      ///< ... within this radius [m]; 0: 2 x the edge radius
   int max_searches = 60;            ///< Lazy: A* runs per goal; Eager: x 100 edge checks
+  /// Improvement (false = faithful): step every edge into a node towards the node's stored
+  /// configuration (stepLine's to_config), so that the arm arrives at each node in the map's
+  /// configuration: edge verdicts no longer depend on the path and are kept across goals.
+  bool node_configurations = true;
   LineStepParams step;
 };
 
@@ -82,7 +90,9 @@ struct PtrmPath {
   double plan_ms = 0.0;   ///< wall time
   int searches = 0;       ///< A* runs
   int edges_checked = 0;  ///< edges stepped (straight lines included)
-  std::string reason;     ///< why not solved
+  /// failed edges by LineFailure (index 1 unreachable, 2 joint jump, 3 collision)
+  std::array<int, 4> edge_failures{};
+  std::string reason;  ///< why not solved
   bool solved() const { return status == PtrmStatus::Solved; }
 };
 

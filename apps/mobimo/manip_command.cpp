@@ -105,7 +105,7 @@ struct BenchOptions {
   std::string file, world, at, svg;
   int queries = 100;
   std::uint64_t seed = 1;
-  double ompl_time = 1.0, standoff = 0.30;
+  double ompl_time = 1.0, standoff = 0.55;
   bool no_ompl = false, eager = false, json = false;
 };
 
@@ -166,7 +166,7 @@ void runBench(const BenchOptions& o, Context&) {
 
 struct RunOptions {
   std::string world, action, map_dir, svg;
-  double standoff = 0.30;
+  double standoff = 0.55;
   bool json = false;
 };
 
@@ -177,8 +177,11 @@ void runAction(const RunOptions& o, Context& context) {
   const manip::ManipAction action = manip::parseAction(o.action, state);  // throws InputError-like
   bool placed = false;
   if (state.at != action.place) {
-    state.base_pose =
-        manip::standoffBasePoseFor(setup, state, action.place, o.standoff, action.object);
+    manip::moveBase(
+        setup, state,
+        manip::standoffBasePoseFor(setup, state, action.place, o.standoff,
+                                   action.verb == "pour" ? action.target : action.object,
+                                   action.verb == "drink"));
     state.at = action.place;
     placed = true;
   }

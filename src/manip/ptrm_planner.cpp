@@ -352,6 +352,27 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
   Eigen::VectorXd arrival_buffer(map_.dof());
   std::string last_failure = "no road-map path";
   bool first_goal = true;
+  // one graph edge from q (updated): out of the start with node configurations a joint-space
+  // move onto the road-map (the start configuration is off the map's), else the IK line
+  const auto edge = [&](int from, int to, Eigen::VectorXd& q,
+                        std::vector<Eigen::VectorXd>* out) -> LineFailure {
+    const Eigen::VectorXd* arrive = s.arrival(to, options.node_configurations, arrival_buffer);
+    if (from == s.start() && arrive) {
+      const Eigen::VectorXd q0 = q;
+      const int n_steps =
+          std::max(1, static_cast<int>(std::ceil((*arrive - q0).cwiseAbs().maxCoeff() /
+                                                 (0.5 * options.step.max_joint_step))));
+      for (int i = 1; i <= n_steps; ++i) {
+        const Eigen::VectorXd next = q0 + (static_cast<double>(i) / n_steps) * (*arrive - q0);
+        if (!checker.segmentValid(q, next, options.step.joint_resolution))
+          return LineFailure::Collision;
+        q = next;
+        if (out) out->push_back(q);
+      }
+      return LineFailure::None;
+    }
+    return stepLine(checker, stepper, q, s.pose(to), options.step, out, arrive);
+  };
 
   // Step along `path` (graph ids) from q_start; on success fill result. Returns the index of
   // the first failing edge (its tail) or -1. `from_edge` / `q_from` resume a checked prefix.
@@ -359,8 +380,7 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
                              std::vector<std::size_t>& config_marks) -> int {
     for (std::size_t e = from_edge; e + 1 < path.size(); ++e) {
       ++result.edges_checked;
-      const LineFailure f =
-          stepLine(checker, stepper, q, s.pose(path[e + 1]), options.step, &configs);
+      const LineFailure f = edge(path[e], path[e + 1], q, &configs);
       if (f != LineFailure::None) {
         last_failure = std::string("edge ") + toString(f);
         ++result.edge_failures[static_cast<std::size_t>(f)];
@@ -431,9 +451,7 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
         for (std::size_t e = common - 1; e + 1 < path.size(); ++e) {
           ++result.edges_checked;
           Eigen::VectorXd q = node_configs.back();
-          const LineFailure f =
-              stepLine(checker, stepper, q, s.pose(path[e + 1]), options.step, &configs,
-                       s.arrival(path[e + 1], options.node_configurations, arrival_buffer));
+          const LineFailure f = edge(path[e], path[e + 1], q, &configs);
           if (f != LineFailure::None) {
             last_failure = std::string("edge ") + toString(f);
             ++result.edge_failures[static_cast<std::size_t>(f)];
@@ -476,8 +494,7 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
           ++checks;
           ++result.edges_checked;
           Eigen::VectorXd q = qu;
-          const LineFailure f = stepLine(checker, stepper, q, s.pose(v), options.step, nullptr,
-                                         s.arrival(v, options.node_configurations, arrival_buffer));
+          const LineFailure f = edge(u, v, q, nullptr);
           if (f != LineFailure::None) {
             last_failure = std::string("edge ") + toString(f);
             ++result.edge_failures[static_cast<std::size_t>(f)];

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <sstream>
 
@@ -207,19 +208,38 @@ Eigen::Vector3d standoffBasePose(const ManipSetup& setup, const world::Furniture
 
 Eigen::Vector3d standoffBasePoseFor(const ManipSetup& setup, const world::WorldState& state,
                                     const std::string& place, double standoff,
-                                    const std::string& object) {
+                                    const std::string& object, bool at_mouth) {
   if (const auto* f = state.description().findFurniture(place)) {
     std::optional<Eigen::Vector3d> toward;
     if (!object.empty() && state.object(object).on == place) toward = state.object(object).position;
     return standoffBasePose(setup, *f, standoff, toward);
   }
   if (const auto* p = state.description().findPerson(place)) {
-    const Eigen::Vector3d hand = p->toWorld(p->hand);
+    const Eigen::Vector3d point = p->toWorld(at_mouth ? p->mouth : p->hand);
     const Eigen::Vector2d facing(-std::cos(p->pose.z()), -std::sin(p->pose.z()));
-    return faceFrom(setup, hand.head<2>(), facing, standoff + 0.25);
+    return faceFrom(setup, point.head<2>(), facing, standoff + 0.1);
   }
   throw std::invalid_argument("unknown place '" + place +
                               "' (no furniture or person of that name)");
+}
+
+void moveBase(const ManipSetup& setup, world::WorldState& state, const Eigen::Vector3d& base_pose,
+              const Eigen::VectorXd* arm) {
+  if (arm && arm->size() != setup.chain().dof())
+    throw std::invalid_argument("moveBase: the arm configuration has the wrong size");
+  if (!state.attached()) {
+    state.base_pose = base_pose;
+    if (arm) state.arm = *arm;
+    return;
+  }
+  const core::Transform held =
+      tipInWorld(setup, state).inverse() * objectPose(state.object(*state.attached()));
+  state.base_pose = base_pose;
+  if (arm) state.arm = *arm;
+  const core::Transform moved = tipInWorld(setup, state) * held;
+  auto& o = state.object(*state.attached());
+  o.position = moved.translation;
+  o.yaw = std::atan2(moved.rotation(1, 0), moved.rotation(0, 0));
 }
 
 ManipAction parseAction(const std::string& text, const world::WorldState& state) {
@@ -284,6 +304,7 @@ class Session {
       object_in_tip_ = tipWorld().inverse() * objectPose(state.object(*state.attached()));
   }
   ArmChecker& checker() { return checker_; }
+  const Eigen::VectorXd& arm() const { return q_; }
   core::Transform tipWorld() {
     core::ChainData data(setup_.chain());
     return checker_.rootInWorld() * core::chainForwardKinematics(setup_.chain(), data, q_);
@@ -292,6 +313,10 @@ class Session {
     return checker_.rootInWorld().rotation * setup_.map(orientation).orientation;
   }
   const core::Transform& objectInTip() const { return object_in_tip_; }
+  /// Rotation of the held object when the tip has the road-map's orientation.
+  Eigen::Matrix3d heldOnMap(const std::string& orientation) {
+    return mapRotationWorld(orientation) * object_in_tip_.rotation;
+  }
   void setObjectInTip(const core::Transform& t) { object_in_tip_ = t; }
 
   // Plan to the first reachable of the world goals; false with `result` set on failure.
@@ -343,6 +368,16 @@ class Session {
     core::ChainData data(setup_.chain());
     const core::Transform from = core::chainForwardKinematics(setup_.chain(), data, q_);
     return execute({from, to}, configs, result);
+  }
+  /// Would a straight tip move by `offset` (world) pass from configuration q?
+  bool lineFeasible(const Eigen::VectorXd& q, const Eigen::Vector3d& offset) {
+    core::ChainData data(setup_.chain());
+    core::Transform to = core::chainForwardKinematics(setup_.chain(), data, q);
+    to.translation += checker_.rootInWorld().rotation.transpose() * offset;
+    Eigen::VectorXd qq = q;
+    LineStepper stepper(setup_.chain());
+    return stepLine(checker_, stepper, qq, to, setup_.params().query.step, nullptr) ==
+           LineFailure::None;
   }
   bool execute(const std::vector<core::Transform>& waypoints,
                const std::vector<Eigen::VectorXd>& plan, SkillResult& result) {
@@ -416,14 +451,45 @@ class Session {
 
 const char* kUpright = "upright";
 
-// Carry the held object to one of the object-pose goals and execute.
-bool carryTo(Session& s, const std::vector<core::Transform>& object_goals, SkillResult& result,
-             PtrmPath& path) {
-  std::vector<core::Transform> tips;
-  for (const auto& g : object_goals) tips.push_back(g * s.objectInTip().inverse());
-  if (!s.planTo(tips, kUpright, path, result)) return false;
-  s.record(path);
-  return s.execute(path.waypoints, path.configurations, result);
+// Carry the held object to one of the object-pose goals and execute. With `then` (a tip
+// translation in the world, e.g. lowering onto a surface), a goal counts only when that move
+// also passes from the planned arrival; such goals are dropped and the query repeated.
+bool carryTo(Session& s, std::vector<core::Transform> object_goals, SkillResult& result,
+             PtrmPath& path, std::vector<int>* chosen = nullptr,
+             const Eigen::Vector3d& then = Eigen::Vector3d::Zero()) {
+  std::vector<int> index(object_goals.size());
+  std::iota(index.begin(), index.end(), 0);
+  for (int attempt = 0; attempt < 6 && !object_goals.empty(); ++attempt) {
+    std::vector<core::Transform> tips;
+    for (const auto& g : object_goals) tips.push_back(g * s.objectInTip().inverse());
+    if (!s.planTo(tips, kUpright, path, result)) return false;
+    const auto k = static_cast<std::size_t>(path.goal);
+    if (!then.isZero() && !s.lineFeasible(path.configurations.back(), then)) {
+      object_goals.erase(object_goals.begin() + static_cast<std::ptrdiff_t>(k));
+      index.erase(index.begin() + static_cast<std::ptrdiff_t>(k));
+      continue;
+    }
+    if (chosen) chosen->assign(1, index[k]);
+    s.record(path);
+    return s.execute(path.waypoints, path.configurations, result);
+  }
+  result = failure(SkillStatus::kUnreachable, "no goal pose from which the final move passes");
+  return false;
+}
+
+// Let go: back off along the approach, else straight up (fingers open), whichever passes.
+bool retreat(Session& s, const ManipParams& params, SkillResult& result) {
+  const core::Transform tip = s.tipWorld();
+  for (const Eigen::Vector3d& offset : {Eigen::Vector3d(-params.retreat_m * tip.rotation.col(2)),
+                                        Eigen::Vector3d(0, 0, params.lift_m)}) {
+    core::ChainData data(s.checker().chain());
+    if (!s.lineFeasible(s.arm(), offset)) continue;
+    core::Transform to = tip;
+    to.translation += offset;
+    return s.line(to, result);
+  }
+  result = failure(SkillStatus::kNoPath, "the hand cannot back off from the object");
+  return false;
 }
 
 }  // namespace
@@ -490,9 +556,7 @@ SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string&
   std::uint64_t seed = 11;
   for (const auto& surface : furnitureSurfaces(*f))
     for (const auto& p : samplePlacements(probe, surface, h, 12, seed++, 0.05, furniture)) {
-      const double yaw = state.object(object).yaw;
-      const core::Transform placed{
-          Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(), p};
+      const core::Transform placed{s.heldOnMap(kUpright), p};
       core::Transform high = placed;
       high.translation.z() += setup.params().lift_m;
       above.push_back(high);
@@ -500,11 +564,14 @@ SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string&
     }
   if (above.empty())
     return s.finish(failure(SkillStatus::kUnreachable, "no free placement on '" + furniture + "'"));
+  // the planner tries the placements nearest to the hand (above the pick spot) first
   PtrmPath path;
-  if (!carryTo(s, above, result, path)) return s.finish(result);
-  const auto& [spot, surface_name] = spots[static_cast<std::size_t>(path.goal)];
+  std::vector<int> chosen;
+  s.checker().world().allowCollision(object, furniture, true);  // touching down on it
+  if (!carryTo(s, above, result, path, &chosen, {0, 0, -setup.params().lift_m}))
+    return s.finish(result);
+  const auto& [spot, surface_name] = spots[static_cast<std::size_t>(chosen.front())];
   // lower onto the surface (contact with the furniture allowed), let go, back off
-  s.checker().world().allowCollision(object, furniture, true);
   core::Transform down = s.tipWorld();
   down.translation.z() -= setup.params().lift_m;
   if (!s.line(down, result)) return s.finish(result);
@@ -516,9 +583,7 @@ SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string&
   s.change(object + ".on", furniture);
   s.rebuild();
   s.allowHand(object, true);
-  core::Transform back = s.tipWorld();
-  back.translation -= setup.params().retreat_m * back.rotation.col(2);
-  if (!s.line(back, result)) return s.finish(result);
+  if (!retreat(s, setup.params(), result)) return s.finish(result);
   SkillResult ok;
   ok.status = SkillStatus::kSucceeded;
   return s.finish(ok);
@@ -562,12 +627,11 @@ SkillResult pour(ManipSetup& setup, world::WorldState& state, const std::string&
   // centre when tilted: the tilt about the tip's z swings the vessel's top (tip x) towards tip y
   const auto& t = state.object(target);
   const double hs = objectHeight(d, source), ht = objectHeight(d, target);
-  const core::Transform held = objectPose(state.object(source));
   const Eigen::Vector3d side = s.tipWorld().rotation.col(1);
   std::vector<core::Transform> goals;
   for (const double lift : {0.03, 0.06})
     for (const double shift : {hs / 2, hs / 2 + 0.02})
-      goals.push_back({held.rotation,
+      goals.push_back({s.heldOnMap(kUpright),
                        t.position + Eigen::Vector3d(0, 0, ht / 2 + hs / 2 + lift) - shift * side});
   PtrmPath path;
   if (!carryTo(s, goals, result, path)) return s.finish(result);
@@ -602,21 +666,21 @@ SkillResult give(ManipSetup& setup, world::WorldState& state, const std::string&
   SkillResult result;
   const Eigen::Vector3d hand = p->toWorld(p->hand);
   std::vector<core::Transform> goals;
-  const Eigen::Matrix3d r = objectPose(state.object(object)).rotation;
+  const Eigen::Matrix3d r = s.heldOnMap(kUpright);
   for (const double dz : {0.0, 0.04, -0.04})
     for (const double dx : {0.0, -0.04}) goals.push_back({r, hand + Eigen::Vector3d(dx, 0, dz)});
   PtrmPath path;
-  s.checker().world().allowCollision(object, person, true);  // the hand takes it
+  // the person's hand takes it: the object and the robot's hand may touch the person's bound
+  s.checker().world().allowCollision(object, person, true);
+  s.allowHand(person, true);
   if (!carryTo(s, goals, result, path)) return s.finish(result);
   const core::Transform held = s.tipWorld() * s.objectInTip();
   state.detach(held.translation, std::atan2(held.rotation(1, 0), held.rotation(0, 0)), person);
   s.change(object + ".on", person);
   s.rebuild();
   s.allowHand(object, true);
-  s.checker().world().allowCollision(object, person, true);
-  core::Transform back = s.tipWorld();
-  back.translation -= setup.params().retreat_m * back.rotation.col(2);
-  if (!s.line(back, result)) return s.finish(result);
+  s.allowHand(person, true);
+  if (!retreat(s, setup.params(), result)) return s.finish(result);
   SkillResult ok;
   ok.status = SkillStatus::kSucceeded;
   return s.finish(ok);
@@ -640,11 +704,14 @@ SkillResult drink(ManipSetup& setup, world::WorldState& state, const std::string
   const Eigen::Vector3d mouth = p->toWorld(p->mouth);
   const Eigen::Vector3d forward(std::cos(p->pose.z()), std::sin(p->pose.z()), 0);
   std::vector<core::Transform> goals;
-  const Eigen::Matrix3d r = objectPose(state.object(vessel)).rotation;
+  const Eigen::Matrix3d r = s.heldOnMap(kUpright);
   for (const double ahead : {0.05, 0.08})
     for (const double dz : {0.0, 0.03})
       goals.push_back({r, mouth + ahead * forward - Eigen::Vector3d(0, 0, h / 2 - dz)});
-  s.checker().world().allowCollision(vessel, person, true);  // the lips touch the rim
+  // the lips touch the rim; the person's collision cylinder (a seated body's bound) reaches
+  // beyond the face, so the hand holding the vessel may enter it too (not the rest of the arm)
+  s.checker().world().allowCollision(vessel, person, true);
+  s.allowHand(person, true);
   PtrmPath path;
   if (!carryTo(s, goals, result, path)) return s.finish(result);
   if (!tilt(s, setup.params().sip_angle, result)) return s.finish(result);

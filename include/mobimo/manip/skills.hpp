@@ -85,10 +85,17 @@ Eigen::Vector3d standoffBasePose(const ManipSetup& setup, const world::Furniture
                                  double standoff,
                                  const std::optional<Eigen::Vector3d>& toward = std::nullopt);
 /// Same for a place name: furniture (working at `object` when it stands there), or a person
-/// (faced at their hand-over point). Throws std::invalid_argument on an unknown place.
+/// (faced at their hand-over point, or at the mouth with `at_mouth`, `standoff` + 0.1 m away).
+/// Throws std::invalid_argument on an unknown place.
 Eigen::Vector3d standoffBasePoseFor(const ManipSetup& setup, const world::WorldState& state,
                                     const std::string& place, double standoff,
-                                    const std::string& object = "");
+                                    const std::string& object = "", bool at_mouth = false);
+
+/// Put the base at `base_pose` (x, y, yaw) (and the arm at `arm`, dim chain dof, when given) and
+/// carry the held object along, keeping the state consistent. A teleport without checks, for
+/// running a skill on its own (the navigation skills do the real motion).
+void moveBase(const ManipSetup& setup, world::WorldState& state, const Eigen::Vector3d& base_pose,
+              const Eigen::VectorXd* arm = nullptr);
 
 /// One action of the knowledge base: verb and arguments.
 struct ManipAction {

@@ -352,13 +352,21 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
   Eigen::VectorXd arrival_buffer(map_.dof());
   std::string last_failure = "no road-map path";
   bool first_goal = true;
-  // one graph edge from q (updated): out of the start with node configurations a joint-space
-  // move onto the road-map (the start configuration is off the map's), else the IK line
+  // one graph edge from q (updated). Out of a start whose tip is off the map's orientation
+  // (e.g. the travel pose), with node configurations: the IK line, else a joint-space move onto
+  // the road-map (the start configuration is not one of the map's)
+  const bool start_off_map =
+      core::rotationError(map_.orientation, start_pose.rotation).norm() > 1e-3;
   const auto edge = [&](int from, int to, Eigen::VectorXd& q,
                         std::vector<Eigen::VectorXd>* out) -> LineFailure {
     const Eigen::VectorXd* arrive = s.arrival(to, options.node_configurations, arrival_buffer);
-    if (from == s.start() && arrive) {
+    if (from == s.start() && arrive && start_off_map) {
       const Eigen::VectorXd q0 = q;
+      const std::size_t kept = out ? out->size() : 0;
+      if (stepLine(checker, stepper, q, s.pose(to), options.step, out, arrive) == LineFailure::None)
+        return LineFailure::None;
+      q = q0;
+      if (out) out->resize(kept);
       const int n_steps =
           std::max(1, static_cast<int>(std::ceil((*arrive - q0).cwiseAbs().maxCoeff() /
                                                  (0.5 * options.step.max_joint_step))));

@@ -69,7 +69,10 @@ struct PtrmQueryOptions {
   int max_searches = 60;            ///< Lazy: A* runs per goal; Eager: x 100 edge checks
   /// Improvement (false = faithful): step every edge into a node towards the node's stored
   /// configuration (stepLine's to_config), so that the arm arrives at each node in the map's
-  /// configuration: edge verdicts no longer depend on the path and are kept across goals.
+  /// configuration: edge verdicts no longer depend on the path and are kept across goals, nodes
+  /// whose configuration collides are skipped, start and goal link to valid nodes only. A start
+  /// off the map's orientation (a travel pose) whose IK line to a node fails moves onto the map
+  /// in joint space (checked like any edge; the tip orientation is free on that move).
   bool node_configurations = true;
   LineStepParams step;
 };

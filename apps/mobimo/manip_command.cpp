@@ -50,7 +50,7 @@ struct BuildOptions {
   int nodes = 5000, threads = 0;
   double radius = 0.10, min_height = -0.6;
   std::uint64_t seed = 1;
-  bool json = false;
+  bool json = false, faithful = false;
 };
 
 void runBuild(const BuildOptions& o, Context& context) {
@@ -68,6 +68,8 @@ void runBuild(const BuildOptions& o, Context& context) {
   options.seed = o.seed;
   options.min_height = o.min_height;
   options.threads = o.threads;
+  options.consistent_configurations = !o.faithful;
+  options.prune_edges = !o.faithful;
   const manip::PtrmMap map = manip::buildPtrm(arm.model, arm.chain, arm.world, options);
   manip::savePtrm(map, o.out);
   if (!o.svg.empty()) writeText(o.svg, manip::ptrmSvg(map));
@@ -79,6 +81,7 @@ void runBuild(const BuildOptions& o, Context& context) {
                       {"edge_radius_m", map.edge_radius},
                       {"mean_degree", map.size() ? 2.0 * map.edgeCount() / map.size() : 0.0},
                       {"chain", map.root + ":" + map.tip},
+                      {"variant", o.faithful ? "faithful" : "improved"},
                       {"out", o.out}};
   if (map.size() < static_cast<std::size_t>(o.nodes)) {
     std::cerr << "ptrm build: only " << map.size() << " of " << o.nodes
@@ -105,8 +108,8 @@ struct BenchOptions {
   std::string file, world, at, svg;
   int queries = 100;
   std::uint64_t seed = 1;
-  double ompl_time = 1.0, standoff = 0.55;
-  bool no_ompl = false, eager = false, json = false;
+  double ompl_time = 1.0, standoff = 0.70;
+  bool no_ompl = false, eager = false, faithful = false, json = false;
 };
 
 void runBench(const BenchOptions& o, Context&) {
@@ -135,25 +138,28 @@ void runBench(const BenchOptions& o, Context&) {
   options.seed = o.seed;
   options.ompl = !o.no_ompl;
   options.ompl_options.time_s = o.ompl_time;
-  options.ptrm.search = o.eager ? manip::PtrmSearch::Eager : manip::PtrmSearch::Lazy;
+  options.ptrm.search = o.eager || o.faithful ? manip::PtrmSearch::Eager : manip::PtrmSearch::Lazy;
+  options.ptrm.node_configurations = !o.faithful && map.consistent_configurations;
   options.progress = progressCounter();
   const auto surfaces = manip::furnitureSurfaces(furniture);
   const manip::PtrmBenchResult r = manip::benchPtrm(map, checker, probe, surfaces, options);
-  nlohmann::json j = {{"queries", o.queries},
-                      {"reachable", r.reachable},
-                      {"success_rate", r.success_rate},
-                      {"query_ms_p50", r.query_ms_p50},
-                      {"query_ms_p99", r.query_ms_p99},
-                      {"query_ms_max", r.query_ms_max},
-                      {"straight_line_rate", r.straight_line_rate},
-                      {"search", o.eager ? "eager" : "lazy"},
-                      {"ompl_success_rate", r.ompl_success_rate},
-                      {"ompl_query_ms_p50", r.ompl_query_ms_p50},
-                      {"ompl_query_ms_p99", r.ompl_query_ms_p99},
-                      {"ompl_query_ms_max", r.ompl_query_ms_max},
-                      {"ompl_time_budget_s", o.ompl_time},
-                      {"furniture", furniture.name},
-                      {"nodes", map.size()}};
+  nlohmann::json j = {
+      {"queries", o.queries},
+      {"reachable", r.reachable},
+      {"success_rate", r.success_rate},
+      {"query_ms_p50", r.query_ms_p50},
+      {"query_ms_p99", r.query_ms_p99},
+      {"query_ms_max", r.query_ms_max},
+      {"straight_line_rate", r.straight_line_rate},
+      {"search", options.ptrm.search == manip::PtrmSearch::Eager ? "eager" : "lazy"},
+      {"node_configurations", options.ptrm.node_configurations},
+      {"ompl_success_rate", r.ompl_success_rate},
+      {"ompl_query_ms_p50", r.ompl_query_ms_p50},
+      {"ompl_query_ms_p99", r.ompl_query_ms_p99},
+      {"ompl_query_ms_max", r.ompl_query_ms_max},
+      {"ompl_time_budget_s", o.ompl_time},
+      {"furniture", furniture.name},
+      {"nodes", map.size()}};
   if (o.no_ompl)
     for (const char* k :
          {"ompl_success_rate", "ompl_query_ms_p50", "ompl_query_ms_p99", "ompl_query_ms_max"})
@@ -166,7 +172,7 @@ void runBench(const BenchOptions& o, Context&) {
 
 struct RunOptions {
   std::string world, action, map_dir, svg;
-  double standoff = 0.55;
+  double standoff = 0.70;
   bool json = false;
 };
 
@@ -235,6 +241,9 @@ void addManipCommand(CLI::App& app, Context& context) {
   build->add_option("--threads", b->threads, "TBB threads (0: all cores)")->capture_default_str();
   build->add_option("--out", b->out, "HDF5 file to write")->required();
   build->add_option("--svg", b->svg, "also draw the map (top and side view)");
+  build->add_flag("--faithful", b->faithful,
+                  "the seed's map: each node keeps its own IK solution, every pair within the "
+                  "radius is an edge (default: consistent node configurations, pruned edges)");
   build->add_flag("--json", b->json, "print {nodes, edges, build_s, ...}");
   build->footer(
       "Tip poses with one fixed orientation are drawn uniformly in a ball around the shoulder\n"
@@ -253,10 +262,14 @@ void addManipCommand(CLI::App& app, Context& context) {
   bench->add_option("--seed", be->seed, "query seed")->capture_default_str();
   bench->add_option("--ompl-time", be->ompl_time, "RRTConnect budget per query [s]")
       ->capture_default_str();
-  bench->add_option("--standoff", be->standoff, "arm base distance from the furniture front [m]")
+  bench
+      ->add_option("--reach", be->standoff,
+                   "arm base distance from the work point 0.15 m inside the front edge [m]")
       ->capture_default_str();
   bench->add_flag("--no-ompl", be->no_ompl, "PTRM only");
-  bench->add_flag("--eager", be->eager, "faithful eager A* instead of lazy edge checks");
+  bench->add_flag("--eager", be->eager, "eager A* (edges checked as relaxed) instead of lazy");
+  bench->add_flag("--faithful", be->faithful,
+                  "the seed's query: eager A*, edges stepped from the previous IK solution");
   bench->add_flag("--json", be->json,
                   "print {success_rate, query_ms_p99, ompl_success_rate, ompl_query_ms_p99, ...}");
   bench->footer(
@@ -275,8 +288,9 @@ void addManipCommand(CLI::App& app, Context& context) {
   run->add_option("--action", ro->action, "e.g. \"grasp omnirob g6 couch-table\"")->required();
   run->add_option("--maps", ro->map_dir,
                   "folder with upright.h5 (built and cached there when missing)");
-  run->add_option("--standoff", ro->standoff,
-                  "arm base distance from the furniture front when the robot is placed [m]")
+  run->add_option("--reach", ro->standoff,
+                  "arm base distance from the object (person: hand or mouth) when the robot is "
+                  "placed [m]")
       ->capture_default_str();
   run->add_option("--svg", ro->svg, "draw the chosen PTRM path over the map (Fig. 6.6)");
   run->add_flag("--json", ro->json, "print {status, reason, plan_ms, duration_s, changes, ...}");

@@ -179,45 +179,73 @@ Eigen::Vector3d faceFrom(const ManipSetup& setup, const Eigen::Vector2d& front,
 
 }  // namespace
 
-Eigen::Vector3d standoffBasePose(const ManipSetup& setup, const world::Furniture& furniture,
-                                 double standoff, const std::optional<Eigen::Vector3d>& toward) {
+namespace {
+
+// Base poses facing each edge of the furniture (nearest edge to the work point first).
+std::vector<Eigen::Vector3d> edgeBasePoses(const ManipSetup& setup,
+                                           const world::Furniture& furniture, double reach,
+                                           const std::optional<Eigen::Vector3d>& toward) {
   const double c = std::cos(furniture.pose.z()), sn = std::sin(furniture.pose.z());
   const Eigen::Matrix2d r = (Eigen::Matrix2d() << c, -sn, sn, c).finished();
   const Eigen::Vector2d half = furniture.size.head<2>() / 2;
-  Eigen::Vector2d local(0, 0);  // the point to work at, furniture frame
+  // the work point (furniture frame): `toward`, else 0.15 m inside the front edge at the
+  // surfaces' centre line
+  Eigen::Vector2d local(half.x() - 0.15, 0);
   if (toward) {
     local = r.transpose() * (toward->head<2>() - furniture.pose.head<2>());
-  } else {
-    for (const auto& surface : furniture.surfaces) local += surface.center;
-    if (!furniture.surfaces.empty()) local /= static_cast<double>(furniture.surfaces.size());
+  } else if (!furniture.surfaces.empty()) {
+    double y = 0;
+    for (const auto& surface : furniture.surfaces) y += surface.center.y();
+    local.y() = y / static_cast<double>(furniture.surfaces.size());
   }
-  // the edge nearest to that point (the front, +x, without a point)
-  Eigen::Vector2d normal(1, 0), edge(half.x(), local.y());
-  if (toward) {
-    const double gaps[4] = {half.x() - local.x(), half.x() + local.x(), half.y() - local.y(),
-                            half.y() + local.y()};
-    const int best = static_cast<int>(std::min_element(gaps, gaps + 4) - gaps);
-    const Eigen::Vector2d normals[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-    normal = normals[best];
-    edge = best < 2 ? Eigen::Vector2d(normal.x() * half.x(), local.y())
-                    : Eigen::Vector2d(local.x(), normal.y() * half.y());
+  const double gaps[4] = {half.x() - local.x(), half.x() + local.x(), half.y() - local.y(),
+                          half.y() + local.y()};
+  std::vector<int> order{0, 1, 2, 3};
+  if (toward)
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return gaps[a] < gaps[b]; });
+  else
+    order.resize(1);  // the front
+  const Eigen::Vector2d normals[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  std::vector<Eigen::Vector3d> out;
+  for (const int best : order) {
+    const Eigen::Vector2d normal = normals[best];
+    const Eigen::Vector2d edge = best < 2 ? Eigen::Vector2d(normal.x() * half.x(), local.y())
+                                          : Eigen::Vector2d(local.x(), normal.y() * half.y());
+    // the arm base `reach` from the work point, but at least 0.40 m outside the edge (the
+    // base's front and the arm in its travel pose stay clear of the furniture)
+    const double outside = std::max(0.40, reach - std::max(0.0, gaps[best]));
+    out.push_back(faceFrom(setup, furniture.pose.head<2>() + r * edge, -(r * normal), outside));
   }
-  const Eigen::Vector2d edge_world = furniture.pose.head<2>() + r * edge;
-  return faceFrom(setup, edge_world, -(r * normal), standoff);
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector3d standoffBasePose(const ManipSetup& setup, const world::Furniture& furniture,
+                                 double reach, const std::optional<Eigen::Vector3d>& toward) {
+  return edgeBasePoses(setup, furniture, reach, toward).front();
 }
 
 Eigen::Vector3d standoffBasePoseFor(const ManipSetup& setup, const world::WorldState& state,
-                                    const std::string& place, double standoff,
+                                    const std::string& place, double reach,
                                     const std::string& object, bool at_mouth) {
   if (const auto* f = state.description().findFurniture(place)) {
     std::optional<Eigen::Vector3d> toward;
     if (!object.empty() && state.object(object).on == place) toward = state.object(object).position;
-    return standoffBasePose(setup, *f, standoff, toward);
+    // the nearest edge whose base pose is free with the arm as it is (walls, other furniture)
+    const auto candidates = edgeBasePoses(setup, *f, reach, toward);
+    for (const auto& base : candidates) {
+      world::WorldState trial = state;
+      moveBase(setup, trial, base);
+      ArmChecker checker = setup.makeChecker(trial);
+      if (trial.arm.size() != setup.chain().dof() || checker.isValid(trial.arm)) return base;
+    }
+    return candidates.front();
   }
   if (const auto* p = state.description().findPerson(place)) {
     const Eigen::Vector3d point = p->toWorld(at_mouth ? p->mouth : p->hand);
     const Eigen::Vector2d facing(-std::cos(p->pose.z()), -std::sin(p->pose.z()));
-    return faceFrom(setup, point.head<2>(), facing, standoff + 0.1);
+    return faceFrom(setup, point.head<2>(), facing, reach);
   }
   throw std::invalid_argument("unknown place '" + place +
                               "' (no furniture or person of that name)");

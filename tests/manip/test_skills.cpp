@@ -49,7 +49,7 @@ manip::ManipSetup& setup() {
 
 world::WorldState atTable(const std::string& object) {
   world::WorldState state = setup().initialState();
-  state.base_pose = manip::standoffBasePoseFor(setup(), state, "table", 0.55, object);
+  state.base_pose = manip::standoffBasePoseFor(setup(), state, "table", 0.70, object);
   state.at = "table";
   return state;
 }
@@ -106,7 +106,7 @@ TEST(Skills, GiveAndDrinkReachThePerson) {
   const world::Person& me = *state.description().findPerson("me");
   // drive to the person with the arm in its travel pose (as `approach` would)
   const Eigen::VectorXd travel = state.description().robot.travel_pose;
-  manip::moveBase(setup(), state, manip::standoffBasePoseFor(setup(), state, "me", 0.55, "", true),
+  manip::moveBase(setup(), state, manip::standoffBasePoseFor(setup(), state, "me", 0.65, "", true),
                   &travel);
   state.at = "me";
   const world::SkillResult k = manip::drink(setup(), state, "g1", "me");
@@ -115,7 +115,7 @@ TEST(Skills, GiveAndDrinkReachThePerson) {
   // the glass's rim (centre + half its height) at the mouth, within the goal offsets
   const Eigen::Vector3d rim = state.object("g1").position + Eigen::Vector3d(0, 0, 0.06);
   EXPECT_LT((rim - me.toWorld(me.mouth)).norm(), 0.12);
-  manip::moveBase(setup(), state, manip::standoffBasePoseFor(setup(), state, "me", 0.55), &travel);
+  manip::moveBase(setup(), state, manip::standoffBasePoseFor(setup(), state, "me", 0.65), &travel);
   const world::SkillResult g = manip::give(setup(), state, "g1", "me");
   ASSERT_TRUE(g.ok()) << world::toString(g.status) << ": " << g.reason;
   EXPECT_EQ(state.object("g1").on, "me");

@@ -77,20 +77,21 @@ class ManipSetup {
 
 /// The support surfaces of a piece of furniture, in the world.
 std::vector<Surface> furnitureSurfaces(const world::Furniture& furniture);
-/// Base pose (x, y, yaw) facing an edge of the furniture with the arm base `standoff` [m]
-/// outside it and in line with the work point: the edge nearest to `toward` (world), or the
-/// front edge (+x of the furniture) at its surfaces' centre. A stand-in for `approach` (which
-/// uses the inverse reachability map) when a skill runs on its own.
+/// Base pose (x, y, yaw) facing an edge of the furniture with the arm base `reach` [m]
+/// (horizontally) from the work point and at least 0.40 m outside the edge: the work point is
+/// `toward` (world) with the edge nearest to it, or 0.15 m inside the front edge (+x of the
+/// furniture) on the surfaces' centre line. A stand-in for `approach` (which uses the inverse
+/// reachability map) when a skill runs on its own.
 Eigen::Vector3d standoffBasePose(const ManipSetup& setup, const world::Furniture& furniture,
-                                 double standoff,
+                                 double reach,
                                  const std::optional<Eigen::Vector3d>& toward = std::nullopt);
-/// Same for a place name: furniture (working at `object` when it stands there), or a person
-/// (faced at their hand-over point, or at the mouth with `at_mouth`, `standoff` + 0.1 m away).
+/// Same for a place name: furniture (working at `object` when it stands there, from the
+/// nearest edge where the base with the arm as it is collides with nothing), or a person
+/// (the arm base `reach` from their hand-over point, or from the mouth with `at_mouth`).
 /// Throws std::invalid_argument on an unknown place.
 Eigen::Vector3d standoffBasePoseFor(const ManipSetup& setup, const world::WorldState& state,
-                                    const std::string& place, double standoff,
+                                    const std::string& place, double reach,
                                     const std::string& object = "", bool at_mouth = false);
-
 /// Put the base at `base_pose` (x, y, yaw) (and the arm at `arm`, dim chain dof, when given) and
 /// carry the held object along, keeping the state consistent. A teleport without checks, for
 /// running a skill on its own (the navigation skills do the real motion).

@@ -312,6 +312,25 @@ SkillResult failure(SkillStatus status, std::string reason) {
   return r;
 }
 
+SkillResult succeeded() {
+  SkillResult r;
+  r.status = SkillStatus::kSucceeded;
+  return r;
+}
+
+// The checks of a skill that hands a held object to a person: a failure, or nothing.
+std::optional<SkillResult> checkHandOver(const world::WorldState& state, const std::string& object,
+                                         const std::string& person) {
+  const auto& d = state.description();
+  if (!d.findObject(object))
+    return failure(SkillStatus::kBadInput, "unknown object '" + object + "'");
+  if (!d.findPerson(person))
+    return failure(SkillStatus::kBadInput, "unknown person '" + person + "'");
+  if (state.attached() != object)
+    return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + object + "'");
+  return std::nullopt;
+}
+
 double objectHeight(const world::WorldDescription& d, const std::string& name) {
   return d.findObject(name)->height;
 }
@@ -558,9 +577,7 @@ SkillResult grasp(ManipSetup& setup, world::WorldState& state, const std::string
   core::Transform lift = s.tipWorld();
   lift.translation.z() += setup.params().lift_m;
   if (!s.line(lift, result)) return s.finish(result);
-  SkillResult ok;
-  ok.status = SkillStatus::kSucceeded;
-  return s.finish(ok);
+  return s.finish(succeeded());
 }
 
 SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string& object,
@@ -612,9 +629,7 @@ SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string&
   s.rebuild();
   s.allowHand(object, true);
   if (!retreat(s, setup.params(), result)) return s.finish(result);
-  SkillResult ok;
-  ok.status = SkillStatus::kSucceeded;
-  return s.finish(ok);
+  return s.finish(succeeded());
 }
 
 namespace {
@@ -676,20 +691,13 @@ SkillResult pour(ManipSetup& setup, world::WorldState& state, const std::string&
   s.change(target + ".content", dst.content);
   s.change(target + ".fill", std::to_string(dst.fill));
   s.change(source + ".fill", std::to_string(src.fill));
-  SkillResult ok;
-  ok.status = SkillStatus::kSucceeded;
-  return s.finish(ok);
+  return s.finish(succeeded());
 }
 
 SkillResult give(ManipSetup& setup, world::WorldState& state, const std::string& object,
                  const std::string& person, const world::SkillHooks& hooks, SkillReport* report) {
-  const auto& d = state.description();
-  const world::Person* p = d.findPerson(person);
-  if (!d.findObject(object))
-    return failure(SkillStatus::kBadInput, "unknown object '" + object + "'");
-  if (!p) return failure(SkillStatus::kBadInput, "unknown person '" + person + "'");
-  if (state.attached() != object)
-    return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + object + "'");
+  if (auto bad = checkHandOver(state, object, person)) return *bad;
+  const world::Person* p = state.description().findPerson(person);
   Session s(setup, state, hooks, report);
   SkillResult result;
   const Eigen::Vector3d hand = p->toWorld(p->hand);
@@ -709,20 +717,14 @@ SkillResult give(ManipSetup& setup, world::WorldState& state, const std::string&
   s.allowHand(object, true);
   s.allowHand(person, true);
   if (!retreat(s, setup.params(), result)) return s.finish(result);
-  SkillResult ok;
-  ok.status = SkillStatus::kSucceeded;
-  return s.finish(ok);
+  return s.finish(succeeded());
 }
 
 SkillResult drink(ManipSetup& setup, world::WorldState& state, const std::string& vessel,
                   const std::string& person, const world::SkillHooks& hooks, SkillReport* report) {
+  if (auto bad = checkHandOver(state, vessel, person)) return *bad;
   const auto& d = state.description();
   const world::Person* p = d.findPerson(person);
-  if (!d.findObject(vessel))
-    return failure(SkillStatus::kBadInput, "unknown object '" + vessel + "'");
-  if (!p) return failure(SkillStatus::kBadInput, "unknown person '" + person + "'");
-  if (state.attached() != vessel)
-    return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + vessel + "'");
   if (state.object(vessel).content.empty())
     return failure(SkillStatus::kBadInput, "'" + vessel + "' is empty");
   Session s(setup, state, hooks, report);
@@ -748,9 +750,7 @@ SkillResult drink(ManipSetup& setup, world::WorldState& state, const std::string
   v.content.clear();  // the knowledge base: (assign (content ?v) undefined)
   v.fill = 0.0;
   s.change(vessel + ".content", "");
-  SkillResult ok;
-  ok.status = SkillStatus::kSucceeded;
-  return s.finish(ok);
+  return s.finish(succeeded());
 }
 
 SkillResult runAction(ManipSetup& setup, world::WorldState& state, const ManipAction& a,

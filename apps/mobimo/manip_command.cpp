@@ -150,6 +150,7 @@ void runBench(const BenchOptions& o, Context&) {
       {"query_ms_p50", r.query_ms_p50},
       {"query_ms_p99", r.query_ms_p99},
       {"query_ms_max", r.query_ms_max},
+      {"solved_query_ms_p99", r.solved_query_ms_p99},
       {"straight_line_rate", r.straight_line_rate},
       {"search", options.ptrm.search == manip::PtrmSearch::Eager ? "eager" : "lazy"},
       {"node_configurations", options.ptrm.node_configurations},

@@ -24,7 +24,7 @@ PtrmBenchResult benchPtrm(const PtrmMap& map, ArmChecker& checker, PlacementProb
   const Eigen::Matrix3d tip_world = checker.rootInWorld().rotation * map.orientation;
   const core::Transform world_to_root = checker.rootInWorld().inverse();
   PtrmBenchResult result;
-  std::vector<double> ptrm_ms, ompl_ms;
+  std::vector<double> ptrm_ms, ompl_ms, solved_ms;
   for (int i = 0; i < options.queries; ++i) {
     PtrmBenchQuery query;
     const Surface& surface = surfaces[rng() % surfaces.size()];
@@ -65,6 +65,7 @@ PtrmBenchResult benchPtrm(const PtrmMap& map, ArmChecker& checker, PlacementProb
                           ", joint jumps " + std::to_string(path.edge_failures[2]) +
                           ", collisions " + std::to_string(path.edge_failures[3]) + ")";
       ptrm_ms.push_back(path.plan_ms);
+      if (path.solved()) solved_ms.push_back(path.plan_ms);
       if (options.ompl) {
         OmplArmOptions o = options.ompl_options;
         o.seed = static_cast<std::uint32_t>(options.ompl_options.seed + static_cast<unsigned>(i));
@@ -90,6 +91,7 @@ PtrmBenchResult benchPtrm(const PtrmMap& map, ArmChecker& checker, PlacementProb
   result.query_ms_p50 = quantile(ptrm_ms, 0.5);
   result.query_ms_p99 = quantile(ptrm_ms, 0.99);
   result.query_ms_max = quantile(ptrm_ms, 1.0);
+  result.solved_query_ms_p99 = quantile(solved_ms, 0.99);
   result.ompl_query_ms_p50 = quantile(ompl_ms, 0.5);
   result.ompl_query_ms_p99 = quantile(ompl_ms, 0.99);
   result.ompl_query_ms_max = quantile(ompl_ms, 1.0);

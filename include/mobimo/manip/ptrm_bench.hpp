@@ -41,6 +41,7 @@ struct PtrmBenchResult {
   int reachable = 0, ptrm_solved = 0, ompl_solved = 0;
   double success_rate = 0, ompl_success_rate = 0;               ///< over reachable queries
   double query_ms_p50 = 0, query_ms_p99 = 0, query_ms_max = 0;  ///< PTRM, reachable queries
+  double solved_query_ms_p99 = 0;                               ///< PTRM, the solved queries only
   double ompl_query_ms_p50 = 0, ompl_query_ms_p99 = 0, ompl_query_ms_max = 0;
   double straight_line_rate = 0;  ///< PTRM solutions by the straight line
 };

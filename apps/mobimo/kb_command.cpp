@@ -3,7 +3,13 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
+#include <time.h>
 #include <unistd.h>
+
+#include <atomic>
+#include <limits>
+#include <thread>
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +25,7 @@
 
 #include "cli.hpp"
 #include "mobimo/assist/domestic_generator.hpp"
+#include "mobimo/assist/executor_service.hpp"
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/kb_websocket.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
@@ -53,6 +60,10 @@ struct KbArgs {
   bool json = false;
   bool menu = true;
   std::vector<int> menu_objects;  // bench: generated problem sizes for the goal-menu runs
+  std::string executor_layout;    // serve: host the executor on this layout
+  int executor_clients = 0;       // bench: WebSocket clients watching a hosted task
+  bool auto_confirm = false;
+  double real_time_factor = 1.0;
 };
 
 std::string loadToken(const KbArgs& args) {
@@ -122,6 +133,23 @@ void runServe(const KbArgs& args, Context& context) {
   options.token = token;
   options.domain_text = domain_text;
   options.menu = args.menu;
+  // the executor (issue 15) is built before the server, which calls into it until destroyed
+  std::unique_ptr<assist::ExecutorService> executor;
+  if (!args.executor_layout.empty()) {
+    if (!(args.real_time_factor > 0.0))
+      throw InputError("--real-time-factor must be positive, got " +
+                       std::to_string(args.real_time_factor));
+    assist::ExecutorServiceOptions eo;
+    eo.auto_confirm = args.auto_confirm;
+    eo.household.real_time_factor = args.real_time_factor;
+    try {
+      executor = std::make_unique<assist::ExecutorService>(
+          kb, assist::loadHouseholdLayout(args.executor_layout), eo);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string(e.what()));
+    }
+    options.extensions.push_back(executor->extension());
+  }
   assist::KbServer server(kb, options);
   server.start();
   if (args.menu && server.menu() == nullptr) {
@@ -134,7 +162,8 @@ void runServe(const KbArgs& args, Context& context) {
                                 {"ws_port", server.wsPort()},
                                 {"revision", kb.revision()},
                                 {"objects", kb.objectCount()},
-                                {"menu", server.menu() != nullptr}};
+                                {"menu", server.menu() != nullptr},
+                                {"executor", executor != nullptr}};
   if (args.json) {
     printJson(ready);  // once ready, so a parent process can read the ports
   }
@@ -143,6 +172,10 @@ void runServe(const KbArgs& args, Context& context) {
             << ":" << server.port();
   if (server.wsPort() >= 0)
     std::cerr << " and ws://" << args.bind << ":" << server.wsPort() << "/changes";
+  if (executor) {
+    std::cerr << "; executor: POST /goal, /confirm, /interrupt, /resume, /pause, /cancel, GET "
+                 "/executor, ws /events";
+  }
   std::cerr << "; SIGINT or SIGTERM stops" << std::endl;
 
   const int received = stop_signals.wait();
@@ -227,6 +260,118 @@ nlohmann::json benchMenu(const assist::Domain& domain, const std::filesystem::pa
   return run;
 }
 
+// Thread CPU time [s] of the calling thread.
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double processCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// `clients` WebSocket clients watch one hosted fetch-and-carry task on the lab (poses at 20 Hz,
+// every action confirmed automatically): events lost or out of order per client, and the CPU
+// the server side used (process CPU minus the clients' threads) as a share of one core.
+nlohmann::json benchExecutorStream(const KbArgs& args, const std::filesystem::path& dir,
+                                   int clients, double speed) {
+  assist::Domain domain = assist::loadDomain(args.domain);
+  const assist::Problem problem = assist::loadProblem("scenes/assist/lab.pddl", domain);
+  const std::filesystem::path db = dir / "executor.sqlite";
+  std::filesystem::remove(db);
+  assist::KnowledgeBaseOptions o;
+  o.synchronous_full = true;
+  assist::KnowledgeBase kb(std::move(domain), db, o);
+  kb.importProblem(problem);
+  assist::ExecutorServiceOptions eo;
+  eo.auto_confirm = true;
+  eo.household.real_time_factor = speed;
+  assist::ExecutorService service(kb, assist::loadHouseholdLayout("scenes/assist/lab.layout.json"),
+                                  eo);
+  assist::KbServerOptions so;
+  so.token = "bench";
+  so.extensions.push_back(service.extension());
+  assist::KbServer server(kb, so);
+  server.start();
+  struct Watch {
+    std::uint64_t last = 0;
+    std::uint64_t received = 0;
+    std::uint64_t gaps = 0;
+    std::uint64_t poses = 0;
+    double cpu_s = 0.0;
+  };
+  std::vector<Watch> watches(static_cast<std::size_t>(clients));
+  std::vector<std::unique_ptr<assist::WebSocketClient>> sockets;
+  for (int c = 0; c < clients; ++c) {
+    sockets.push_back(
+        std::make_unique<assist::WebSocketClient>("127.0.0.1", server.wsPort(), "/events"));
+    const auto hello = nlohmann::json::parse(*sockets.back()->receiveText(std::chrono::seconds(5)));
+    watches[static_cast<std::size_t>(c)].last = hello["seq"].get<std::uint64_t>();
+  }
+  std::atomic<bool> done{false};
+  std::atomic<std::uint64_t> final_seq{0};
+  std::vector<std::thread> readers;
+  for (int c = 0; c < clients; ++c) {
+    readers.emplace_back([&, c] {
+      Watch& w = watches[static_cast<std::size_t>(c)];
+      const double cpu0 = threadCpuSeconds();
+      for (;;) {
+        if (done && w.last >= final_seq) break;
+        const auto text =
+            sockets[static_cast<std::size_t>(c)]->receiveText(std::chrono::milliseconds(200));
+        if (!text) {
+          if (done) break;
+          continue;
+        }
+        const auto e = nlohmann::json::parse(*text);
+        const auto seq = e["seq"].get<std::uint64_t>();
+        if (seq != w.last + 1) ++w.gaps;
+        w.last = seq;
+        ++w.received;
+        if (e["type"] == "pose") ++w.poses;
+      }
+      w.cpu_s = threadCpuSeconds() - cpu0;
+    });
+  }
+  const double cpu0 = processCpuSeconds();
+  const auto start = std::chrono::steady_clock::now();
+  service.postGoal({{"goal", "(= (position c1) lab-table)"}});
+  service.waitIdle(std::chrono::minutes(10));
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  final_seq = service.status()["seq"].get<std::uint64_t>();
+  done = true;
+  for (auto& t : readers) t.join();
+  const double cpu_s = processCpuSeconds() - cpu0;
+  double client_cpu_s = 0.0;
+  std::uint64_t gaps = 0;
+  std::uint64_t lost = 0;
+  std::uint64_t min_poses = std::numeric_limits<std::uint64_t>::max();
+  for (const Watch& w : watches) {
+    client_cpu_s += w.cpu_s;
+    gaps += w.gaps;
+    lost += final_seq > w.last ? final_seq - w.last : 0;
+    min_poses = std::min(min_poses, w.poses);
+  }
+  const auto report = service.lastReport();
+  server.stop();
+  return {{"clients", clients},
+          {"real_time_factor", speed},
+          {"pose_rate_hz", eo.pose_rate_hz},
+          {"task", report ? assist::toString(report->status) : "none"},
+          {"wall_s", wall_s},
+          {"events", final_seq.load()},
+          {"events_lost", lost},
+          {"out_of_order", gaps},
+          {"pose_rate_hz_min_client", static_cast<double>(min_poses) / wall_s},
+          {"server_cpu_percent_of_one_core", 100.0 * (cpu_s - client_cpu_s) / wall_s},
+          {"clients_cpu_percent_of_one_core", 100.0 * client_cpu_s / wall_s}};
+}
+
 // Acknowledged write latency of the knowledge base (commit included) for both synchronous
 // settings, and the delay until a WebSocket subscriber has the change.
 void runBench(const KbArgs& args, int writes) {
@@ -284,9 +429,14 @@ void runBench(const KbArgs& args, int writes) {
   nlohmann::json menu_runs = nlohmann::json::array();
   for (const int objects : args.menu_objects)
     menu_runs.push_back(benchMenu(domain, dir, objects, writes));
-  std::filesystem::remove_all(dir);
   nlohmann::json result = {{"domain", domain.name}, {"runs", runs}};
   if (!args.menu_objects.empty()) result["menu"] = menu_runs;
+  if (args.executor_clients > 0) {
+    result["executor_stream"] =
+        benchExecutorStream(args, dir, args.executor_clients, args.real_time_factor);
+    if (!args.json) std::cout << result["executor_stream"].dump() << "\n";
+  }
+  std::filesystem::remove_all(dir);
   if (args.json) {
     printJson(result);
   } else {
@@ -367,8 +517,20 @@ void addKbCommand(CLI::App& app, Context& context) {
   serve->add_flag("--menu,!--no-menu", args->menu,
                   "serve the goal menu (GET /menu, POST /menu/command {\"command\":\"select\"});\n"
                   "each write updates it before the reply; on by default");
+  serve->add_option("--executor", args->executor_layout,
+                    "host the plan executor on the simulated household of this layout, e.g.\n"
+                    "scenes/assist/lab.layout.json (docs/executor.md): POST /goal {\"goal\":"
+                    " \"(= (position c1) lab-table)\"},\nPOST /confirm {\"accept\": true},"
+                    " /interrupt, /resume, /pause, /cancel; events on ws://HOST:WS_PORT/events");
+  serve->add_flag("--auto-confirm", args->auto_confirm,
+                  "with --executor: confirm every action without asking (demos only)");
+  serve
+      ->add_option("--real-time-factor", args->real_time_factor,
+                   "with --executor: simulated seconds per wall-clock second")
+      ->capture_default_str();
   serve->add_flag("--json", args->json,
-                  "print one JSON object {port, ws_port, revision, objects, menu} once serving");
+                  "print one JSON object {port, ws_port, revision, objects, menu, executor} once"
+                  " serving");
   serve->callback([args, &context] { runServe(*args, context); });
 
   CLI::App* bench = kb->add_subcommand(
@@ -389,6 +551,14 @@ void addKbCommand(CLI::App& app, Context& context) {
       " p95_ms, max_ms}, write_to_subscriber:{...}}], menu:[{objects, writes, build_ms,\n"
       " write_with_menu, write_without_menu, menu_update:{median_ms, ...}}]} (menu with\n"
       " --menu-objects)");
+  bench->add_option("--executor-clients", args->executor_clients,
+                    "also host the executor and let this many WebSocket clients watch a\n"
+                    "fetch-and-carry task on the lab (poses at 20 Hz): events lost or out of\n"
+                    "order, server CPU (docs/executor.md)");
+  bench
+      ->add_option("--real-time-factor", args->real_time_factor,
+                   "with --executor-clients: simulated seconds per wall-clock second")
+      ->capture_default_str();
   bench->callback([args, writes] { runBench(*args, *writes); });
 
   CLI::App* exp = kb->add_subcommand(

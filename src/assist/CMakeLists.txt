@@ -1,7 +1,7 @@
 # mobimo::assist: PDDL parser, grounder, heuristics, search, validator, domestic generator,
 # knowledge base (knowledge_base.cpp, SQLite) and its HTTP/WebSocket server (kb_*.cpp).
 mobimo_add_module(assist)
-target_link_libraries(mobimo_assist PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(mobimo_assist PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen)
 # The knowledge base persists in SQLite; its server uses cpp-httplib (a compiled library). Both
 # stay out of the public headers. In the build tree the imported targets are linked; an installed
 # mobimo links the plain libraries, so mobimoConfig.cmake needs no extra find_dependency.

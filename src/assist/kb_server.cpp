@@ -211,8 +211,32 @@ struct KbServer::Impl {
     });
   }
 
+  // Routes of hosted services: token for POST, parsed body, errors as replies.
+  void extensionRoutes() {
+    for (const KbServerExtension& extension : options.extensions) {
+      for (const KbServerRoute& route : extension.routes) {
+        const auto handler = route.handler;
+        const bool write = route.method == "POST";
+        auto serve = [this, handler, write](const httplib::Request& req, httplib::Response& res) {
+          if (write && !authorized(req, res)) return;
+          guarded(res, [&] {
+            const json body = req.body.empty() ? json::object() : parseBody(req);
+            const auto [status, answer] = handler(body);
+            reply(res, status, answer);
+          });
+        };
+        if (write) {
+          http.Post(route.path, serve);
+        } else {
+          http.Get(route.path, serve);
+        }
+      }
+    }
+  }
+
   void routes() {
     menuRoutes();
+    extensionRoutes();
     http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
       guarded(res, [&] {
         reply(res, 200,
@@ -367,6 +391,19 @@ KbServer::KbServer(KnowledgeBase& kb, KbServerOptions options)
       // "/changes?since=N" or "/" (live changes only)
       const std::size_t q = target.find('?');
       const std::string path = target.substr(0, q);
+      const auto& extensions = impl_->options.extensions;
+      for (std::size_t e = 0; e < extensions.size(); ++e) {
+        if (extensions[e].ws_path.empty() || extensions[e].ws_path != path) continue;
+        const int channel = static_cast<int>(e) + 1;
+        if (extensions[e].on_ws_open) {
+          extensions[e].on_ws_open(
+              [ws, client](const std::string& text) { ws->send(client, text); },
+              [ws, client, channel] { ws->subscribe(client, channel); });
+        } else {
+          ws->subscribe(client, channel);
+        }
+        return;
+      }
       if (path != "/" && path != "/changes") {
         ws->close(client, 1008, "unknown path '" + path + "' (use /changes?since=REV)");
         return;
@@ -405,6 +442,14 @@ KbServer::KbServer(KnowledgeBase& kb, KbServerOptions options)
       s.menu_error = e.what();  // served without the menu
     }
   }
+  for (std::size_t e = 0; e < s.options.extensions.size(); ++e) {
+    if (s.options.extensions[e].attach_broadcast && s.ws) {
+      WebSocketServer* ws = s.ws.get();
+      const int channel = static_cast<int>(e) + 1;
+      s.options.extensions[e].attach_broadcast(
+          [ws, channel](const std::string& text) { ws->broadcast(text, channel); });
+    }
+  }
   // changes reach subscribers in revision order: the listener runs inside the write, and the menu
   // has the change before the write is acknowledged
   kb.setChangeListener([this](const KbChange& c) {
@@ -415,6 +460,9 @@ KbServer::KbServer(KnowledgeBase& kb, KbServerOptions options)
       } catch (const std::exception&) {
         // the menu is stale now and rebuilt from a snapshot on its next request; the write stands
       }
+    }
+    for (const KbServerExtension& extension : impl_->options.extensions) {
+      if (extension.on_change) extension.on_change(c);
     }
   });
   if (s.menu) {
@@ -428,6 +476,9 @@ KbServer::KbServer(KnowledgeBase& kb, KbServerOptions options)
 KbServer::~KbServer() {
   stop();
   impl_->kb.setChangeListener(nullptr);
+  for (const KbServerExtension& extension : impl_->options.extensions) {
+    if (extension.attach_broadcast) extension.attach_broadcast({});  // the WebSocket is gone
+  }
 }
 
 void KbServer::start() {

@@ -234,7 +234,7 @@ namespace {
 struct Connection {
   int fd = -1;
   bool open = false;        // handshake done
-  bool subscribed = false;  // receives broadcasts
+  int channel = -1;         // receives broadcasts of this channel (-1: none)
   bool close_sent = false;  // our close frame is queued
   bool close_after_flush = false;
   std::string in;       // unread bytes
@@ -595,18 +595,18 @@ void WebSocketServer::send(std::uint64_t client, const std::string& text) {
   impl_->wake();
 }
 
-void WebSocketServer::subscribe(std::uint64_t client) {
+void WebSocketServer::subscribe(std::uint64_t client, int channel) {
   std::lock_guard lock(impl_->mutex);
   const auto it = impl_->connections.find(client);
-  if (it != impl_->connections.end()) it->second.subscribed = true;
+  if (it != impl_->connections.end()) it->second.channel = channel;
 }
 
-void WebSocketServer::broadcast(const std::string& text) {
+void WebSocketServer::broadcast(const std::string& text, int channel) {
   const std::string frame = encodeWsFrame(WsOpcode::Text, text);
   {
     std::lock_guard lock(impl_->mutex);
     for (auto& [id, c] : impl_->connections) {
-      if (c.open && c.subscribed) impl_->queue(c, frame);
+      if (c.open && c.channel == channel) impl_->queue(c, frame);
     }
   }
   impl_->wake();
@@ -622,11 +622,12 @@ void WebSocketServer::close(std::uint64_t client, std::uint16_t code, const std:
   impl_->wake();
 }
 
-std::size_t WebSocketServer::subscriberCount() const {
+std::size_t WebSocketServer::subscriberCount(int channel) const {
   std::lock_guard lock(impl_->mutex);
   return static_cast<std::size_t>(std::count_if(
-      impl_->connections.begin(), impl_->connections.end(),
-      [](const auto& entry) { return entry.second.open && entry.second.subscribed; }));
+      impl_->connections.begin(), impl_->connections.end(), [channel](const auto& entry) {
+        return entry.second.open && entry.second.channel == channel;
+      }));
 }
 
 // -----------------------------------------------------------------------------------------------

@@ -3,7 +3,7 @@ mobimo_add_module_tests(assist LIBS mobimo::assist)
 # Knowledge base tests read SQLite directly and talk HTTP with cpp-httplib; the restart test
 # starts the built CLI (`mobimo kb serve`) as a child process.
 foreach(kb_test assist_test_knowledge_base assist_test_kb_server assist_test_kb_restart
-                assist_test_menu_service)
+                assist_test_menu_service assist_test_executor_service)
   if(TARGET ${kb_test})
     target_link_libraries(${kb_test} PRIVATE SQLite::SQLite3 PkgConfig::HTTPLIB)
   endif()

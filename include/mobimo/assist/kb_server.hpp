@@ -8,13 +8,46 @@
 // order.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "mobimo/assist/knowledge_base.hpp"
 #include "mobimo/assist/menu_service.hpp"
 
 namespace mobimo::assist {
+
+/// A JSON route of a service hosted beside the knowledge base (the plan executor,
+/// executor_service.hpp). POST routes need the bearer token like every write (401 before the
+/// handler runs); the body is parsed first (malformed JSON: 400; an empty body is `{}`). The
+/// handler returns the status and the reply and may throw KbError (400/404/409).
+struct KbServerRoute {
+  std::string method;  ///< "GET" or "POST"
+  std::string path;    ///< e.g. "/goal"
+  std::function<std::pair<int, nlohmann::json>(const nlohmann::json& body)> handler;
+};
+
+/// A hosted service: its routes, its own WebSocket path, and the changes it watches.
+struct KbServerExtension {
+  std::vector<KbServerRoute> routes;
+  /// WebSocket path of the service's messages (e.g. "/events"; empty: none).
+  std::string ws_path;
+  /// A client connected to ws_path: `send` reaches it alone, `subscribe` adds it to the
+  /// service's broadcasts; call both under the lock that orders the broadcasts, so that nothing
+  /// is lost or doubled between the greeting and the stream.
+  std::function<void(const std::function<void(const std::string&)>& send,
+                     const std::function<void()>& subscribe)>
+      on_ws_open;
+  /// Receives the function that sends one message to every subscriber of ws_path, and an empty
+  /// function when the server is destroyed (stop broadcasting then).
+  std::function<void(std::function<void(const std::string&)>)> attach_broadcast;
+  /// Every acknowledged change, inside its write (after the change feed and the menu had it).
+  std::function<void(const KbChange&)> on_change;
+};
 
 struct KbServerOptions {
   std::string bind_address = "127.0.0.1";
@@ -29,6 +62,8 @@ struct KbServerOptions {
   /// menu endpoints answer 404 with the reason.
   bool menu = false;
   MenuServiceOptions menu_options;
+  /// Services hosted beside the knowledge base (their routes, WebSocket paths, change hooks).
+  std::vector<KbServerExtension> extensions;
 };
 
 class KbServer {

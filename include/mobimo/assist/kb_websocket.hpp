@@ -89,13 +89,14 @@ class WebSocketServer {
 
   /// Queues a text message for one connection (ignored when it is gone).
   void send(std::uint64_t client, const std::string& text);
-  /// Marks a connection as a subscriber: broadcast() reaches it from now on.
-  void subscribe(std::uint64_t client);
-  /// Queues a text message for every subscriber.
-  void broadcast(const std::string& text);
+  /// Marks a connection as a subscriber of `channel`: broadcast() to that channel reaches it
+  /// from now on (channel 0: the change feed; others: services hosted beside it).
+  void subscribe(std::uint64_t client, int channel = 0);
+  /// Queues a text message for every subscriber of `channel`.
+  void broadcast(const std::string& text, int channel = 0);
   /// Starts the close handshake with `code` and `reason`.
   void close(std::uint64_t client, std::uint16_t code, const std::string& reason);
-  std::size_t subscriberCount() const;
+  std::size_t subscriberCount(int channel = 0) const;
 
  private:
   struct Impl;

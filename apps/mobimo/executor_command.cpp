@@ -1,0 +1,180 @@
+// `mobimo assist experiment fetch-and-carry|drinking`: the seed's experiments (Tables 6.2, 6.3)
+// with the plan executor in the simulated household.
+#ifdef MOBIMO_HAS_ASSIST
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "mobimo/assist/experiment.hpp"
+
+namespace mobimo::cli {
+namespace {
+
+namespace assist = mobimo::assist;
+
+struct ExperimentArgs {
+  std::string task;
+  int runs = 10;
+  std::uint64_t seed = 1;
+  std::string domain = "scenes/assist/domestic.pddl";
+  std::string problem = "scenes/assist/lab.pddl";
+  std::string layout = "scenes/assist/lab.layout.json";
+  std::vector<std::string> failure_rates;  // ACTION=RATE
+  double moved_object_rate = 0.2;
+  double closed_door_rate = 0.1;
+  int max_failures = 4;
+  double plan_time = 3.0;
+  bool no_faults = false;
+  std::string report;
+  bool json = false;
+};
+
+double parseRate(const std::string& text, const std::string& option) {
+  std::size_t used = 0;
+  double value = -1.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !(value >= 0.0 && value <= 1.0)) {
+    throw InputError(option + ": '" + text + "' is not a rate in [0, 1]");
+  }
+  return value;
+}
+
+void runExperimentCommand(const ExperimentArgs& a) {
+  assist::ExperimentOptions o;
+  try {
+    o.task = assist::parseExperimentTask(a.task);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  for (const std::string* file : {&a.domain, &a.problem, &a.layout}) {
+    if (!std::filesystem::is_regular_file(*file))
+      throw InputError("cannot open file '" + *file + "'");
+  }
+  if (a.runs < 1) throw InputError("--runs must be at least 1, got " + std::to_string(a.runs));
+  if (a.max_failures < 1) throw InputError("--max-failures must be at least 1");
+  if (!(a.plan_time > 0.0)) throw InputError("--plan-time must be positive");
+  o.runs = a.runs;
+  o.seed = a.seed;
+  o.domain_file = a.domain;
+  o.problem_file = a.problem;
+  o.layout_file = a.layout;
+  for (const auto& [rate, option] : {std::make_pair(a.moved_object_rate, "--moved-object-rate"),
+                                     std::make_pair(a.closed_door_rate, "--closed-door-rate")}) {
+    if (!(rate >= 0.0 && rate <= 1.0)) {
+      throw InputError(std::string(option) + ": " + std::to_string(rate) +
+                       " is not a rate in [0, 1]");
+    }
+  }
+  o.moved_object_rate = a.moved_object_rate;
+  o.closed_door_rate = a.closed_door_rate;
+  o.executor.max_failures = a.max_failures;
+  o.executor.plan_time_s = a.plan_time;
+  o.keep_timeline = !a.report.empty();
+  for (const std::string& item : a.failure_rates) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      throw InputError("--failure-rate: expected ACTION=RATE such as grasp=0.1, got '" + item +
+                       "'");
+    }
+    const std::string action = item.substr(0, eq);
+    if (o.household.actions.count(action) == 0) {
+      throw InputError("--failure-rate: unknown action '" + action + "'");
+    }
+    o.household.actions[action].failure_rate = parseRate(item.substr(eq + 1), "--failure-rate");
+  }
+  if (a.no_faults) {
+    for (auto& [name, model] : o.household.actions) model.failure_rate = 0.0;
+    o.moved_object_rate = 0.0;
+    o.closed_door_rate = 0.0;
+  }
+  std::cerr << "mobimo assist experiment " << a.task << ": " << a.runs << " runs, seed " << a.seed
+            << " (simulated household)" << std::endl;
+  const assist::ExperimentResult r = assist::runExperiment(o);
+  if (!a.report.empty()) {
+    std::ofstream out(a.report, std::ios::binary);
+    if (!out) throw InputError("cannot write '" + a.report + "'");
+    out << assist::experimentReportHtml(r);
+    std::cerr << "report: " << a.report << std::endl;
+  }
+  if (a.json) {
+    printJson(assist::toJson(r));
+    return;
+  }
+  std::cout << a.task << ": task success " << 100.0 * r.task_success << " % over " << r.runs
+            << " runs, " << r.time_per_task_s_mean << " s per task, " << r.kb_world_mismatches
+            << " knowledge base / world mismatches, " << r.unconfirmed_actions
+            << " unconfirmed actions, " << r.replans << " replans, " << r.retries << " retries\n";
+  for (const assist::ActionTypeStats& s : r.actions) {
+    std::cout << "  " << s.type << ": " << s.executed << " (" << s.scheduled << ") "
+              << 100.0 * s.success_rate << " % " << s.runtime_s_mean << " s\n";
+  }
+}
+
+}  // namespace
+
+void addExecutorCommand(CLI::App& app, Context& context) {
+  CLI::App* assist_group = app.get_subcommand("assist");
+  auto a = std::make_shared<ExperimentArgs>();
+  CLI::App* exp = assist_group->add_subcommand(
+      "experiment",
+      "Repeat the seed's real-robot experiments in simulation (docs/executor.md): the plan\n"
+      "executor on a knowledge base of the lab world (two shelves, a table, the user), the\n"
+      "simulated household with faults at the seed's failure rates, someone moving an object\n"
+      "the task needs or closing a door, a user who confirms every action. Per run the knowledge\n"
+      "base is compared with the world fact by fact. Examples:\n"
+      "  mobimo assist experiment fetch-and-carry --runs 10 --seed 1 --json\n"
+      "  mobimo assist experiment drinking --runs 100 --report drinking.html\n"
+      "  mobimo assist experiment drinking --failure-rate drink=0.5 --max-failures 3");
+  exp->add_option("task", a->task, "fetch-and-carry (Table 6.2) or drinking (Table 6.3)")
+      ->required();
+  exp->add_option("--runs", a->runs, "number of runs")->capture_default_str();
+  exp->add_option("--seed", a->seed, "seed of run 1 (run k uses seed + k - 1)")
+      ->capture_default_str();
+  exp->add_option("--domain", a->domain, "PDDL domain")->capture_default_str();
+  exp->add_option("--problem", a->problem, "the lab's PDDL problem (its goal is the drinking task)")
+      ->capture_default_str();
+  exp->add_option("--layout", a->layout, "approach poses and rooms of the lab (JSON)")
+      ->capture_default_str();
+  exp->add_option("--failure-rate", a->failure_rates,
+                  "ACTION=RATE, repeatable (defaults: grasp=0.1 drop=0.11 drink=0.23, others 0)");
+  exp->add_option("--moved-object-rate", a->moved_object_rate,
+                  "probability per run that someone moves the object the task needs")
+      ->capture_default_str();
+  exp->add_option("--closed-door-rate", a->closed_door_rate,
+                  "probability per run that someone closes a door of the layout")
+      ->capture_default_str();
+  exp->add_option("--max-failures", a->max_failures,
+                  "failures of one action (retry and replans included) before the user is told")
+      ->capture_default_str();
+  exp->add_option("--plan-time", a->plan_time,
+                  "anytime planning budget per plan [s] (GBFS first, then A* with LM-cut)")
+      ->capture_default_str();
+  exp->add_flag("--no-faults", a->no_faults, "no injected failures and no disturbances");
+  exp->add_option("--report", a->report,
+                  "write an HTML report: the tables beside the seed's,"
+                  " a timeline and the base path per run");
+  exp->add_flag(
+      "--json", a->json,
+      "one JSON object {task, runs, task_success, time_per_task_s_mean,"
+      " kb_world_mismatches,\n unconfirmed_actions, actions: [{type, executed, scheduled,"
+      " success_rate, runtime_s_mean}],\n replans, retries, fill_error_mm_mean (drinking),"
+      " assumptions, seed_figures}");
+  exp->callback([a, &context] {
+    runExperimentCommand(*a);
+    context.exit_code = 0;
+  });
+}
+
+}  // namespace mobimo::cli
+
+#endif  // MOBIMO_HAS_ASSIST

@@ -2,6 +2,7 @@
 #include "mobimo/assist/relaxation.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 
 namespace mobimo::assist {
@@ -30,6 +31,20 @@ RelaxationHeuristic::RelaxationHeuristic(const GroundTask& task) : task_(task) {
       op_add_begin_.push_back(static_cast<int>(op_add_.size()));
     }
   }
+  // derived-predicate rules: zero-cost operators (their negative bodies relaxed away like
+  // negative preconditions); their ids follow the actions'
+  for (std::size_t xi = 0; xi < task.axioms.size(); ++xi) {
+    const GroundAxiom& ax = task.axioms[xi];
+    const int op = static_cast<int>(op_action_.size());
+    op_action_.push_back(static_cast<int>(task.actions.size() + xi));
+    op_cost_.push_back(0.0);
+    for (const int p : ax.body_pos) pre_of[static_cast<std::size_t>(p)].push_back(op);
+    if (ax.body_pos.empty()) no_pre_ops_.push_back(op);
+    op_pre_.insert(op_pre_.end(), ax.body_pos.begin(), ax.body_pos.end());
+    op_pre_begin_.push_back(static_cast<int>(op_pre_.size()));
+    op_add_.push_back(ax.head);
+    op_add_begin_.push_back(static_cast<int>(op_add_.size()));
+  }
   pre_of_begin_.push_back(0);
   for (const auto& list : pre_of) {
     pre_of_.insert(pre_of_.end(), list.begin(), list.end());
@@ -50,14 +65,18 @@ RelaxationHeuristic::RelaxationHeuristic(const GroundTask& task) : task_(task) {
     }
   }
   op_supporter_.assign(op_action_.size(), -1);
-  action_cost_.assign(task.actions.size(), 0.0);
+  integral_task_costs_ = std::all_of(op_cost_.begin(), op_cost_.end(), [](double c) {
+    return c >= 0 && c == std::floor(c) && c < 1e6;
+  });
+  const std::size_t units = task.actions.size() + task.axioms.size();
+  action_cost_.assign(units, 0.0);
   zone_.assign(na, 0);
   reached_.assign(na, 0);
   cost_.assign(na, kInfinity);
   supporter_.assign(na, -1);
   unsatisfied_.assign(op_action_.size(), 0);
   op_acc_.assign(op_action_.size(), 0.0);
-  action_marked_.assign(task.actions.size(), 0);
+  action_marked_.assign(units, 0);
   atom_marked_.assign(na, 0);
 }
 
@@ -71,10 +90,51 @@ double RelaxationHeuristic::explore(StateWords state, bool additive, bool full,
     op_acc_[op] = 0.0;
   }
   heap_.clear();
+  // integer costs (unit or integral task costs; not LM-cut's reduced costs): FIFO buckets
+  // instead of the binary heap (Dial's algorithm)
+  bool buckets = false;
+  if (action_costs == nullptr) {
+    buckets = integral_task_costs_;
+  } else if (action_costs != action_cost_.data()) {
+    if (action_costs != checked_costs_) {
+      checked_costs_ = action_costs;
+      checked_integral_ = true;
+      for (std::size_t a = 0; a < action_cost_.size(); ++a) {
+        const double c = action_costs[a];
+        checked_integral_ = checked_integral_ && c >= 0 && c == std::floor(c) && c < 1e6;
+      }
+    }
+    buckets = checked_integral_;
+  }
+  for (auto& b : buckets_) b.clear();
+  std::size_t bucket_min = 0;
+  std::size_t bucket_count = 0;
   const auto greater = std::greater<>{};
   auto push = [&](double c, int atom) {
+    if (buckets && c < kMaxBucket) {
+      const auto k = static_cast<std::size_t>(c);
+      if (k >= buckets_.size()) buckets_.resize(k + 1);
+      buckets_[k].push_back(atom);
+      bucket_min = std::min(bucket_min, k);
+      ++bucket_count;
+      return;
+    }
     heap_.emplace_back(c, atom);
     std::push_heap(heap_.begin(), heap_.end(), greater);
+  };
+  // smallest (cost, atom): buckets hold every cost below kMaxBucket, the heap the rest
+  auto pop = [&]() -> std::pair<double, int> {
+    if (bucket_count > 0) {
+      while (buckets_[bucket_min].empty()) ++bucket_min;
+      const int atom = buckets_[bucket_min].back();
+      buckets_[bucket_min].pop_back();
+      --bucket_count;
+      return {static_cast<double>(bucket_min), atom};
+    }
+    std::pop_heap(heap_.begin(), heap_.end(), greater);
+    const auto top = heap_.back();
+    heap_.pop_back();
+    return top;
   };
   for (std::size_t p = 0; p < na; ++p) {
     if (testBit(state, static_cast<int>(p))) {
@@ -102,10 +162,8 @@ double RelaxationHeuristic::explore(StateWords state, bool additive, bool full,
   // goals still to be reached (stop early once all are popped)
   std::size_t goals_left = task_.goal_pos.size();
   for (const int g : task_.goal_pos) atom_marked_[static_cast<std::size_t>(g)] = 1;
-  while (!heap_.empty() && (full || goals_left > 0)) {
-    std::pop_heap(heap_.begin(), heap_.end(), greater);
-    const auto [c, p] = heap_.back();
-    heap_.pop_back();
+  while ((bucket_count > 0 || !heap_.empty()) && (full || goals_left > 0)) {
+    const auto [c, p] = pop();
     const auto pu = static_cast<std::size_t>(p);
     if (c > cost_[pu]) continue;
     if (atom_marked_[pu] != 0) {
@@ -211,6 +269,8 @@ double RelaxationHeuristic::hLmCut(StateWords state) {
       m = std::min(
           m, action_cost_[static_cast<std::size_t>(op_action_[static_cast<std::size_t>(op)])]);
     }
+    if (m <= 0.0)
+      return h;  // a zero-cost cut (e.g. a rule without preconditions): stop, admissible
     h += m;
     // reduce each action of the landmark once (its operators share the cost)
     for (const int op : cut_) {
@@ -224,9 +284,10 @@ double RelaxationHeuristic::hLmCut(StateWords state) {
   }
 }
 
-double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred) {
+double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred,
+                                const double* action_costs) {
   if (preferred != nullptr) preferred->clear();
-  if (explore(state, true, false, nullptr) == kInfinity) return kInfinity;
+  if (explore(state, true, false, action_costs) == kInfinity) return kInfinity;
   double h = 0.0;
   stack_.clear();
   marked_actions_.clear();
@@ -245,7 +306,9 @@ double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred) {
     if (action_marked_[a] == 0) {
       action_marked_[a] = 1;
       marked_actions_.push_back(static_cast<int>(a));
-      h += task_.actions[a].cost;
+      if (a < task_.actions.size()) {  // rules cost nothing
+        h += action_costs != nullptr ? action_costs[a] : task_.actions[a].cost;
+      }
     }
     for (int k = op_pre_begin_[opu]; k < op_pre_begin_[opu + 1]; ++k) {
       stack_.push_back(op_pre_[static_cast<std::size_t>(k)]);
@@ -254,7 +317,7 @@ double RelaxationHeuristic::hFf(StateWords state, std::vector<int>* preferred) {
   for (const int p : touched_) atom_marked_[static_cast<std::size_t>(p)] = 0;
   for (const int a : marked_actions_) {
     action_marked_[static_cast<std::size_t>(a)] = 0;
-    if (preferred == nullptr) continue;
+    if (preferred == nullptr || static_cast<std::size_t>(a) >= task_.actions.size()) continue;
     const GroundAction& ga = task_.actions[static_cast<std::size_t>(a)];
     const bool applicable = std::all_of(ga.pre_pos.begin(), ga.pre_pos.end(),
                                         [&](int q) { return testBit(state, q); }) &&

@@ -30,6 +30,7 @@ struct ExperimentArgs {
   double closed_door_rate = 0.1;
   int max_failures = 4;
   double plan_time = 3.0;
+  std::string planner = "gbfs-astar";
   bool no_faults = false;
   std::string report;
   bool json = false;
@@ -79,6 +80,15 @@ void runExperimentCommand(const ExperimentArgs& a) {
   o.closed_door_rate = a.closed_door_rate;
   o.executor.max_failures = a.max_failures;
   o.executor.plan_time_s = a.plan_time;
+  if (a.planner == "anytime") {
+    o.executor.planner = assist::ExecutorPlanner::kAnytime;
+  } else if (a.planner == "gbfs-astar") {
+    o.executor.planner = assist::ExecutorPlanner::kGbfsThenAStar;
+  } else if (a.planner == "astar") {
+    o.executor.planner = assist::ExecutorPlanner::kAStar;
+  } else {
+    throw InputError("--planner must be anytime, gbfs-astar or astar, got '" + a.planner + "'");
+  }
   o.keep_timeline = !a.report.empty();
   for (const std::string& item : a.failure_rates) {
     const std::size_t eq = item.find('=');
@@ -156,8 +166,12 @@ void addExecutorCommand(CLI::App& app, Context& context) {
   exp->add_option("--max-failures", a->max_failures,
                   "failures of one action (retry and replans included) before the user is told")
       ->capture_default_str();
-  exp->add_option("--plan-time", a->plan_time,
-                  "anytime planning budget per plan [s] (GBFS first, then A* with LM-cut)")
+  exp->add_option("--plan-time", a->plan_time, "planning budget per plan [s]")
+      ->capture_default_str();
+  exp->add_option("--planner", a->planner,
+                  "gbfs-astar (eager GBFS, then A* + LM-cut in the rest of the budget), anytime\n"
+                  "(lazy GBFS, weighted A* restarts, A* + LM-cut proof), astar (A* + LM-cut\n"
+                  "only, as the seed)")
       ->capture_default_str();
   exp->add_flag("--no-faults", a->no_faults, "no injected failures and no disturbances");
   exp->add_option("--report", a->report,

@@ -275,8 +275,10 @@ double processCpuSeconds() {
 }
 
 // `clients` WebSocket clients watch one hosted fetch-and-carry task on the lab (poses at 20 Hz,
-// every action confirmed automatically): events lost or out of order per client, and the CPU
-// the server side used (process CPU minus the clients' threads) as a share of one core.
+// every action confirmed automatically; the cup is moved by someone else on the way, so the
+// executor replans): events lost or out of order per client, the CPU the server side used
+// (process CPU minus the clients' threads) as a share of one core, and the wall time from the
+// change to the start of the replan.
 nlohmann::json benchExecutorStream(const KbArgs& args, const std::filesystem::path& dir,
                                    int clients, double speed) {
   assist::Domain domain = assist::loadDomain(args.domain);
@@ -340,6 +342,11 @@ nlohmann::json benchExecutorStream(const KbArgs& args, const std::filesystem::pa
   const double cpu0 = processCpuSeconds();
   const auto start = std::chrono::steady_clock::now();
   service.postGoal({{"goal", "(= (position c1) lab-table)"}});
+  // while the robot drives to the cup, someone puts it on the other shelf (an external write)
+  std::this_thread::sleep_for(std::chrono::duration<double>(8.0 / speed));
+  assist::KbPatch moved;
+  moved.attributes.emplace_back("position", "shelf-right");
+  kb.patch("c1", moved);
   service.waitIdle(std::chrono::minutes(10));
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -369,6 +376,9 @@ nlohmann::json benchExecutorStream(const KbArgs& args, const std::filesystem::pa
           {"out_of_order", gaps},
           {"pose_rate_hz_min_client", static_cast<double>(min_poses) / wall_s},
           {"server_cpu_percent_of_one_core", 100.0 * (cpu_s - client_cpu_s) / wall_s},
+          {"replans", report ? report->replans : 0},
+          {"replan_latency_ms",
+           report ? nlohmann::json(report->replan_latency_ms) : nlohmann::json::array()},
           {"clients_cpu_percent_of_one_core", 100.0 * client_cpu_s / wall_s}};
 }
 

@@ -229,31 +229,49 @@ PlannedSteps Executor::plan(const std::string& goal) const {
   const auto start = Clock::now();
   const Problem problem = kb_.toProblem("executor", goal);
   PlannedSteps out;
-  PlannerOptions first;
-  first.algorithm = SearchAlgorithm::Gbfs;
-  first.time_limit_s = options_.plan_time_s;
-  PlanResult r = planProblem(kb_.domain(), problem, first);
-  out.first_plan_ms = msSince(start);
-  if (r.status == SearchStatus::Solved) {
+  const auto take = [&](const PlanResult& r) {
     out.solved = true;
     out.cost = r.cost;
+    out.steps.clear();
     for (const std::string& s : r.plan) out.steps.push_back(parsePlanAction(s));
-    out.optimal = r.plan.empty();
+  };
+  if (options_.planner == ExecutorPlanner::kAnytime) {
+    PlannerOptions o;
+    o.algorithm = options_.improve_plans ? SearchAlgorithm::Anytime : SearchAlgorithm::LazyGbfs;
+    o.time_limit_s = options_.plan_time_s;
+    const PlanResult r = planProblem(kb_.domain(), problem, o);
+    if (r.status == SearchStatus::Solved || !r.plan.empty()) {
+      take(r);
+      out.optimal = r.optimal || r.plan.empty();
+    }
+    out.first_plan_ms = r.first_plan_ms >= 0.0 ? r.first_plan_ms : msSince(start);
+    out.plan_ms = msSince(start);
+    return out;
   }
-  const double left_s = options_.plan_time_s - out.first_plan_ms / 1000.0;
-  if (out.solved && !out.optimal && options_.improve_plans && left_s > 0.01) {
+  if (options_.planner == ExecutorPlanner::kGbfsThenAStar) {
+    PlannerOptions first;
+    first.algorithm = SearchAlgorithm::Gbfs;
+    first.time_limit_s = options_.plan_time_s;
+    const PlanResult r = planProblem(kb_.domain(), problem, first);
+    out.first_plan_ms = msSince(start);
+    if (r.status == SearchStatus::Solved) {
+      take(r);
+      out.optimal = r.plan.empty();
+    }
+  }
+  const double left_s = options_.plan_time_s - msSince(start) / 1000.0;
+  const bool improve = options_.planner == ExecutorPlanner::kAStar ||
+                       (out.solved && !out.optimal && options_.improve_plans);
+  if (improve && left_s > 0.01) {
     PlannerOptions optimal;
     optimal.algorithm = SearchAlgorithm::AStar;
     optimal.admissible = AdmissibleHeuristic::LmCut;
     optimal.time_limit_s = left_s;
     const PlanResult a = planProblem(kb_.domain(), problem, optimal);
-    if (a.status == SearchStatus::Solved) {
+    if (a.status == SearchStatus::Solved && (!out.solved || a.cost <= out.cost)) {
+      take(a);
       out.optimal = true;
-      if (a.cost <= out.cost) {
-        out.cost = a.cost;
-        out.steps.clear();
-        for (const std::string& s : a.plan) out.steps.push_back(parsePlanAction(s));
-      }
+      if (options_.planner == ExecutorPlanner::kAStar) out.first_plan_ms = msSince(start);
     }
   }
   out.plan_ms = msSince(start);

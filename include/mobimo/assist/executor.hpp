@@ -5,7 +5,8 @@
 // API only after the skill reported success; the new state is checked against the world.
 //
 // - Planning is anytime: a first plan from GBFS at once, then A* with LM-cut within the budget
-//   (the optimal plan when it finishes in time).
+//   (the optimal plan when it finishes in time); the LAMA-style anytime search is selectable
+//   (ExecutorPlanner).
 // - Interruption at any time: interrupt() brakes now and holds; resume() replans from the
 //   knowledge base's state and goes on; pause() holds before the next action; cancel() brakes
 //   and ends the task. After a braked action the robot's own facts (ActionSkills::robotFacts)
@@ -51,10 +52,21 @@ class ExecutorUser {
   virtual void tell(const std::string& /*message*/) {}
 };
 
+/// How the executor plans.
+enum class ExecutorPlanner {
+  kAnytime,  ///< LAMA-style anytime search (lazy GBFS, weighted A* restarts, A* + LM-cut proof)
+  kGbfsThenAStar,  ///< eager GBFS for the first plan, then A* with LM-cut in the rest of the budget
+  kAStar,          ///< A* with LM-cut only (the seed: Fast Downward's A*, Section 6.5)
+};
+
 struct ExecutorOptions {
-  /// Planning budget per (re)plan [s]: GBFS first, A* with LM-cut in the rest of it.
+  /// GBFS then A* by default: on S2, S4, S5 the anytime pipeline (as merged on 2026-12-22) did not
+  /// reach the optimal cost within 30 s, while A* with LM-cut alone proves it in 2-8 s.
+  ExecutorPlanner planner = ExecutorPlanner::kGbfsThenAStar;
+  /// Planning budget per (re)plan [s] (the anytime search stops early when it proved a plan
+  /// optimal).
   double plan_time_s = 3.0;
-  /// false: execute the first (GBFS) plan without trying to improve it.
+  /// false: execute the first plan without trying to improve it.
   bool improve_plans = true;
   /// Failures of one action (its retry and later replans included) before the task gives up.
   int max_failures = 4;

@@ -21,6 +21,7 @@
 #ifdef MOBIMO_HAS_WORLD
 #include <mobimo/world/world_pddl.hpp>
 #endif
+#include "mobimo/assist/executor_service.hpp"
 #include "mobimo/assist/kb_benchmark.hpp"
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
@@ -62,6 +63,10 @@ struct KbArgs {
 #endif
   std::string models = "models";
   std::vector<int> menu_objects;  // bench: generated problem sizes for the goal-menu runs
+  std::string executor_layout;    // serve: host the executor on this layout
+  int executor_clients = 0;       // bench: WebSocket clients watching a hosted task
+  bool auto_confirm = false;
+  double real_time_factor = 1.0;
 };
 
 std::string loadToken(const KbArgs& args) {
@@ -151,6 +156,23 @@ void runServe(const KbArgs& args, Context& context) {
   }
   if (!args.models.empty() && std::filesystem::is_directory(args.models))
     options.models_root = args.models;
+  // the executor (issue 15) is built before the server, which calls into it until destroyed
+  std::unique_ptr<assist::ExecutorService> executor;
+  if (!args.executor_layout.empty()) {
+    if (!(args.real_time_factor > 0.0))
+      throw InputError("--real-time-factor must be positive, got " +
+                       std::to_string(args.real_time_factor));
+    assist::ExecutorServiceOptions eo;
+    eo.auto_confirm = args.auto_confirm;
+    eo.household.real_time_factor = args.real_time_factor;
+    try {
+      executor = std::make_unique<assist::ExecutorService>(
+          kb, assist::loadHouseholdLayout(args.executor_layout), eo);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string(e.what()));
+    }
+    options.extensions.push_back(executor->extension());
+  }
   assist::KbServer server(kb, options);
   server.start();
   if (args.menu && server.menu() == nullptr) {
@@ -163,7 +185,8 @@ void runServe(const KbArgs& args, Context& context) {
                                 {"ws_port", server.wsPort()},
                                 {"revision", kb.revision()},
                                 {"objects", kb.objectCount()},
-                                {"menu", server.menu() != nullptr}};
+                                {"menu", server.menu() != nullptr},
+                                {"executor", executor != nullptr}};
   if (args.json) {
     printJson(ready);  // once ready, so a parent process can read the ports
   }
@@ -172,6 +195,10 @@ void runServe(const KbArgs& args, Context& context) {
             << ":" << server.port();
   if (server.wsPort() >= 0)
     std::cerr << " and ws://" << args.bind << ":" << server.wsPort() << "/changes";
+  if (executor) {
+    std::cerr << "; executor: POST /goal, /confirm, /interrupt, /resume, /pause, /cancel, GET "
+                 "/executor, ws /events";
+  }
   std::cerr << "; SIGINT or SIGTERM stops" << std::endl;
   if (!options.web_root.empty())
     std::cerr << "mobimo kb: the assistant screen is http://" << args.bind << ":" << server.port()
@@ -192,10 +219,22 @@ void runBench(const KbArgs& args, int writes) {
   options.writes = writes;
   options.menu_objects = args.menu_objects;
   const assist::KbBenchmark result = assist::benchmarkKnowledgeBase(domain, options);
+  nlohmann::json executor_stream;
+  if (args.executor_clients > 0) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("mobimo-kb-executor-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    executor_stream = assist::benchmarkExecutorStream(assist::loadDomain(args.domain), dir,
+                                                      args.executor_clients, args.real_time_factor);
+    std::filesystem::remove_all(dir);
+  }
   if (args.json) {
-    printJson(assist::toJson(result));
+    nlohmann::json j = assist::toJson(result);
+    if (!executor_stream.is_null()) j["executor_stream"] = executor_stream;
+    printJson(j);
     return;
   }
+  if (!executor_stream.is_null()) std::cout << executor_stream.dump() << "\n";
   for (const assist::KbWriteRun& r : result.runs)
     std::cout << "synchronous=" << (r.synchronous_full ? "full" : "normal") << ": "
               << r.writes_per_s << " writes/s, write median " << r.write.median_ms
@@ -278,6 +317,17 @@ void addKbCommand(CLI::App& app, Context& context) {
       ->capture_default_str();
   serve->add_option("--models", args->models, "robot models served under /models/ for the 3-D view")
       ->capture_default_str();
+  serve->add_option("--executor", args->executor_layout,
+                    "host the plan executor on the simulated household of this layout, e.g.\n"
+                    "scenes/assist/lab.layout.json (docs/executor.md): POST /goal {\"goal\":"
+                    " \"(= (position c1) lab-table)\"},\nPOST /confirm {\"accept\": true},"
+                    " /interrupt, /resume, /pause, /cancel; events on ws://HOST:WS_PORT/events");
+  serve->add_flag("--auto-confirm", args->auto_confirm,
+                  "with --executor: confirm every action without asking (demos only)");
+  serve
+      ->add_option("--real-time-factor", args->real_time_factor,
+                   "with --executor: simulated seconds per wall-clock second")
+      ->capture_default_str();
   serve->add_flag("--json", args->json,
                   "print one JSON object {port, ws_port, revision, objects, menu} once serving");
   serve->callback([args, &context] { runServe(*args, context); });
@@ -300,6 +350,14 @@ void addKbCommand(CLI::App& app, Context& context) {
       " p95_ms, max_ms}, write_to_subscriber:{...}}], menu:[{objects, writes, build_ms,\n"
       " write_with_menu, write_without_menu, menu_update:{median_ms, ...}}]} (menu with\n"
       " --menu-objects)");
+  bench->add_option("--executor-clients", args->executor_clients,
+                    "also host the executor and let this many WebSocket clients watch a\n"
+                    "fetch-and-carry task on the lab (poses at 20 Hz): events lost or out of\n"
+                    "order, server CPU (docs/executor.md)");
+  bench
+      ->add_option("--real-time-factor", args->real_time_factor,
+                   "with --executor-clients: simulated seconds per wall-clock second")
+      ->capture_default_str();
   bench->callback([args, writes] { runBench(*args, *writes); });
 
   CLI::App* exp = kb->add_subcommand(

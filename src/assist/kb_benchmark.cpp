@@ -1,15 +1,20 @@
 #include <mobimo/assist/kb_benchmark.hpp>
 
+#include <sys/resource.h>
+#include <time.h>
+#include <unistd.h>
 #include <mobimo/assist/domestic_generator.hpp>
+#include <mobimo/assist/executor_service.hpp>
 #include <mobimo/assist/kb_server.hpp>
 #include <mobimo/assist/kb_websocket.hpp>
 #include <mobimo/assist/knowledge_base.hpp>
 
-#include <unistd.h>
-
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <limits>
 #include <stdexcept>
+#include <thread>
 
 namespace mobimo::assist {
 namespace {
@@ -177,6 +182,125 @@ nlohmann::json toJson(const KbBenchmark& b) {
     out["menu"] = menu;
   }
   return out;
+}
+
+// Thread CPU time [s] of the calling thread.
+static double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+static double processCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// `clients` WebSocket clients watch one hosted fetch-and-carry task on the lab (poses at 20 Hz,
+// every action confirmed automatically; the cup is moved by someone else on the way, so the
+// executor replans): events lost or out of order per client, the CPU the server side used
+// (process CPU minus the clients' threads) as a share of one core, and the wall time from the
+// change to the start of the replan.
+nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::path& dir, int clients,
+                                       double speed) {
+  const Problem problem = loadProblem("scenes/assist/lab.pddl", domain);
+  const std::filesystem::path db = dir / "executor.sqlite";
+  std::filesystem::remove(db);
+  KnowledgeBaseOptions o;
+  o.synchronous_full = true;
+  KnowledgeBase kb(std::move(domain), db, o);
+  kb.importProblem(problem);
+  ExecutorServiceOptions eo;
+  eo.auto_confirm = true;
+  eo.household.real_time_factor = speed;
+  ExecutorService service(kb, loadHouseholdLayout("scenes/assist/lab.layout.json"), eo);
+  KbServerOptions so;
+  so.token = "bench";
+  so.extensions.push_back(service.extension());
+  KbServer server(kb, so);
+  server.start();
+  struct Watch {
+    std::uint64_t last = 0;
+    std::uint64_t received = 0;
+    std::uint64_t gaps = 0;
+    std::uint64_t poses = 0;
+    double cpu_s = 0.0;
+  };
+  std::vector<Watch> watches(static_cast<std::size_t>(clients));
+  std::vector<std::unique_ptr<WebSocketClient>> sockets;
+  for (int c = 0; c < clients; ++c) {
+    sockets.push_back(std::make_unique<WebSocketClient>("127.0.0.1", server.wsPort(), "/events"));
+    const auto hello = nlohmann::json::parse(*sockets.back()->receiveText(std::chrono::seconds(5)));
+    watches[static_cast<std::size_t>(c)].last = hello["seq"].get<std::uint64_t>();
+  }
+  std::atomic<bool> done{false};
+  std::atomic<std::uint64_t> final_seq{0};
+  std::vector<std::thread> readers;
+  for (int c = 0; c < clients; ++c) {
+    readers.emplace_back([&, c] {
+      Watch& w = watches[static_cast<std::size_t>(c)];
+      const double cpu0 = threadCpuSeconds();
+      for (;;) {
+        if (done && w.last >= final_seq) break;
+        const auto text =
+            sockets[static_cast<std::size_t>(c)]->receiveText(std::chrono::milliseconds(200));
+        if (!text) {
+          if (done) break;
+          continue;
+        }
+        const auto e = nlohmann::json::parse(*text);
+        const auto seq = e["seq"].get<std::uint64_t>();
+        if (seq != w.last + 1) ++w.gaps;
+        w.last = seq;
+        ++w.received;
+        if (e["type"] == "pose") ++w.poses;
+      }
+      w.cpu_s = threadCpuSeconds() - cpu0;
+    });
+  }
+  const double cpu0 = processCpuSeconds();
+  const auto start = std::chrono::steady_clock::now();
+  service.postGoal({{"goal", "(= (position c1) lab-table)"}});
+  // while the robot drives to the cup, someone puts it on the other shelf (an external write)
+  std::this_thread::sleep_for(std::chrono::duration<double>(8.0 / speed));
+  KbPatch moved;
+  moved.attributes.emplace_back("position", "shelf-right");
+  kb.patch("c1", moved);
+  service.waitIdle(std::chrono::minutes(10));
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  final_seq = service.status()["seq"].get<std::uint64_t>();
+  done = true;
+  for (auto& t : readers) t.join();
+  const double cpu_s = processCpuSeconds() - cpu0;
+  double client_cpu_s = 0.0;
+  std::uint64_t gaps = 0;
+  std::uint64_t lost = 0;
+  std::uint64_t min_poses = std::numeric_limits<std::uint64_t>::max();
+  for (const Watch& w : watches) {
+    client_cpu_s += w.cpu_s;
+    gaps += w.gaps;
+    lost += final_seq > w.last ? final_seq - w.last : 0;
+    min_poses = std::min(min_poses, w.poses);
+  }
+  const auto report = service.lastReport();
+  server.stop();
+  return {{"clients", clients},
+          {"real_time_factor", speed},
+          {"pose_rate_hz", eo.pose_rate_hz},
+          {"task", report ? toString(report->status) : "none"},
+          {"wall_s", wall_s},
+          {"events", final_seq.load()},
+          {"events_lost", lost},
+          {"out_of_order", gaps},
+          {"pose_rate_hz_min_client", static_cast<double>(min_poses) / wall_s},
+          {"server_cpu_percent_of_one_core", 100.0 * (cpu_s - client_cpu_s) / wall_s},
+          {"replans", report ? report->replans : 0},
+          {"replan_latency_ms",
+           report ? nlohmann::json(report->replan_latency_ms) : nlohmann::json::array()},
+          {"clients_cpu_percent_of_one_core", 100.0 * client_cpu_s / wall_s}};
 }
 
 }  // namespace mobimo::assist

@@ -58,4 +58,13 @@ KbBenchmark benchmarkKnowledgeBase(const Domain& domain, const KbBenchmarkOption
 /// write_without_menu, menu_update}]} (menu only when there are menu runs).
 nlohmann::json toJson(const KbBenchmark& benchmark);
 
+/// `clients` WebSocket clients watch one hosted fetch-and-carry task on the lab world
+/// (scenes/assist/lab.pddl and lab.layout.json, read relative to the working directory; poses at
+/// 20 Hz, every action confirmed automatically, the cup moved by someone else on the way so that
+/// the executor replans) at `speed` simulated seconds per second: {clients, events,
+/// events_lost, out_of_order, pose_rate_hz_min_client, server_cpu_percent_of_one_core, replans,
+/// replan_latency_ms, ...}. Databases go to `dir`.
+nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::path& dir, int clients,
+                                       double speed);
+
 }  // namespace mobimo::assist

@@ -39,4 +39,8 @@ export class Api {
   menu() { return this.request('GET', '/menu'); }
   command(command) { return this.request('POST', '/menu/command', { command }); }
   objects() { return this.request('GET', '/objects'); }
+  executor() { return this.request('GET', '/executor'); }
+  confirm(accept, action) { return this.request('POST', '/confirm', { accept, action }); }
+  interrupt() { return this.request('POST', '/interrupt', {}); }
+  resume() { return this.request('POST', '/resume', {}); }
 }

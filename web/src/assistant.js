@@ -3,7 +3,7 @@
 // keeps none of its own beyond what it last received, so a reload or reconnect loses nothing.
 import { Api, tokenFromLocation } from './api.js';
 import { LiveFeed } from './live.js';
-import { commandForKey, planSentences, renderMenu } from './menu.js';
+import { actionSentence, commandForKey, planSentences, renderMenu } from './menu.js';
 import { View3d } from './view3d.js';
 
 const state = { view: null, info: null, pending: Promise.resolve(), commandTimes: [], executor: null };
@@ -50,7 +50,82 @@ function sendCommand(command) {
   return state.pending;
 }
 
+// The executor (docs/executor.md): its events show the plan, the action waiting for
+// confirmation, the running action's progress and failures in words; poses move the robot.
+const exec = { waiting: null, plan: [], step: -1 };
+function showPlan() {
+  const plan = document.getElementById('plan');
+  plan.replaceChildren(...exec.plan.map((action, i) => {
+    const li = document.createElement('li');
+    li.textContent = actionSentence(action);
+    li.dataset.action = action;
+    if (i < exec.step) li.className = 'done';
+    else if (i === exec.step) li.className = exec.failed ? 'failed' : 'running';
+    return li;
+  }));
+}
+function onExecutorEvent(e) {
+  if (e.type === 'pose' && Array.isArray(e.pose)) {
+    view3d.poseEventsSeen = true;
+    view3d.setRobotPose(e.pose[0], e.pose[1], e.pose[2]);
+    return;
+  }
+  state.executor = state.executor || {};
+  state.executor.last = e;
+  const box = document.getElementById('confirmation');
+  const failure = document.getElementById('failure');
+  const progress = document.getElementById('progress');
+  if ((e.type === 'planned' || e.type === 'replanned') && Array.isArray(e.plan)) {
+    exec.plan = e.plan;
+    exec.step = -1;
+    exec.failed = false;
+    failure.textContent = e.type === 'replanned' && e.reason ? `Replanned: ${e.reason}` : '';
+    showPlan();
+  } else if (e.type === 'waiting_for_confirmation') {
+    exec.waiting = e.action;
+    document.getElementById('confirm-text').textContent = `Shall the robot ${actionSentence(e.action)}?`;
+    box.hidden = false;
+  } else if (e.type === 'confirmed' || e.type === 'refused') {
+    exec.waiting = null;
+    box.hidden = true;
+  } else if (e.type === 'action_started') {
+    exec.step = Number.isInteger(e.step) ? e.step : exec.plan.indexOf(e.action);
+    exec.failed = false;
+    progress.value = 0;
+    document.getElementById('progress-label').textContent = `Running: ${actionSentence(e.action)}`;
+    showPlan();
+  } else if (e.type === 'progress' && Number.isFinite(e.progress)) {
+    progress.value = e.progress;
+  } else if (e.type === 'action_succeeded') {
+    progress.value = 1;
+    exec.step += 1;
+    showPlan();
+  } else if (e.type === 'action_failed') {
+    exec.failed = true;
+    failure.textContent = e.reason || `${actionSentence(e.action)} failed`;
+    showPlan();
+  } else if (e.type === 'interrupted') {
+    document.getElementById('progress-label').textContent = 'Interrupted: the robot stopped';
+  } else if (e.type === 'finished') {
+    box.hidden = true;
+    exec.waiting = null;
+    document.getElementById('progress-label').textContent = `Finished: ${e.status}`;
+    if (e.status !== 'succeeded' && e.reason) failure.textContent = e.reason;
+  }
+}
+const act = (promise) => promise.catch((error) => { document.getElementById('failure').textContent = error.message; });
+document.getElementById('confirm-yes').addEventListener('click', () => act(api.confirm(true, exec.waiting)));
+document.getElementById('confirm-no').addEventListener('click', () => act(api.confirm(false, exec.waiting)));
+document.getElementById('interrupt').addEventListener('click', () => act(api.interrupt()));
+document.getElementById('resume').addEventListener('click', () => act(api.resume()));
+
 document.addEventListener('keydown', (event) => {
+  // while an action waits for confirmation, Enter confirms and Backspace refuses it
+  if (exec.waiting && (event.key === 'Enter' || event.key === 'Backspace')) {
+    event.preventDefault();
+    act(api.confirm(event.key === 'Enter', exec.waiting));
+    return;
+  }
   const command = commandForKey(event.key);
   if (!command) return;
   event.preventDefault();
@@ -86,8 +161,15 @@ async function start() {
     onStatus: (ok) => { setConnected(ok); if (ok) { refreshMenu(); refreshObjects(); } },
   });
   feed.start();
+  try {
+    state.executor = { status: await api.executor() };
+  } catch { state.executor = null; }
+  if (state.executor) {
+    new LiveFeed({ host: window.location.hostname, port: state.info.websocket_port, path: '/events',
+      onMessage: (m) => { if (m.op !== 'hello') onExecutorEvent(m); }, onStatus: setConnected }).start();
+  }
 }
 
 // For tests and for anyone scripting the page from the console.
-window.mobimo = { state, view3d, sendCommand, refreshMenu };
+window.mobimo = { state, view3d, sendCommand, refreshMenu, exec };
 start();

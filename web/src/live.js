@@ -3,8 +3,9 @@
 // missed; `onStatus(false)` shows the banner while disconnected.
 
 export class LiveFeed {
-  constructor({ host, port, onMessage, onStatus }) {
+  constructor({ host, port, path = '/changes', onMessage, onStatus }) {
     this.host = host;
+    this.path = path;
     this.port = port;
     this.onMessage = onMessage;
     this.onStatus = onStatus;
@@ -15,8 +16,8 @@ export class LiveFeed {
 
   start() {
     if (this.closed || this.port < 0) return;
-    const since = this.revision === null ? '' : `?since=${this.revision}`;
-    const socket = new WebSocket(`ws://${this.host}:${this.port}/changes${since}`);
+    const since = this.revision === null || this.path !== '/changes' ? '' : `?since=${this.revision}`;
+    const socket = new WebSocket(`ws://${this.host}:${this.port}${this.path}${since}`);
     this.socket = socket;
     socket.onopen = () => { this.delayMs = 250; this.onStatus(true); };
     socket.onmessage = (event) => {

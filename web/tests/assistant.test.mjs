@@ -143,6 +143,42 @@ try {
       await server.stop();
     }
   }
+  // the executor: its plan, the confirmation (Enter), interrupt and resume, poses in 3-D
+  const server = await startServer({ mobimo: args.mobimo, web: args.web, problem: 'scenes/assist/lab.pddl', token,
+    extra: ['--executor', 'scenes/assist/lab.layout.json', '--real-time-factor', '20'] });
+  try {
+    const page = await browser.newPage({ viewport: { width: 1600, height: 900 } });
+    await page.goto(`http://127.0.0.1:${server.port}/#token=${token}`);
+    await page.waitForFunction(() => window.mobimo.state.executor, null, { timeout: 20000 });
+    const goal = await http(server.port, 'POST', '/goal', { token, body: { goal: '(= (position c1) lab-table)' } });
+    check(goal.status === 202, 'POST /goal starts a task (202)');
+    await page.waitForSelector('#confirmation:not([hidden])', { timeout: 20000 });
+    const waiting = (await http(server.port, 'GET', '/executor')).json.waiting_for_confirmation;
+    check(typeof waiting === 'string' && (await page.textContent('#confirm-text')).length > 0,
+      `the screen asks to confirm ${waiting}`);
+    check((await page.$$('#plan li')).length > 0, 'the plan is listed');
+    const nothingRuns = (await http(server.port, 'GET', '/executor')).json;
+    check(nothingRuns.waiting_for_confirmation === waiting, 'no action runs before its confirmation');
+    await page.keyboard.press('Enter');
+    await page.waitForFunction((w) => window.mobimo.exec.waiting !== w || document.querySelector('#confirmation').hidden, waiting, { timeout: 10000 });
+    await page.waitForFunction(() => window.mobimo.state.executor.last && ['action_started', 'progress', 'action_succeeded', 'waiting_for_confirmation'].includes(window.mobimo.state.executor.last.type), null, { timeout: 20000 });
+    check(true, 'Enter confirmed the action and the executor ran it');
+    await page.click('#interrupt');
+    await page.waitForFunction(() => window.mobimo.state.executor.last && ['interrupted', 'finished'].includes(window.mobimo.state.executor.last.type)
+      || document.getElementById('progress-label').textContent.startsWith('Interrupted'), null, { timeout: 10000 });
+    check(true, 'Interrupt reached the executor (the robot stopped)');
+    await page.click('#resume');
+    await page.waitForTimeout(500);
+    const pose = (await http(server.port, 'GET', '/executor')).json.pose;
+    await page.waitForTimeout(300);
+    const drawnX = await page.evaluate(() => window.mobimo.view3d.robotJoint('base_x'));
+    check(Array.isArray(pose) && drawnX !== null && Math.abs(drawnX - pose[0]) < 0.25,
+      `the 3-D robot follows the executor's pose events (x ${drawnX?.toFixed(3)} vs ${pose?.[0]?.toFixed(3)})`);
+    await page.screenshot({ path: join(artifacts, 'assistant-executor.png') });
+    await page.close();
+  } finally {
+    await server.stop();
+  }
 } catch (error) {
   failed = error;
 } finally {

@@ -47,10 +47,10 @@ export async function launchChromium(playwright) {
 }
 
 /** Starts `mobimo kb serve` on free ports with a fresh database; resolves to {port, ws_port, stop}. */
-export async function startServer({ mobimo, web, problem, token }) {
+export async function startServer({ mobimo, web, problem, token, extra = [] }) {
   const dir = mkdtempSync(join(tmpdir(), 'mobimo-web-'));
   const child = spawn(mobimo, ['kb', 'serve', '--db', join(dir, 'kb.sqlite'), '--port', '0',
-    '--token', token, '--problem', problem, '--web', web, '--json'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    '--token', token, '--problem', problem, '--web', web, '--json', ...extra], { stdio: ['ignore', 'pipe', 'pipe'] });
   let stderr = '';
   child.stderr.on('data', (d) => { stderr += d; });
   const ready = await new Promise((resolve, reject) => {

@@ -9,11 +9,27 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(MOBIMO_WERROR "Treat warnings as errors" ON)
 option(MOBIMO_BUILD_TESTS "Build the tests" ON)
+option(MOBIMO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MOBIMO_FUZZ "Build the libFuzzer targets of fuzz/ (clang; sanitizers on)" OFF)
 
 # Release speed with assertions kept on (internal invariants stay checked).
 set(CMAKE_CXX_FLAGS_RELWITHASSERT "-O2" CACHE STRING "" FORCE)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithAssert)
+endif()
+
+# Sanitized builds (./mobimo.sh test with MOBIMO_SANITIZE=1, ./mobimo.sh fuzz) live in build
+# folders of their own: every object, tests included, is instrumented, and a UB report fails.
+if(MOBIMO_SANITIZE OR MOBIMO_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MOBIMO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MOBIMO_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_program(CCACHE_PROGRAM ccache)
@@ -43,12 +59,21 @@ endforeach()
 
 add_subdirectory(peers)
 add_subdirectory(apps/mobimo)
-add_subdirectory(bench)
+option(MOBIMO_BUILD_BENCH "Build the Google Benchmark micro-benchmarks of bench/" ON)
+if(MOBIMO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(MOBIMO_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
+# Which modules' tests are built (default all; the sanitized CI build takes a subset, see
+# mobimo.sh). The models, CLI and example tests are always built.
+set(MOBIMO_TEST_MODULES "${MOBIMO_MODULES}" CACHE STRING "modules whose tests are built")
 if(MOBIMO_BUILD_TESTS)
   enable_testing()
   foreach(module IN LISTS MOBIMO_MODULES)
-    if(EXISTS ${CMAKE_SOURCE_DIR}/tests/${module}/CMakeLists.txt)
+    if(module IN_LIST MOBIMO_TEST_MODULES AND EXISTS ${CMAKE_SOURCE_DIR}/tests/${module}/CMakeLists.txt)
       add_subdirectory(tests/${module})
     endif()
   endforeach()

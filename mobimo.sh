@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
-# mobimo: the one entry point. setup | build | run ARGS | test | demo | bench | format
+# mobimo: the one entry point. setup | build | run ARGS | test | demo | bench | fuzz | format
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$here"
-build_dir="${MOBIMO_BUILD_DIR:-$here/build}"
+# MOBIMO_SANITIZE=1: AddressSanitizer + UndefinedBehaviorSanitizer, in a build folder of its own
+sanitize="${MOBIMO_SANITIZE:-0}"
+if [ "$sanitize" = 1 ]; then
+  build_dir="${MOBIMO_BUILD_DIR:-$here/build-sanitize}"
+else
+  build_dir="${MOBIMO_BUILD_DIR:-$here/build}"
+fi
 
 # Debian packages the project needs (ARCHITECTURE.md); checked with dpkg -s first.
 packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeigen3-dev libfcl-dev
@@ -12,7 +18,8 @@ packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeig
   liboctomap-dev libnanoflann-dev libhdf5-dev nlohmann-json3-dev libpugixml-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev libsqlite3-dev curl libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
-  libmujoco-dev libqhull-dev libedf-dev libtorch-dev clang-format)
+  libmujoco-dev libqhull-dev libedf-dev libtorch-dev clang-format clang libclang-rt-14-dev
+  python3-websockets)
 
 usage() {
   cat <<'TXT'
@@ -20,9 +27,14 @@ usage: ./mobimo.sh COMMAND [ARGS]
   setup        install the Debian packages mobimo needs (nothing when all are present)
   build        configure (CMake + Ninja, Release with assertions, ccache) and build; CLI at build/bin/mobimo
   run ARGS     run the CLI: ./mobimo.sh run model info models/nao.urdf
-  test         setup + build + run every test (CTest)
+  test         setup + build + run every test (CTest); ARGS go to ctest (-L core, -R Name)
+               MOBIMO_SANITIZE=1: the same with ASan + UBSan, in build-sanitize/, for the
+               tests of MOBIMO_SANITIZE_MODULES (default core;collision;scene;imitation;
+               assist;reach) and the CLI and model tests
   demo         setup + build + show both robot models and a kinematics benchmark
   bench        run the benchmarks (JSON on stdout)
+  fuzz [SECONDS]  build the libFuzzer targets (clang, build-fuzz/) and run each for SECONDS
+               (default 60); exits non-zero when one crashed (inputs in build-fuzz/crashes/)
   format       apply clang-format to every C++ file
 TXT
 }
@@ -46,11 +58,89 @@ setup() {
 
 build() {
   local werror="${MOBIMO_WERROR:-ON}"
+  local extra=()
+  if [ "$sanitize" = 1 ]; then
+    # the sanitized build runs the parsers' and servers' modules (MOBIMO_SANITIZE_MODULES), the
+    # CLI and model tests; the planners', learners' and simulators' tests run in the plain build
+    extra=(-DMOBIMO_SANITIZE=ON -DMOBIMO_BUILD_BENCH=OFF
+      "-DMOBIMO_TEST_MODULES=${MOBIMO_SANITIZE_MODULES:-core;collision;scene;imitation;assist;reach}")
+  fi
   if [ ! -f "$build_dir/build.ninja" ]; then
     cmake -S "$here" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithAssert \
-      -DMOBIMO_WERROR="$werror" -DPython3_EXECUTABLE=/usr/bin/python3 >&2
+      -DMOBIMO_WERROR="$werror" -DPython3_EXECUTABLE=/usr/bin/python3 "${extra[@]}" >&2
   fi
   cmake --build "$build_dir" >&2
+}
+
+# Sanitizer settings for every sanitized run: a UB report or a leak fails the program.
+sanitizer_env() {
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}"
+  export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+  export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/fuzz/lsan.supp:print_suppressions=0}"
+}
+
+# ./mobimo.sh fuzz [SECONDS]: every target of fuzz/ for SECONDS each, niced. The corpus of each
+# target grows in build-fuzz/corpus/<target>/ between runs; seeds come from the repository's
+# files (fuzz/corpus/, models/, scenes/, config/) and the shared recordings when present.
+fuzz() {
+  local seconds="${1:-60}"
+  local fuzz_dir="${MOBIMO_FUZZ_BUILD_DIR:-$here/build-fuzz}"
+  local shared="$here/../shared/data"
+  if [ ! -f "$fuzz_dir/build.ninja" ]; then
+    CC=clang CXX=clang++ cmake -S "$here" -B "$fuzz_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithAssert \
+      -DMOBIMO_FUZZ=ON -DMOBIMO_BUILD_TESTS=OFF -DMOBIMO_WERROR=ON >&2
+  fi
+  cmake --build "$fuzz_dir" --target fuzzers >&2
+  local seeds="$fuzz_dir/seeds"
+  rm -rf "$seeds"
+  mkdir -p "$seeds"
+  seed() {  # seed TARGET FILE...: copy the files that exist into the target's seed folder
+    local target="$1"
+    shift
+    mkdir -p "$seeds/$target"
+    local f
+    for f in "$@"; do [ -f "$f" ] && cp "$f" "$seeds/$target/"; done
+    return 0
+  }
+  seed urdf models/*.urdf fuzz/corpus/urdf/*
+  seed srdf models/*.srdf
+  seed mvnx fuzz/corpus/mvnx/* "$shared/mocap/Meri-020.mvnx"
+  seed bvh fuzz/corpus/bvh/* "$shared/mocap/test_mocap.bvh"
+  seed scene scenes/plan/*.yaml
+  seed pddl_domain scenes/assist/domestic.pddl
+  seed pddl_problem scenes/assist/domestic-s*.pddl
+  seed reach_map fuzz/corpus/reach_map/*
+  seed mxtp fuzz/corpus/mxtp/* "$shared"/mxtp/*.bin
+  if ls "$shared"/mxtp/mxtp*.bin >/dev/null 2>&1; then  # a stream: scale, metadata, poses
+    cat "$shared"/mxtp/mxtp13.bin "$shared"/mxtp/mxtp12.bin "$shared"/mxtp/mxtp02.bin \
+      "$shared"/mxtp/mxtp01.bin >"$seeds/mxtp/stream.bin" 2>/dev/null || true
+  fi
+  mkdir -p "$seeds/mocap_yaml"  # first byte: even = BVH mapping, odd = imitation config
+  local f
+  for f in config/mocap/*.yaml; do
+    { printf '\0'; cat "$f"; } >"$seeds/mocap_yaml/mapping-$(basename "$f")"
+  done
+  for f in config/robots/*.yaml; do
+    { printf '\1'; cat "$f"; } >"$seeds/mocap_yaml/config-$(basename "$f")"
+  done
+  sanitizer_env
+  local failed=() target
+  for target in urdf srdf mvnx bvh mocap_yaml mxtp scene pddl_domain pddl_problem reach_map; do
+    mkdir -p "$fuzz_dir/corpus/$target" "$fuzz_dir/crashes/$target"
+    echo "== fuzz_$target for ${seconds}s" >&2
+    if ! nice -n 10 "$fuzz_dir/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=25 \
+      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/crashes/$target/" \
+      "$fuzz_dir/corpus/$target" "$seeds/$target" >"$fuzz_dir/fuzz_$target.log" 2>&1; then
+      failed+=("$target")
+      tail -40 "$fuzz_dir/fuzz_$target.log" >&2
+    fi
+    grep -E "^stat::number_of_executed_units|^Done [0-9]+ runs" "$fuzz_dir/fuzz_$target.log" >&2 || true
+  done
+  if [ ${#failed[@]} -gt 0 ]; then
+    echo "mobimo fuzz: crashes in: ${failed[*]} (inputs in $fuzz_dir/crashes/)" >&2
+    exit 1
+  fi
+  echo "mobimo fuzz: no crash in ${seconds}s per target" >&2
 }
 
 needs_build() {
@@ -66,6 +156,7 @@ case "$cmd" in
   run) needs_build && { setup; build; }; exec "$build_dir/bin/mobimo" "$@" ;;
   test)
     setup; build
+    [ "$sanitize" = 1 ] && sanitizer_env
     ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "$@"
     ;;
   demo)
@@ -124,8 +215,9 @@ case "$cmd" in
       done
     fi
     ;;
+  fuzz) setup; fuzz "$@" ;;
   format)
-    find include src apps tests bench docs -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i ;;
+    find include src apps tests bench docs fuzz -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i ;;
   help|-h|--help) usage ;;
   *) echo "mobimo.sh: unknown command '$cmd'" >&2; usage >&2; exit 2 ;;
 esac

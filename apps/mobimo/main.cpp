@@ -2,6 +2,25 @@
 #include "cli.hpp"
 
 #include <exception>
+#include <string>
+
+namespace {
+
+// The message of a bad-input error as one line: the contract is one stderr line per bad file,
+// and some library messages (yaml-cpp, urdfdom) span several.
+std::string oneLine(const char* message) {
+  std::string text(message);
+  for (std::size_t at = text.find_first_of("\r\n"); at != std::string::npos;
+       at = text.find_first_of("\r\n", at)) {
+    const std::size_t end = text.find_first_not_of("\r\n\t ", at);
+    text.replace(at, (end == std::string::npos ? text.size() : end) - at, "; ");
+  }
+  while (text.size() >= 2 && text.compare(text.size() - 2, 2, "; ") == 0)
+    text.resize(text.size() - 2);
+  return text;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -59,15 +78,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
-  } catch (const mobimo::cli::InputError& e) {
-    std::cerr << "mobimo: " << e.what() << std::endl;
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "mobimo: " << e.what() << std::endl;
-    return 2;
   } catch (const std::exception& e) {
-    // Errors in input files (models, scenes, maps) carry their own message; all are bad input.
-    std::cerr << "mobimo: " << e.what() << std::endl;
+    // Input errors (InputError, std::invalid_argument) and errors in input files (models,
+    // scenes, maps) carry their own message; all are bad input, reported on one line.
+    std::cerr << "mobimo: " << oneLine(e.what()) << std::endl;
     return 2;
   }
   return context.exit_code;

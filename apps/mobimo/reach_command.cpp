@@ -7,6 +7,7 @@
 #include <mobimo/reach/map_io.hpp>
 #include <mobimo/reach/map_svg.hpp>
 #include <mobimo/reach/sharded_build.hpp>
+#include <mobimo/scene/scene.hpp>
 
 #include <unistd.h>
 #include <chrono>
@@ -59,51 +60,24 @@ std::function<void(double)> progressBar() {
   };
 }
 
-// Scene obstacles: the `obstacles` list of a scene YAML (box, sphere, cylinder), read without
-// a YAML library: one flow mapping per line, as in SCENES.md.
-void addSceneObstacles(const std::string& path, collision::CollisionWorld& world) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the scene");
-  std::string line;
-  int number = 0, added = 0;
-  const auto field = [&](const std::string& text, const std::string& key) -> std::string {
-    const auto at = text.find(key + ":");
-    if (at == std::string::npos) return "";
-    auto rest = text.substr(at + key.size() + 1);
-    rest.erase(0, rest.find_first_not_of(' '));
-    if (!rest.empty() && rest[0] == '[') return rest.substr(1, rest.find(']') - 1);
-    return rest.substr(0, rest.find_first_of(",}"));
-  };
-  while (std::getline(in, line)) {
-    ++number;
-    const auto dash = line.find("- {");
-    if (dash == std::string::npos || line.find("type:") == std::string::npos) continue;
-    const std::string where = path + ":" + std::to_string(number);
-    const std::string name = field(line, "name"), type = field(line, "type");
-    const auto pose_at = line.find("pose:");
-    if (pose_at == std::string::npos) throw InputError(where + ": obstacle without pose");
-    const std::string pose = line.substr(pose_at);
-    const auto xyz = parseNumbers(field(pose, "xyz"), 3, where.c_str());
-    const auto rpy = parseNumbers(field(pose, "rpy"), 3, where.c_str());
-    const core::Transform t =
-        core::transformFromXyzRpy({xyz[0], xyz[1], xyz[2]}, {rpy[0], rpy[1], rpy[2]});
-    const std::string before_pose = line.substr(0, pose_at);
-    if (type == "box") {
-      const auto s = parseNumbers(field(before_pose, "size"), 3, where.c_str());
-      world.addObject(name, collision::Box{{s[0], s[1], s[2]}}, t);
-    } else if (type == "sphere") {
-      world.addObject(name, collision::Sphere{std::stod(field(before_pose, "radius"))}, t);
-    } else if (type == "cylinder") {
-      world.addObject(name,
-                      collision::Cylinder{std::stod(field(before_pose, "radius")),
-                                          std::stod(field(before_pose, "length"))},
-                      t);
-    } else {
-      throw InputError(where + ": obstacle type '" + type + "' (box, sphere or cylinder)");
+// The world of a scene file (scene:: reads it, SCENES.md): its obstacles and OctoMap become
+// environment objects, its attached objects are fixed to the robot's links.
+void addSceneObjects(const std::string& path, collision::CollisionWorld& world) {
+  const scene::Scene s = scene::loadSceneWorld(path);
+  for (const scene::Obstacle& o : s.obstacles) world.addObject(o.name, o.shape, o.pose);
+  if (s.octomap)
+    world.addObject("octomap", collision::OctoMap{*s.octomap, nullptr},
+                    core::Transform::identity());
+  for (const scene::AttachedObject& a : s.attached) {
+    try {
+      world.attachObject(a.name, a.link, a.shape, a.pose);
+    } catch (const std::exception& e) {
+      throw InputError(path + ": attached object '" + a.name + "': " + e.what());
     }
-    ++added;
   }
-  std::cerr << "scene " << path << ": " << added << " obstacles\n";
+  std::cerr << "scene " << path << ": " << s.obstacles.size() << " obstacles"
+            << (s.octomap ? " and an OctoMap" : "") << ", " << s.attached.size()
+            << " attached objects\n";
 }
 
 void writeSvg(const std::string& path, const std::string& svg) {
@@ -321,7 +295,9 @@ void addReachCommand(CLI::App& app, Context& context) {
   CLI::App* stance = reach->add_subcommand("stance", "Best stance for a grasp (Alg. 5)");
   stance->add_option("map", so->in, "inverse map (HDF5)")->required();
   stance->add_option("--grasp", so->grasp, "x,y,z,roll,pitch,yaw of the tip [m, rad]")->required();
-  stance->add_option("--scene", so->scene, "scene YAML with obstacles");
+  stance->add_option("--scene", so->scene,
+                     "scene YAML (SCENES.md): its obstacles and attached objects; robot and task "
+                     "may be absent");
   stance->add_option("--robot", so->robot, "URDF to check the map against");
   stance->add_option("--method", so->method, "indexed (floor-invariant) or faithful (Alg. 5)")
       ->capture_default_str();
@@ -339,7 +315,7 @@ void addReachCommand(CLI::App& app, Context& context) {
     const reach::InverseReachabilityMap irm = reach::loadInverseReachabilityMap(so->in);
     checkRobot(irm.map, so->robot, so->in);
     reach::StanceSelector selector(irm);
-    if (!so->scene.empty()) addSceneObstacles(so->scene, selector.robot().world());
+    if (!so->scene.empty()) addSceneObjects(so->scene, selector.robot().world());
     reach::StanceParams p;
     p.method =
         so->method == "faithful" ? reach::StanceMethod::Faithful : reach::StanceMethod::Indexed;

@@ -3,12 +3,19 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
+#include <condition_variable>
+#include <deque>
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
+#include "mobimo/assist/kb_request.hpp"
 #include "mobimo/assist/kb_websocket.hpp"
 
 namespace mobimo::assist {
@@ -16,20 +23,30 @@ namespace {
 
 using nlohmann::json;
 
+// A knowledge-base request is one object or a patch: a few kilobytes. 1 MiB leaves room for
+// large property blobs and refuses floods early.
+constexpr std::size_t kMaxRequestBodyBytes = std::size_t{1} << 20;
+
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(2) + "\n", "application/json");
+  // replace, not throw, should a message echo invalid UTF-8 from the request line
+  res.set_content(body.dump(2, ' ', false, json::error_handler_t::replace) + "\n",
+                  "application/json");
 }
 
 void replyError(httplib::Response& res, int status, const std::string& reason) {
   reply(res, status, {{"error", reason}, {"status", status}});
 }
 
-// Constant-time comparison: the token must not leak through response timing.
-bool sameToken(const std::string& a, const std::string& b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+// Constant-time comparison of the whole of `given` (every byte, NULs included) with `expected`:
+// the time depends on the lengths only, never on where the first difference is.
+bool sameSecret(std::string_view given, std::string_view expected) {
+  const std::size_t n = std::max(given.size(), expected.size());
+  unsigned char diff = given.size() == expected.size() ? 0 : 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto a = static_cast<unsigned char>(i < given.size() ? given[i] : 0);
+    const auto b = static_cast<unsigned char>(i < expected.size() ? expected[i] : 0);
+    diff |= static_cast<unsigned char>(a ^ b);
   }
   return diff == 0;
 }
@@ -60,12 +77,7 @@ std::optional<std::int64_t> expectedRevision(const httplib::Request& req) {
 }
 
 json parseBody(const httplib::Request& req) {
-  if (req.body.empty()) throw KbError(KbError::Kind::BadRequest, "empty body: expected JSON");
-  try {
-    return json::parse(req.body);
-  } catch (const json::parse_error& e) {
-    throw KbError(KbError::Kind::BadRequest, std::string("malformed JSON: ") + e.what());
-  }
+  return parseRequestJson(req.body);  // UTF-8, one value, no duplicate keys, bounded depth
 }
 
 std::int64_t queryInteger(const httplib::Request& req, const char* name, std::int64_t fallback) {
@@ -77,6 +89,64 @@ std::int64_t queryInteger(const httplib::Request& req, const char* name, std::in
   }
   return *value;
 }
+
+// httplib's ThreadPool with a bounded queue. A connection waits in the queue only while fewer
+// than `max_queued` wait; past that the accepting thread serves it itself, so accepting slows
+// down instead of the queue growing without bound under a flood. stop() drains the queue, and
+// each queued connection costs up to a read timeout: the bound keeps stop() within
+// (workers + max_queued) / workers read timeouts however many clients connected.
+class BoundedThreadPool final : public httplib::TaskQueue {
+ public:
+  BoundedThreadPool(std::size_t workers, std::size_t max_queued) : max_queued_(max_queued) {
+    for (std::size_t i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
+  }
+  BoundedThreadPool(const BoundedThreadPool&) = delete;
+  BoundedThreadPool& operator=(const BoundedThreadPool&) = delete;
+  ~BoundedThreadPool() override = default;
+
+  void enqueue(std::function<void()> fn) override {
+    {
+      std::unique_lock lock(mutex_);
+      if (jobs_.size() < max_queued_) {
+        jobs_.push_back(std::move(fn));
+        ready_.notify_one();
+        return;
+      }
+    }
+    fn();  // back-pressure: the accepting thread serves this connection
+  }
+
+  void shutdown() override {
+    {
+      std::unique_lock lock(mutex_);
+      shutdown_ = true;
+    }
+    ready_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+
+ private:
+  void work() {
+    for (;;) {
+      std::function<void()> fn;
+      {
+        std::unique_lock lock(mutex_);
+        ready_.wait(lock, [&] { return !jobs_.empty() || shutdown_; });
+        if (jobs_.empty()) return;  // shut down and drained
+        fn = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      fn();
+    }
+  }
+
+  const std::size_t max_queued_;
+  std::vector<std::thread> threads_;
+  std::deque<std::function<void()>> jobs_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  bool shutdown_ = false;
+};
 
 std::string etag(std::int64_t revision) {
   return "\"" + std::to_string(revision) + "\"";
@@ -119,11 +189,12 @@ struct KbServer::Impl {
   }
 
   bool authorized(const httplib::Request& req, httplib::Response& res) const {
-    const std::string header = req.get_header_value("Authorization");
-    const std::string prefix = "Bearer ";
-    if (header.rfind(prefix, 0) == 0 && sameToken(header.substr(prefix.size()), options.token)) {
-      return true;
-    }
+    // The raw header value: get_header_value() goes through a C string and would cut it at
+    // a NUL byte, so "TOKEN\0anything" would pass. One Authorization header, compared whole.
+    const auto [first, last] = req.headers.equal_range("Authorization");
+    const std::string header = first == last ? std::string() : first->second;
+    const bool single = first == last || std::next(first) == last;
+    if (single && sameSecret(header, "Bearer " + options.token)) return true;
     res.set_header("WWW-Authenticate", "Bearer realm=\"mobimo-kb\"");
     replyError(
         res, 401,
@@ -341,10 +412,16 @@ KbServer::KbServer(KnowledgeBase& kb, KbServerOptions options)
     throw std::invalid_argument("the knowledge base server needs a token");
   const int threads = std::max(2, s.options.threads);
   s.http.new_task_queue = [threads] {
-    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+    return new BoundedThreadPool(static_cast<std::size_t>(threads),
+                                 2 * static_cast<std::size_t>(threads));
   };
   s.http.set_keep_alive_timeout(2);
-  s.http.set_payload_max_length(16u << 20);
+  s.http.set_payload_max_length(kMaxRequestBodyBytes);  // larger bodies: 413
+  s.http.set_read_timeout(2);  // a silent client holds a worker (and stop()) 2 s at most
+  // An exception a route did not turn into a reply: 500 with a JSON body, and never its text in
+  // a header (httplib's default puts what() into an EXCEPTION_WHAT header).
+  s.http.set_exception_handler([](const httplib::Request&, httplib::Response& res,
+                                  std::exception_ptr) { replyError(res, 500, "internal error"); });
   s.routes();
   const std::string where = s.options.bind_address + ":" + std::to_string(s.options.port);
   if (s.options.port == 0) {

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "mobimo/assist/kb_codec.hpp"
+#include "mobimo/assist/kb_request.hpp"
 
 namespace mobimo::assist {
 namespace {
@@ -80,43 +81,6 @@ HttpHead parseHead(const std::string& text) {
 
 void setNonBlocking(int fd) {
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL, 0) | O_NONBLOCK);
-}
-
-bool validUtf8(std::string_view s) {
-  std::size_t i = 0;
-  while (i < s.size()) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    int extra = 0;
-    std::uint32_t cp = 0;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    } else if ((c & 0xE0) == 0xC0) {
-      extra = 1;
-      cp = c & 0x1F;
-    } else if ((c & 0xF0) == 0xE0) {
-      extra = 2;
-      cp = c & 0x0F;
-    } else if ((c & 0xF8) == 0xF0) {
-      extra = 3;
-      cp = c & 0x07;
-    } else {
-      return false;
-    }
-    if (i + static_cast<std::size_t>(extra) >= s.size()) return false;
-    for (int k = 1; k <= extra; ++k) {
-      const auto d = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
-      if ((d & 0xC0) != 0x80) return false;
-      cp = (cp << 6) | (d & 0x3F);
-    }
-    // overlong encodings, surrogates, beyond U+10FFFF
-    if ((extra == 1 && cp < 0x80) || (extra == 2 && cp < 0x800) || (extra == 3 && cp < 0x10000) ||
-        (cp >= 0xD800 && cp <= 0xDFFF) || cp > 0x10FFFF) {
-      return false;
-    }
-    i += static_cast<std::size_t>(extra) + 1;
-  }
-  return true;
 }
 
 }  // namespace
@@ -242,11 +206,15 @@ struct Connection {
   std::string message;  // fragments of a message in progress
   bool in_message = false;
   WsOpcode message_opcode = WsOpcode::Text;
+  // dropped when this passes: set on accept (handshake), cleared once open, set again when our
+  // close frame is queued (the peer must read it), so no socket lingers however the peer behaves
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 }  // namespace
 
 struct WebSocketServer::Impl {
+  using Clock = std::chrono::steady_clock;
   Options options;
   int listen_fd = -1;
   int wake_fd = -1;
@@ -280,6 +248,7 @@ struct WebSocketServer::Impl {
     c.out += encodeWsFrame(WsOpcode::Close, wsClosePayload(code, reason));
     c.close_sent = true;
     c.close_after_flush = true;
+    c.deadline = std::min(c.deadline, std::chrono::steady_clock::now() + options.close_timeout);
   }
 
   // Handles the handshake request in c.in; returns the target when it succeeded.
@@ -409,7 +378,7 @@ struct WebSocketServer::Impl {
 
   void finishMessage(Connection& c, std::vector<std::string>& messages) {
     if (c.message_opcode == WsOpcode::Text) {
-      if (!validUtf8(c.message)) {
+      if (firstInvalidUtf8(c.message) != std::string_view::npos) {
         queueClose(c, 1007, "text message is not valid UTF-8");
         return;
       }
@@ -480,6 +449,8 @@ struct WebSocketServer::Impl {
             }
           }
           if (!drop && c.close_after_flush && c.out.empty()) drop = true;
+          if (!drop && c.open && !c.close_sent) c.deadline = Clock::time_point::max();
+          if (!drop && Clock::now() > c.deadline) drop = true;  // silent or stuck peer
           if (drop) {
             ::close(c.fd);
             connections.erase(it);
@@ -509,14 +480,22 @@ struct WebSocketServer::Impl {
 
   void acceptAll() {
     while (true) {
-      const int fd = ::accept(listen_fd, nullptr, nullptr);
+      const int fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
       if (fd < 0) return;
+      {
+        std::lock_guard lock(mutex);
+        if (connections.size() >= options.max_connections) {  // refuse, do not queue
+          ::close(fd);
+          continue;
+        }
+      }
       setNonBlocking(fd);
       const int one = 1;
       ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
       std::lock_guard lock(mutex);
       Connection c;
       c.fd = fd;
+      c.deadline = Clock::now() + options.handshake_timeout;
       connections.emplace(next_id++, std::move(c));
     }
   }

@@ -1,5 +1,6 @@
 // Knowledge base: validation against the PDDL domain, SQLite persistence, change log, export.
 #include "mobimo/assist/knowledge_base.hpp"
+#include "mobimo/assist/kb_request.hpp"
 
 #include <fcntl.h>
 #include <sqlite3.h>
@@ -28,7 +29,8 @@ std::string lowercase(std::string s) {
 
 // PDDL names: a letter, then letters, digits, '-' and '_' (lowercased like the parser does).
 bool isPddlName(const std::string& s) {
-  if (s.empty() || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
+  if (s.empty() || s.size() > kMaxKbNameLength) return false;
+  if (!std::isalpha(static_cast<unsigned char>(s[0]))) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
   });
@@ -484,8 +486,12 @@ struct KnowledgeBase::Impl {
   }
 
   ObjectRecord recordFromSpec(const Domain& domain, const KbObjectSpec& spec) const {
+    if (spec.name.size() > kMaxKbNameLength) {
+      throw badRequest("object name '" + abbreviated(spec.name) + "' is longer than " +
+                       std::to_string(kMaxKbNameLength) + " characters");
+    }
     if (!isPddlName(spec.name)) {
-      throw badRequest("object name '" + spec.name +
+      throw badRequest("object name '" + abbreviated(spec.name) +
                        "' is not a PDDL name (a letter, then letters, digits, '-', '_')");
     }
     const auto type = domain.findType(spec.type);
@@ -814,7 +820,8 @@ KbChange KnowledgeBase::patch(const std::string& name_in, const KbPatch& patch,
   const ObjectRecord& before = s.existing(name, expected_revision);
   ObjectRecord r = before;
   for (const auto& [fluent, value] : patch.attributes) {
-    std::erase_if(r.facts, [&](const KbFact& f) { return f.predicate == fluent; });
+    const std::string& predicate = fluent;  // clang 14 cannot capture a structured binding
+    std::erase_if(r.facts, [&](const KbFact& f) { return f.predicate == predicate; });
     if (value) r.facts.insert(attributeFact(domain_, name, fluent, *value));
   }
   for (const KbFact& f : patch.remove) {

@@ -1,5 +1,6 @@
 #include <mobimo/collision/urdf_geometry.hpp>
 #include <mobimo/core/model.hpp>
+#include <mobimo/core/urdf_check.hpp>
 
 #include <urdf_parser/urdf_parser.h>
 #include <pugixml.hpp>
@@ -49,6 +50,7 @@ std::optional<Shape> toShape(const urdf::Geometry& geometry, const std::string& 
 
 std::vector<LinkGeometry> readGeometry(const std::string& xml, const std::string& base_dir,
                                        const std::string& source) {
+  core::checkUrdfText(xml, source);  // depth and numbers, before the recursive parser
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   if (!urdf) throw core::ModelError(source + ": cannot parse URDF");
 

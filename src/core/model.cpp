@@ -1,11 +1,17 @@
 // Model construction from URDF: urdfdom does the parsing, pugixml supplies file order and
 // line numbers for messages, and the tree is folded into moving bodies here.
 #include <mobimo/core/model.hpp>
+#include <mobimo/core/urdf_check.hpp>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 #include <pugixml.hpp>
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -45,19 +51,92 @@ std::mutex& parseMutex() {
   return mutex;
 }
 
-int lineOf(const std::string& text, std::ptrdiff_t offset) {
-  int line = 1;
-  for (std::ptrdiff_t i = 0; i < offset && i < static_cast<std::ptrdiff_t>(text.size()); ++i)
-    if (text[static_cast<size_t>(i)] == '\n') ++line;
-  return line;
-}
+// Line numbers of byte offsets by binary search over the newlines (linear overall, also for a
+// file with 10^5 joints).
+class LineIndex {
+ public:
+  explicit LineIndex(const std::string& text) {
+    for (std::size_t i = 0; i < text.size(); ++i)
+      if (text[i] == '\n') newlines_.push_back(i);
+  }
+  int lineOf(std::ptrdiff_t offset) const {
+    const auto at = static_cast<std::size_t>(std::max<std::ptrdiff_t>(offset, 0));
+    return 1 + static_cast<int>(std::lower_bound(newlines_.begin(), newlines_.end(), at) -
+                                newlines_.begin());
+  }
+
+ private:
+  std::vector<std::size_t> newlines_;
+};
 
 struct XmlFacts {
   std::vector<std::string> joint_order;   // joint names in file order
   std::map<std::string, int> joint_line;  // for messages
 };
 
+// Attributes that hold numbers (one or several, space-separated) anywhere in a URDF, and whether
+// their values are sizes (not negative).
+struct NumericAttribute {
+  std::string_view element, attribute;  // element "" = any element
+  bool not_negative;
+};
+constexpr NumericAttribute kNumericAttributes[] = {
+    {"", "xyz", false},
+    {"", "rpy", false},
+    {"limit", "lower", false},
+    {"limit", "upper", false},
+    {"limit", "effort", false},
+    {"limit", "velocity", false},
+    {"mass", "value", true},
+    {"inertia", "ixx", false},
+    {"inertia", "ixy", false},
+    {"inertia", "ixz", false},
+    {"inertia", "iyy", false},
+    {"inertia", "iyz", false},
+    {"inertia", "izz", false},
+    {"box", "size", true},
+    {"sphere", "radius", true},
+    {"cylinder", "radius", true},
+    {"cylinder", "length", true},
+    {"capsule", "radius", true},
+    {"capsule", "length", true},
+    {"mesh", "scale", false},
+    {"mimic", "multiplier", false},
+    {"mimic", "offset", false},
+    {"dynamics", "damping", false},
+    {"dynamics", "friction", false},
+};
+
+// "" when `text` is one or more finite numbers (negative ones only when allowed), else the cause.
+std::string numericProblem(std::string_view text, bool not_negative) {
+  std::size_t at = 0;
+  int count = 0;
+  while (at < text.size()) {
+    while (at < text.size() && std::isspace(static_cast<unsigned char>(text[at]))) ++at;
+    if (at == text.size()) break;
+    std::size_t end = at;
+    while (end < text.size() && !std::isspace(static_cast<unsigned char>(text[end]))) ++end;
+    const std::string_view token = text.substr(at, end - at);
+    const std::string_view digits = token.starts_with('+') ? token.substr(1) : token;
+    double value = 0.0;
+    const auto result = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+    if (result.ec == std::errc::result_out_of_range)
+      return "'" + std::string(token) + "' is out of the range of a double";
+    if (result.ec != std::errc() || result.ptr != digits.data() + digits.size())
+      return "'" + std::string(token) + "' is not a number";
+    if (!std::isfinite(value)) return "'" + std::string(token) + "' is not finite";
+    if (not_negative && value < 0.0) return "'" + std::string(token) + "' is negative";
+    at = end;
+    ++count;
+  }
+  return count == 0 ? "no number" : "";
+}
+
 XmlFacts readXmlFacts(const std::string& xml, const std::string& source) {
+  const LineIndex lines(xml);
+  const auto lineOf = [&](const std::string&, std::ptrdiff_t offset) {
+    return lines.lineOf(offset);
+  };
   pugi::xml_document doc;
   const pugi::xml_parse_result parsed = doc.load_string(xml.c_str());
   if (!parsed)
@@ -65,8 +144,38 @@ XmlFacts readXmlFacts(const std::string& xml, const std::string& source) {
                      ": malformed XML: " + parsed.description());
   const pugi::xml_node robot = doc.child("robot");
   if (!robot) throw ModelError(source + ": not a URDF: no <robot> element");
+  // Walk every element without recursion: depth bound and numeric attributes.
+  int depth = 0;
+  for (pugi::xml_node node = doc.first_child(); node;) {
+    if (node.type() == pugi::node_element) {
+      if (depth + 1 > kMaxUrdfElementDepth)
+        throw ModelError(source + ":" + std::to_string(lineOf(xml, node.offset_debug())) +
+                         ": elements nested deeper than " + std::to_string(kMaxUrdfElementDepth) +
+                         " levels");
+      for (const pugi::xml_attribute& attribute : node.attributes())
+        for (const NumericAttribute& numeric : kNumericAttributes)
+          if (numeric.attribute == attribute.name() &&
+              (numeric.element.empty() || numeric.element == node.name())) {
+            const std::string problem = numericProblem(attribute.value(), numeric.not_negative);
+            if (!problem.empty())
+              throw ModelError(source + ":" + std::to_string(lineOf(xml, node.offset_debug())) +
+                               ": <" + node.name() + " " + attribute.name() + "=...>: " + problem);
+          }
+    }
+    if (node.first_child()) {
+      node = node.first_child();
+      ++depth;
+      continue;
+    }
+    while (node && !node.next_sibling()) {
+      node = node.parent();
+      --depth;
+    }
+    if (node) node = node.next_sibling();
+  }
   if (!robot.child("link")) throw ModelError(source + ": URDF has no <link>");
   XmlFacts facts;
+  std::map<std::string, std::string> parent_of_link;  // child link -> parent link
   for (const pugi::xml_node& joint : robot.children("joint")) {
     const int line = lineOf(xml, joint.offset_debug());
     const std::string name = joint.attribute("name").as_string();
@@ -82,6 +191,33 @@ XmlFacts readXmlFacts(const std::string& xml, const std::string& source) {
                        "' has no <limit>");
     facts.joint_order.push_back(name);
     facts.joint_line[name] = line;
+    parent_of_link.emplace(joint.child("child").attribute("link").as_string(),
+                           joint.child("parent").attribute("link").as_string());
+  }
+  // Chain depth: walk up from every link, memoized, so the whole check is linear.
+  std::map<std::string, int> depth_of;
+  for (const auto& [link, unused] : parent_of_link) {
+    std::vector<std::string> path;
+    std::string at = link;
+    int base = 0;
+    while (true) {
+      if (const auto known = depth_of.find(at); known != depth_of.end()) {
+        base = known->second;
+        break;
+      }
+      const auto up = parent_of_link.find(at);
+      if (up == parent_of_link.end()) break;
+      path.push_back(at);
+      if (path.size() > static_cast<std::size_t>(kMaxUrdfChainDepth))
+        throw ModelError(source + ": link '" + link + "' is more than " +
+                         std::to_string(kMaxUrdfChainDepth) +
+                         " joints from the root (or the joints form a cycle)");
+      at = up->second;
+    }
+    for (auto it = path.rbegin(); it != path.rend(); ++it) depth_of[*it] = ++base;
+    if (base > kMaxUrdfChainDepth)
+      throw ModelError(source + ": link '" + link + "' is more than " +
+                       std::to_string(kMaxUrdfChainDepth) + " joints from the root");
   }
   return facts;
 }
@@ -103,6 +239,10 @@ void foldInertia(Body& body, double mass, const Eigen::Vector3d& com,
 }
 
 }  // namespace
+
+void checkUrdfText(const std::string& xml, const std::string& source) {
+  (void)readXmlFacts(xml, source);
+}
 
 std::optional<int> Model::findFrame(std::string_view link) const {
   for (size_t i = 0; i < frames.size(); ++i)
@@ -152,6 +292,9 @@ Eigen::VectorXd Model::clampToLimits(const Eigen::VectorXd& q) const {
 }
 
 Model buildModelFromUrdfFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ModelError(path + ": is a directory, not a robot description");
   std::ifstream in(path);
   if (!in) throw ModelError(path + ": cannot open the robot description");
   std::stringstream buffer;

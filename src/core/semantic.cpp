@@ -20,6 +20,9 @@ int lineOf(const std::string& text, std::ptrdiff_t offset) {
 }  // namespace
 
 SemanticDescription loadSemanticDescription(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ModelError(path + ": is a directory, not a semantic description (SRDF)");
   std::ifstream in(path);
   if (!in) throw ModelError(path + ": cannot open the semantic description (SRDF)");
   std::stringstream buffer;

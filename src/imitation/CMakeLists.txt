@@ -31,4 +31,5 @@ const std::size_t kEmbeddedMappingCount = @MOBIMO_MOCAP_MAPPING_COUNT@;
 " @ONLY)
 
 mobimo_add_module(imitation EXTRA_SOURCES ${MOBIMO_MOCAP_MAPPINGS_CPP})
-target_link_libraries(mobimo_imitation PUBLIC mobimo::core Threads::Threads)
+find_package(yaml-cpp REQUIRED)
+target_link_libraries(mobimo_imitation PUBLIC mobimo::core Threads::Threads PRIVATE yaml-cpp)

@@ -1,11 +1,14 @@
 // BVH reader: hierarchy, unit detection, mapping selection, streamed motion with FK.
 #include <mobimo/imitation/bvh_reader.hpp>
+#include <mobimo/imitation/frame_check.hpp>
 
 #include "mocap_xml_pull.hpp"
+#include "yaml_reading.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -24,6 +27,17 @@ extern const std::size_t kEmbeddedMappingCount;
 
 namespace {
 
+// Bounds past which a value is damaged input rather than a skeleton or a motion.
+constexpr int kMaxBvhJointDepth = 256;       // nesting of JOINT / End Site blocks
+constexpr double kMaxBvhFrames = 1e9;        // "Frames:" (116 days at 100 Hz)
+constexpr double kMaxBvhChannelValue = 1e6;  // degrees or file units (10 km in centimetres)
+
+std::string shortNumber(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
 bool isSpace(char c) {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r';
 }
@@ -32,21 +46,6 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && isSpace(s.front())) s.remove_prefix(1);
   while (!s.empty() && isSpace(s.back())) s.remove_suffix(1);
   return s;
-}
-
-std::vector<std::string> splitWords(std::string_view s) {
-  std::vector<std::string> words;
-  std::string word;
-  for (const char c : s) {
-    if (isSpace(c) || c == ',' || c == '[' || c == ']') {
-      if (!word.empty()) words.push_back(std::move(word));
-      word.clear();
-    } else {
-      word.push_back(c);
-    }
-  }
-  if (!word.empty()) words.push_back(std::move(word));
-  return words;
 }
 
 // BVH axes (Y up, character facing +Z, left +X) -> mobimo world (Z up, X forward, Y left)
@@ -63,38 +62,30 @@ struct Token {
 }  // namespace
 
 BvhMapping parseBvhMapping(const std::string& text, const std::string& source) {
+  const detail::YamlReading<MocapError> reading(source);
   BvhMapping mapping;
-  std::istringstream in(text);
-  std::string raw;
-  std::size_t line = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    std::string_view s(raw);
-    if (const std::size_t hash = s.find('#'); hash != std::string_view::npos) s = s.substr(0, hash);
-    s = trim(s);
-    if (s.empty()) continue;
-    const std::size_t colon = s.find(':');
-    if (colon == std::string_view::npos)
-      throw MocapError(source + ":" + std::to_string(line) + ": expected 'key: value'");
-    const std::string key(trim(s.substr(0, colon)));
-    std::string value(trim(s.substr(colon + 1)));
-    if (value.size() >= 2 && (value.front() == '"' || value.front() == '\'') &&
-        value.back() == value.front())
-      value = value.substr(1, value.size() - 2);
-    if (key == "name") {
-      mapping.name = value;
-    } else if (key == "require") {
-      mapping.require = splitWords(value);
-    } else if (const std::optional<BodyPart> part = bodyPartFromName(key)) {
-      if (value.empty())
-        throw MocapError(source + ":" + std::to_string(line) + ": no joint name for '" + key + "'");
-      mapping.joints[static_cast<std::size_t>(*part)] = value;
-    } else {
-      throw MocapError(source + ":" + std::to_string(line) + ": unknown key '" + key +
-                       "' (expected name, require or a body part: pelvis, head, left_shoulder, "
-                       "right_shoulder, left_hand, right_hand, left_hip, right_hip, left_foot, "
-                       "right_foot)");
+  try {
+    const YAML::Node root = reading.load(text);
+    for (const std::string& key : reading.keys(root, "a mapping")) {
+      const YAML::Node value = root[key];
+      if (key == "name") {
+        mapping.name = reading.text(value, "name");
+      } else if (key == "require") {
+        mapping.require = reading.names(value, "require");
+      } else if (const std::optional<BodyPart> part = bodyPartFromName(key)) {
+        if (!value.IsScalar() || value.Scalar().empty())
+          reading.fail(value, "no joint name for '" + key + "'");
+        mapping.joints[static_cast<std::size_t>(*part)] = value.Scalar();
+      } else {
+        reading.failAtKey(root, key,
+                          "unknown key '" + key +
+                              "' (expected name, require or a body part: pelvis, head, "
+                              "left_shoulder, right_shoulder, left_hand, right_hand, left_hip, "
+                              "right_hip, left_foot, right_foot)");
+      }
     }
+  } catch (const YAML::Exception& e) {
+    reading.fail(e);
   }
   if (mapping.name.empty()) mapping.name = source;
   return mapping;
@@ -175,8 +166,12 @@ void BvhReader::Impl::parseHierarchy(std::vector<Token>& tokens) {
       fail(tok.line, "expected a number for " + std::string(what) + ", found '" + tok.text + "'");
     return value;
   };
-  // recursive descent over ROOT/JOINT/End Site blocks
-  const auto parseJoint = [&](auto&& self, int parent, bool end_site, std::string name) -> void {
+  // recursive descent over ROOT/JOINT/End Site blocks, depth bounded (a skeleton nests ~10 deep)
+  const auto parseJoint = [&](auto&& self, int parent, bool end_site, std::string name,
+                              int depth) -> void {
+    if (depth > kMaxBvhJointDepth)
+      fail(tokens[t > 0 ? t - 1 : 0].line,
+           "joints nested deeper than " + std::to_string(kMaxBvhJointDepth) + " levels");
     const int index = static_cast<int>(joints.size());
     joints.push_back({});
     joints.back().name = std::move(name);
@@ -210,10 +205,10 @@ void BvhReader::Impl::parseHierarchy(std::vector<Token>& tokens) {
         channel_count += static_cast<std::size_t>(n);
       } else if (tok.text == "JOINT" && !end_site) {
         const Token& jname = take("a joint name");
-        self(self, index, false, jname.text);
+        self(self, index, false, jname.text, depth + 1);
       } else if (tok.text == "End" && !end_site) {
         expect("Site");
-        self(self, index, true, joints[static_cast<std::size_t>(index)].name + "_End");
+        self(self, index, true, joints[static_cast<std::size_t>(index)].name + "_End", depth + 1);
       } else {
         fail(tok.line, "unexpected '" + tok.text + "' in joint '" +
                            joints[static_cast<std::size_t>(index)].name + "'");
@@ -226,7 +221,7 @@ void BvhReader::Impl::parseHierarchy(std::vector<Token>& tokens) {
   while (peek() != nullptr && peek()->text == "ROOT") {
     ++t;
     const Token& name = take("a root name");
-    parseJoint(parseJoint, -1, false, name.text);
+    parseJoint(parseJoint, -1, false, name.text, 1);
   }
   if (joints.empty())
     fail(tokens.empty() ? line : tokens[t < tokens.size() ? t : 0].line,
@@ -313,6 +308,8 @@ void BvhReader::Impl::chooseUnit(std::optional<double> given) {
   MocapFrame rest;
   rest.type = "rest";
   toFrame(rest, -low * scale);
+  if (const std::optional<std::string> implausible = implausibleValue(rest))
+    fail(1, "the rest skeleton is absurd: " + *implausible);
   metadata.calibration.push_back(std::move(rest));
 }
 
@@ -354,6 +351,9 @@ BvhReader::BvhReader(const std::string& path, BvhOptions options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.path = path;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw MocapError(path + ": is a directory, not a motion-capture file");
   m.in.open(path, std::ios::binary);
   if (!m.in) throw MocapError(path + ": cannot open file");
   // hierarchy tokens up to MOTION
@@ -400,6 +400,9 @@ BvhReader::BvhReader(const std::string& path, BvhOptions options)
   const double frames = headerLine("Frames:");
   if (frames < 0 || frames != std::floor(frames))
     m.fail(m.line, "frame count must be a non-negative integer");
+  if (frames > kMaxBvhFrames)  // also keeps the conversion to int64 defined
+    m.fail(m.line, "frame count " + shortNumber(frames) + " is absurd (at most " +
+                       std::to_string(static_cast<std::int64_t>(kMaxBvhFrames)) + ")");
   m.declared_frames = static_cast<int64_t>(frames);
   m.frame_time = headerLine("Frame Time:");
   if (!(m.frame_time > 0.0)) m.fail(m.line, "frame time must be positive");
@@ -452,12 +455,19 @@ bool BvhReader::next(MocapFrame& frame) {
     m.fail(m.line, "frame " + std::to_string(m.frames_read) + " has " +
                        std::to_string(m.values.size()) + " channel values, expected " +
                        std::to_string(m.channel_count));
-  for (std::size_t i = 0; i < m.values.size(); ++i)
+  for (std::size_t i = 0; i < m.values.size(); ++i) {
     if (!std::isfinite(m.values[i]))
       m.fail(m.line, "frame " + std::to_string(m.frames_read) + ": channel value " +
                          std::to_string(i + 1) + " is not finite");
+    if (std::abs(m.values[i]) > kMaxBvhChannelValue)
+      m.fail(m.line, "frame " + std::to_string(m.frames_read) + ": channel value " +
+                         std::to_string(i + 1) + " (" + shortNumber(m.values[i]) +
+                         ") is absurd (at most " + "1e6 in magnitude)");
+  }
   m.pose(m.values.data());
   m.toFrame(frame, 0.0);
+  if (const std::optional<std::string> bad = implausibleValue(frame))
+    m.fail(m.line, "frame " + std::to_string(m.frames_read) + ": " + *bad);
   frame.type = "normal";
   frame.index = m.frames_read;
   frame.time = static_cast<double>(m.frames_read) * m.frame_time;

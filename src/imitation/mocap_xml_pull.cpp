@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cstring>
+#include <filesystem>
 
 namespace mobimo::imitation::detail {
 namespace {
@@ -16,6 +17,9 @@ bool isSpace(char c) {
 
 XmlPull::XmlPull(const std::string& path, std::size_t buffer_bytes)
     : path_(path), buffer_(std::max<std::size_t>(buffer_bytes, 4096)) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw MocapError(path + ": is a directory, not a motion-capture file");
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr) throw MocapError(path + ": cannot open file");
 }

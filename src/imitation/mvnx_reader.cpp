@@ -1,4 +1,5 @@
 // MVNX v3/v4 streaming reader (see mvnx_reader.hpp).
+#include <mobimo/imitation/frame_check.hpp>
 #include <mobimo/imitation/mvnx_reader.hpp>
 
 #include "mocap_xml_pull.hpp"
@@ -7,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 namespace mobimo::imitation {
 namespace {
@@ -19,6 +21,26 @@ std::optional<double> toNumber(std::optional<std::string_view> text) {
   const auto result = std::from_chars(text->data(), text->data() + text->size(), value);
   if (result.ec != std::errc() || result.ptr != text->data() + text->size()) return std::nullopt;
   return value;
+}
+
+// Per-frame numeric elements the reader does not use but still checks for finite numbers.
+bool isCheckedOnlyElement(std::string_view name) {
+  static constexpr std::string_view kNames[] = {"velocity",
+                                                "acceleration",
+                                                "angularVelocity",
+                                                "angularAcceleration",
+                                                "sensorFreeAcceleration",
+                                                "sensorMagneticField",
+                                                "sensorOrientation"};
+  for (const std::string_view n : kNames)
+    if (n == name) return true;
+  return false;
+}
+
+std::string shortNumber(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
 }
 
 std::string segmentOfConnector(const std::string& connector) {
@@ -105,12 +127,17 @@ void MvnxReader::Impl::readHeader() {
       if (name != "mvnx")
         xml.fail(xml.line(), "not an MVNX file (root element <" + std::string(name) + ">)");
       seen_root = true;
-      metadata.version = static_cast<int>(toNumber(xml.attribute("version")).value_or(0));
+      const double version = toNumber(xml.attribute("version")).value_or(0);
+      if (!(version >= 0.0 && version <= 1000.0))  // also keeps the conversion defined
+        xml.fail(xml.line(), "<mvnx> version '" + std::string(*xml.attribute("version")) +
+                                 "' is not a version number");
+      metadata.version = static_cast<int>(version);
       continue;
     }
     if (name == "subject") {
       const std::optional<double> rate = toNumber(xml.attribute("frameRate"));
-      if (!rate || !(*rate > 0.0)) xml.fail(xml.line(), "<subject> has no valid frameRate");
+      if (!rate || !(*rate > 0.0) || !(*rate <= 1.0e6))
+        xml.fail(xml.line(), "<subject> has no valid frameRate (0 < rate <= 1e6 Hz)");
       metadata.frame_rate = *rate;
       declared_segments = toNumber(xml.attribute("segmentCount"));
       metadata.configuration = xml.attributeDecoded("configuration").value_or("");
@@ -161,9 +188,9 @@ void MvnxReader::Impl::readHeader() {
     }
   }
   if (declared_segments && !metadata.segment_names.empty() &&
-      static_cast<std::size_t>(*declared_segments) != metadata.segment_names.size())
+      *declared_segments != static_cast<double>(metadata.segment_names.size()))
     throw MocapError(xml.path() +
-                     ": subject declares segmentCount=" + std::to_string(int(*declared_segments)) +
+                     ": subject declares segmentCount=" + shortNumber(*declared_segments) +
                      " but defines " + std::to_string(metadata.segment_names.size()) + " segments");
   metadata.segment_parents.assign(metadata.segment_names.size(), -1);
   for (const auto& [parent, child] : joint_links) {
@@ -184,6 +211,12 @@ void MvnxReader::Impl::readFrame(MocapFrame& frame) {
   frame.type.assign(xml.attribute("type").value_or("normal"));
   const std::optional<double> index = toNumber(xml.attribute("index"));
   const std::optional<double> time_ms = toNumber(xml.attribute("time"));
+  if (index && !(std::abs(*index) <= 9.0e15 && *index == std::floor(*index)))
+    xml.fail(frame_line, "frame index '" + std::string(*xml.attribute("index")) +
+                             "' is not an integer of at most 9e15");
+  if (time_ms && !(std::abs(*time_ms) <= 1.0e15))
+    xml.fail(frame_line, "frame time '" + std::string(*xml.attribute("time")) +
+                             "' is not a finite time of at most 1e15 ms");
   frame.index = index ? static_cast<int64_t>(*index) : 0;
   if (frame.type != "normal")
     frame.time = 0.0;
@@ -250,6 +283,9 @@ void MvnxReader::Impl::readFrame(MocapFrame& frame) {
         if (slot >= 0) *slots[slot] = values[i] != 0.0;
       }
       frame.foot_contacts = contacts;
+    } else if (isCheckedOnlyElement(name)) {
+      // not used, but a non-finite value here is as corrupt as one in a position
+      readValues(frame, name, line);
     } else if (name == "jointAngle" && options.read_joint_angles) {
       readValues(frame, name, line);
       if (!metadata.joint_names.empty())
@@ -263,6 +299,8 @@ void MvnxReader::Impl::readFrame(MocapFrame& frame) {
   }
   if (!have_position) xml.fail(frame_line, frameLabel(frame) + " has no <position>");
   if (!have_orientation) xml.fail(frame_line, frameLabel(frame) + " has no <orientation>");
+  if (const std::optional<std::string> implausible = implausibleValue(frame))
+    xml.fail(frame_line, frameLabel(frame) + ": " + *implausible);
 }
 
 MvnxReader::MvnxReader(const std::string& path, MvnxOptions options)

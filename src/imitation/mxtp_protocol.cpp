@@ -1,4 +1,5 @@
 // MXTP datagram layout, encoding and the reassembling decoder (see mxtp_protocol.hpp).
+#include <mobimo/imitation/frame_check.hpp>
 #include <mobimo/imitation/mxtp_protocol.hpp>
 
 #include <bit>
@@ -18,6 +19,12 @@ std::uint32_t readU32(const std::uint8_t* p) {
 std::uint16_t readU16(const std::uint8_t* p) {
   return static_cast<std::uint16_t>((p[0] << 8) | p[1]);
 }
+// A position [m] a capture system can report: finite and within kMaxMocapCoordinate. A float
+// of 3.4e38 is finite, but it is a damaged value, and the datagram carrying it is malformed.
+bool plausibleCoordinate(const Eigen::Vector3d& p) {
+  return p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxMocapCoordinate;
+}
+
 float readF32(const std::uint8_t* p) {
   return std::bit_cast<float>(readU32(p));
 }
@@ -292,7 +299,7 @@ bool Decoder::feedMessage(const Header& h, std::span<const std::uint8_t> payload
       for (std::size_t j = 0; j < n; ++j)
         for (std::size_t k = 0; k < 3; ++k) {
           const double deg = readF32(payload.data() + 20 * j + 8 + 4 * k);
-          if (!std::isfinite(deg)) return false;
+          if (!(std::abs(deg) <= kMaxMocapJointAngle * (180.0 / std::numbers::pi))) return false;
           joint_angles_[3 * j + k] = deg * (std::numbers::pi / 180.0);
         }
       joint_angles_sample_ = h.sample_counter;
@@ -302,7 +309,7 @@ bool Decoder::feedMessage(const Header& h, std::span<const std::uint8_t> payload
     case kCenterOfMass: {
       const Eigen::Vector3d com(readF32(payload.data()), readF32(payload.data() + 4),
                                 readF32(payload.data() + 8));
-      if (!com.allFinite()) return false;
+      if (!plausibleCoordinate(com)) return false;
       com_ = com;
       com_sample_ = h.sample_counter;
       have_com_ = true;
@@ -334,7 +341,7 @@ bool Decoder::feedMessage(const Header& h, std::span<const std::uint8_t> payload
         SegmentPose pose;
         pose.position = {readF32(payload.data() + at), readF32(payload.data() + at + 4),
                          readF32(payload.data() + at + 8)};
-        if (!pose.position.allFinite()) return false;
+        if (!plausibleCoordinate(pose.position)) return false;
         at += 12;
         npose.segments.push_back(pose);
       }
@@ -383,6 +390,7 @@ bool Decoder::decodePosePayload(int message_type, std::span<const std::uint8_t> 
     }
     if (message_type == kPoseQuaternion) {
       pose.position = {v[0], v[1], v[2]};
+      if (!plausibleCoordinate(pose.position)) return false;
       Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
       const double norm = q.norm();
       if (std::abs(norm - 1.0) > 0.05) return false;
@@ -392,6 +400,9 @@ bool Decoder::decodePosePayload(int message_type, std::span<const std::uint8_t> 
       // Y-up centimetres and R = Rz Ry Rx of (x, y, z) degrees -> Z-up metres
       const Eigen::Matrix3d& p_yz = zupToYup();
       pose.position = p_yz.transpose() * Eigen::Vector3d(v[0], v[1], v[2]) / 100.0;
+      if (!plausibleCoordinate(pose.position)) return false;
+      for (int k = 3; k < 6; ++k)  // Euler angles [deg]: a few turns at most
+        if (!(std::abs(v[k]) <= kMaxMocapJointAngle * (180.0 / std::numbers::pi))) return false;
       const double d = std::numbers::pi / 180.0;
       const Eigen::Matrix3d r_yup = (Eigen::AngleAxisd(v[5] * d, Eigen::Vector3d::UnitZ()) *
                                      Eigen::AngleAxisd(v[4] * d, Eigen::Vector3d::UnitY()) *

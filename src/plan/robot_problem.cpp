@@ -4,8 +4,12 @@
 #include <mobimo/plan/robot_problem.hpp>
 
 #include <cmath>
+#include <iomanip>
 #include <numbers>
 #include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace mobimo::plan {
 
@@ -68,13 +72,57 @@ RobotPlanningContext::RobotPlanningContext(const scene::Scene& scene, RobotProbl
   }
   if (!isValid(start_))
     throw ProblemError(scene_.source +
-                       ": the start configuration is in collision, outside the "
-                       "limits or violates the task constraint");
+                       ": the start configuration is invalid: " + invalidityReason(start_));
   goal_ = solveRoot(scene_.goal, "goal", true);
   if (!isValid(goal_))
     throw ProblemError(scene_.source +
-                       ": the goal configuration is in collision, outside the "
-                       "limits or violates the task constraint");
+                       ": the goal configuration is invalid: " + invalidityReason(goal_));
+}
+
+std::string RobotPlanningContext::invalidityReason(const Eigen::VectorXd& q) {
+  std::vector<std::string> causes;
+  const auto number = [](double value) {
+    std::ostringstream text;
+    text << std::setprecision(4) << value;
+    return text.str();
+  };
+  if (q.size() != model_.nq)
+    return "it has " + std::to_string(q.size()) + " values, the robot has " +
+           std::to_string(model_.nq) + " joints";
+  for (int k = 0; k < model_.nq; ++k) {
+    const double lower = space_.lower[k], upper = space_.upper[k];
+    if (q[k] >= lower && q[k] <= upper) continue;
+    const bool below = !(q[k] >= lower);
+    const double bound = below ? lower : upper;
+    const double model_bound = below ? model_.lower_limits[k] : model_.upper_limits[k];
+    const char* origin = bound == model_bound ? "joint limit" : "scene bounds";
+    causes.push_back("joint '" + model_.variable_names[static_cast<std::size_t>(k)] +
+                     "' = " + number(q[k]) + " is " + (below ? "below" : "above") + " its " +
+                     origin + " " + number(bound) + " by " + number(std::abs(q[k] - bound)));
+  }
+  if (constraint_) {
+    static constexpr const char* kCoordinate[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+    const core::Vector6d dx = taskDisplacement(constraint_->frame, eePose(q));
+    for (int i = 0; i < 6; ++i) {
+      if (!constraint_->t_cc[static_cast<std::size_t>(i)]) continue;
+      const double excess = std::max(constraint_->lower[i] - dx[i], dx[i] - constraint_->upper[i]);
+      if (!(excess > options_.constraint_tolerance)) continue;
+      const bool below = dx[i] < constraint_->lower[i];
+      causes.push_back("task coordinate " + std::string(kCoordinate[i]) + " = " + number(dx[i]) +
+                       (i < 3 ? " m" : " rad") + " exceeds its " + (below ? "lower" : "upper") +
+                       " bound " + number(below ? constraint_->lower[i] : constraint_->upper[i]) +
+                       " by " + number(excess) + " (tolerance " +
+                       number(options_.constraint_tolerance) + ")");
+    }
+  }
+  core::forwardKinematics(model_, data_, q);
+  world_.update(data_);
+  for (const collision::CollisionPair& pair : world_.collidingPairs())
+    causes.push_back("'" + pair.first + "' collides with " +
+                     (pair.environment ? "obstacle '" : "'") + pair.second + "'");
+  std::string reason;
+  for (const std::string& cause : causes) reason += (reason.empty() ? "" : "; ") + cause;
+  return reason;
 }
 
 core::Transform RobotPlanningContext::eePose(const Eigen::VectorXd& q) {

@@ -84,6 +84,7 @@ class File {
       if (id_ < 0) fail("cannot create the file");
     } else {
       if (!std::filesystem::exists(path)) fail("no such file");
+      if (std::filesystem::is_directory(path)) fail("is a directory, not a map file");
       if (H5Fis_hdf5(path.c_str()) <= 0) fail("not an HDF5 file (corrupt or wrong file)");
       id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
       if (id_ < 0) fail("cannot open the HDF5 file (corrupt?)");

@@ -19,6 +19,7 @@ struct Parser {
   std::string source;
   std::string base_dir;
   std::string repository_root;
+  bool world_only = false;  // robot and task optional (loadSceneWorld)
 
   [[noreturn]] void fail(const YAML::Node& node, const std::string& reason) const {
     std::ostringstream os;
@@ -175,8 +176,10 @@ struct Parser {
     Scene s;
     s.source = source;
     s.name = root["name"] ? text(root["name"], "name") : fs::path(source).stem().string();
-    const YAML::Node robot = require(root, "robot", "the scene");
-    s.robot_path = resolve(robot, text(robot, "robot"));
+    if (!world_only || root["robot"]) {
+      const YAML::Node robot = require(root, "robot", "the scene");
+      s.robot_path = resolve(robot, text(robot, "robot"));
+    }
     std::set<std::string> names;
     if (const YAML::Node world = root["world"]) {
       checkKeys(world, "world", {"bounds", "obstacles", "octomap"});
@@ -216,6 +219,7 @@ struct Parser {
         s.attached.push_back(std::move(ob));
       }
     }
+    if (world_only && !root["task"]) return s;
     const YAML::Node task = require(root, "task", "the scene");
     checkKeys(task, "task", {"ee_link", "start", "goal", "constraint"});
     s.ee_link = text(require(task, "ee_link", "task"), "task.ee_link");
@@ -228,29 +232,57 @@ struct Parser {
 
 }  // namespace
 
-Scene parseScene(const std::string& text, const std::string& source, const std::string& base_dir,
-                 const std::string& repository_root) {
+namespace {
+
+Scene parseWith(const Parser& parser, const std::string& text) {
+  const auto where = [&](const YAML::Mark& mark) {
+    return parser.source + (mark.line >= 0 ? ":" + std::to_string(mark.line + 1) : "");
+  };
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw SceneError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw SceneError(where(e.mark) + ": " + e.msg);
   }
-  const Parser parser{source, base_dir, repository_root};
   try {
     return parser.scene(root);
   } catch (const YAML::Exception& e) {
-    throw SceneError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw SceneError(where(e.mark) + ": " + e.msg);
   }
 }
 
-Scene loadScene(const std::string& path, const std::string& repository_root) {
+std::string readSceneFile(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw SceneError(path + ": is a directory, not a scene file");
   std::ifstream in(path);
   if (!in) throw SceneError(path + ": cannot read the scene file");
   std::stringstream buffer;
   buffer << in.rdbuf();
+  return buffer.str();
+}
+
+std::string folderOf(const std::string& path) {
   const fs::path parent = fs::path(path).parent_path();
-  return parseScene(buffer.str(), path, parent.empty() ? "." : parent.string(), repository_root);
+  return parent.empty() ? "." : parent.string();
+}
+
+}  // namespace
+
+Scene parseScene(const std::string& text, const std::string& source, const std::string& base_dir,
+                 const std::string& repository_root) {
+  return parseWith(Parser{source, base_dir, repository_root}, text);
+}
+
+Scene loadScene(const std::string& path, const std::string& repository_root) {
+  const std::string text = readSceneFile(path);
+  return parseWith(Parser{path, folderOf(path), repository_root}, text);
+}
+
+Scene loadSceneWorld(const std::string& path, const std::string& repository_root) {
+  const std::string text = readSceneFile(path);
+  Parser parser{path, folderOf(path), repository_root};
+  parser.world_only = true;
+  return parseWith(parser, text);
 }
 
 void validateScene(const Scene& scene, const core::Model& model) {

@@ -66,6 +66,11 @@ class WebSocketServer {
     int port = 0;                              ///< 0: any free port (see port())
     std::size_t max_message = 1u << 20;        ///< bytes of one client message
     std::size_t max_queued_bytes = 64u << 20;  ///< per connection, then close 1008
+    std::size_t max_connections = 256;         ///< further connections are closed at once
+    /// A connection that has not completed the opening handshake by then is dropped.
+    std::chrono::milliseconds handshake_timeout{10000};
+    /// After our close frame is queued, the peer has this long to read it.
+    std::chrono::milliseconds close_timeout{5000};
   };
   /// Called from the I/O thread after a successful handshake with the request target (e.g.
   /// "/changes?since=12"). The handler may call send/subscribe/close for `client`.

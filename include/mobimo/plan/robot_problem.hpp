@@ -52,6 +52,10 @@ class RobotPlanningContext {
   core::Transform eePose(const Eigen::VectorXd& q);
   /// Limits, collision, task bounds (+ tolerance).
   bool isValid(const Eigen::VectorXd& q);
+  /// Why isValid(q) is false, every cause found, "; "-separated: each joint outside its range
+  /// and by how much (joint limit or scene bound), each task coordinate outside its bound and by
+  /// how much, each colliding pair by name. Empty when q is valid.
+  std::string invalidityReason(const Eigen::VectorXd& q);
   /// The interior points s / steps (s = 1 .. steps - 1) of the straight edge a -> b
   /// (space().interpolate): all isValid? Same verdict as isValid on each, cheaper: midpoints
   /// recursively, each with the collision pairs restricted to those that can touch anywhere on

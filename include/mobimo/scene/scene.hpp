@@ -74,6 +74,11 @@ struct Scene {
 /// up (the first is the scene file's folder); empty means the current directory.
 Scene loadScene(const std::string& path, const std::string& repository_root = "");
 
+/// Only the world (bounds, obstacles, octomap) and the attached objects of a scene file, for
+/// tools that bring their own robot and task (`reach stance --scene`): `robot` and `task` may be
+/// absent (read and checked when present); same checks and messages as loadScene.
+Scene loadSceneWorld(const std::string& path, const std::string& repository_root = "");
+
 /// Parse scene text; `source` names it in messages, `base_dir` resolves relative paths.
 Scene parseScene(const std::string& text, const std::string& source = "<string>",
                  const std::string& base_dir = ".", const std::string& repository_root = "");

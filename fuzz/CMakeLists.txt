@@ -1,0 +1,26 @@
+# libFuzzer targets, one per reader (fuzz/README.md). Configured only with -DMOBIMO_FUZZ=ON and
+# clang, in a build folder of their own (./mobimo.sh fuzz): the whole library is then compiled
+# with coverage instrumentation, AddressSanitizer and UndefinedBehaviorSanitizer.
+set(MOBIMO_FUZZ_TARGETS)
+function(mobimo_add_fuzzer name)
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE ${ARGN})
+  target_compile_definitions(fuzz_${name} PRIVATE MOBIMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  mobimo_set_warnings(fuzz_${name})
+  set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  set(MOBIMO_FUZZ_TARGETS ${MOBIMO_FUZZ_TARGETS} fuzz_${name} PARENT_SCOPE)
+endfunction()
+
+mobimo_add_fuzzer(urdf mobimo::core mobimo::collision)
+mobimo_add_fuzzer(srdf mobimo::core)
+mobimo_add_fuzzer(mvnx mobimo::imitation)
+mobimo_add_fuzzer(bvh mobimo::imitation)
+mobimo_add_fuzzer(mocap_yaml mobimo::imitation)
+mobimo_add_fuzzer(mxtp mobimo::imitation)
+mobimo_add_fuzzer(scene mobimo::scene)
+mobimo_add_fuzzer(pddl_domain mobimo::assist)
+mobimo_add_fuzzer(pddl_problem mobimo::assist)
+mobimo_add_fuzzer(reach_map mobimo::reach)
+
+add_custom_target(fuzzers DEPENDS ${MOBIMO_FUZZ_TARGETS})

@@ -175,7 +175,8 @@ XmlFacts readXmlFacts(const std::string& xml, const std::string& source) {
   }
   if (!robot.child("link")) throw ModelError(source + ": URDF has no <link>");
   XmlFacts facts;
-  std::map<std::string, std::string> parent_of_link;  // child link -> parent link
+  std::map<std::string, std::string> parent_of_link;         // child link -> parent link
+  std::map<std::string, std::string> parent_of_joint_child;  // child link -> its joint
   for (const pugi::xml_node& joint : robot.children("joint")) {
     const int line = lineOf(xml, joint.offset_debug());
     const std::string name = joint.attribute("name").as_string();
@@ -191,8 +192,13 @@ XmlFacts readXmlFacts(const std::string& xml, const std::string& source) {
                        "' has no <limit>");
     facts.joint_order.push_back(name);
     facts.joint_line[name] = line;
-    parent_of_link.emplace(joint.child("child").attribute("link").as_string(),
-                           joint.child("parent").attribute("link").as_string());
+    // a URDF is a tree: urdfdom leaks the links of a second parent instead of refusing it
+    const std::string child = joint.child("child").attribute("link").as_string();
+    if (const auto [at, added] = parent_of_joint_child.emplace(child, name); !added)
+      throw ModelError(source + ":" + std::to_string(line) + ": link '" + child +
+                       "' is the child of joints '" + at->second + "' and '" + name +
+                       "' (a URDF is a tree)");
+    parent_of_link.emplace(child, joint.child("parent").attribute("link").as_string());
   }
   // Chain depth: walk up from every link, memoized, so the whole check is linear.
   std::map<std::string, int> depth_of;

@@ -111,6 +111,18 @@ TEST(MutatedUrdf, NegativeSizesAndMassesAreRefused) {
             std::string::npos);
 }
 
+TEST(MutatedUrdf, ALinkWithTwoParentsIsRefused) {
+  // found by fuzz_urdf: urdfdom leaked the links of such a file instead of refusing it
+  const std::string message = messageOf(
+      "<robot name=\"r\">\n<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
+      "<joint name=\"j1\" type=\"fixed\"><parent link=\"a\"/><child link=\"c\"/></joint>\n"
+      "<joint name=\"j2\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"
+      "</robot>\n");
+  EXPECT_NE(message.find("mutated.urdf:4: link 'c' is the child of joints 'j1' and 'j2'"),
+            std::string::npos)
+      << message;
+}
+
 TEST(MutatedUrdf, TextWhereANumberBelongsIsNamed) {
   const std::string message = messageOf(twoLinks("0 zero 0", ""));
   EXPECT_NE(message.find("'zero' is not a number"), std::string::npos) << message;

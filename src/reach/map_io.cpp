@@ -132,6 +132,16 @@ class File {
     const hid_t space = H5Dget_space(set);
     const hssize_t count = H5Sget_simple_extent_npoints(space);
     H5Sclose(space);
+    // A corrupt extent must not become a huge allocation: deflate compresses at most 1032:1, so
+    // no dataset of this file can hold more than 1032 bytes per byte of the file.
+    std::error_code ec;
+    const std::uintmax_t file_bytes = std::filesystem::file_size(path_, ec);
+    const long double claimed = static_cast<long double>(std::max<hssize_t>(count, 0)) * sizeof(T);
+    if (!ec && claimed > 1032.0L * static_cast<long double>(file_bytes) + 4096.0L) {
+      H5Dclose(set);
+      fail("dataset '" + name + "' claims " + std::to_string(count) + " values, more than a " +
+           std::to_string(file_bytes) + "-byte file can hold (corrupt)");
+    }
     std::vector<T> v(static_cast<std::size_t>(std::max<hssize_t>(count, 0)));
     const herr_t status =
         v.empty() ? 0 : H5Dread(set, nativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
@@ -222,6 +232,10 @@ class File {
     const hid_t space = H5Aget_space(a);
     const hssize_t count = H5Sget_simple_extent_npoints(space);
     H5Sclose(space);
+    if (count > 65536) {  // attributes hold a few numbers; a larger extent is corruption
+      H5Aclose(a);
+      fail("attribute '" + name + "' claims " + std::to_string(count) + " values (corrupt)");
+    }
     std::vector<double> v(static_cast<std::size_t>(std::max<hssize_t>(count, 0)));
     const herr_t status = H5Aread(a, H5T_NATIVE_DOUBLE, v.data());
     H5Aclose(a);

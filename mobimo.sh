@@ -128,7 +128,12 @@ fuzz() {
   for target in urdf srdf mvnx bvh mocap_yaml mxtp scene pddl_domain pddl_problem reach_map; do
     mkdir -p "$fuzz_dir/corpus/$target" "$fuzz_dir/crashes/$target"
     echo "== fuzz_$target for ${seconds}s" >&2
-    if ! nice -n 10 "$fuzz_dir/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=25 \
+    # libhdf5 itself mallocs what a corrupt file's metadata says (H5C_protect); without ASan
+    # that malloc fails, HDF5 reports an error and the reader throws MapFileError: let it fail
+    # under ASan too (mobimo's own huge allocations then throw bad_alloc, which still fails)
+    local asan="$ASAN_OPTIONS"
+    [ "$target" = reach_map ] && asan="$asan:allocator_may_return_null=1"
+    if ! ASAN_OPTIONS="$asan" nice -n 10 "$fuzz_dir/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=25 \
       -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/crashes/$target/" \
       "$fuzz_dir/corpus/$target" "$seeds/$target" >"$fuzz_dir/fuzz_$target.log" 2>&1; then
       failed+=("$target")

@@ -237,9 +237,10 @@ TEST(KbWebSocketLimits, SilentConnectionsAreDroppedAndExtraOnesRefused) {
   EXPECT_EQ(readAll(third, std::chrono::seconds(2)), "");
   char byte = 0;
   EXPECT_EQ(::recv(third, &byte, 1, MSG_DONTWAIT), 0);
-  EXPECT_EQ(readAll(first, std::chrono::seconds(3)), "");
-  EXPECT_EQ(::recv(first, &byte, 1, MSG_DONTWAIT), 0);
-  EXPECT_EQ(::recv(second, &byte, 1, MSG_DONTWAIT), 0);
+  for (const int fd : {first, second}) {
+    EXPECT_EQ(readAll(fd, std::chrono::seconds(3)), "");  // until the server closes it
+    EXPECT_EQ(::recv(fd, &byte, 1, MSG_DONTWAIT), 0);
+  }
   for (const int fd : {first, second, third}) ::close(fd);
   // room again: a real client completes its handshake
   WebSocketClient client("127.0.0.1", server.port(), "/");

@@ -60,7 +60,7 @@ std::function<void(double)> progressBar() {
   };
 }
 
-// The world of a scene file (scene:: reads it, SCENES.md): its obstacles and OctoMap become
+// The world of a scene file (scene:: reads it, docs/scenes.md): its obstacles and OctoMap become
 // environment objects, its attached objects are fixed to the robot's links.
 void addSceneObjects(const std::string& path, collision::CollisionWorld& world) {
   const scene::Scene s = scene::loadSceneWorld(path);
@@ -296,7 +296,7 @@ void addReachCommand(CLI::App& app, Context& context) {
   stance->add_option("map", so->in, "inverse map (HDF5)")->required();
   stance->add_option("--grasp", so->grasp, "x,y,z,roll,pitch,yaw of the tip [m, rad]")->required();
   stance->add_option("--scene", so->scene,
-                     "scene YAML (SCENES.md): its obstacles and attached objects; robot and task "
+                     "scene YAML (docs/scenes.md): its obstacles and attached objects; robot and task "
                      "may be absent");
   stance->add_option("--robot", so->robot, "URDF to check the map against");
   stance->add_option("--method", so->method, "indexed (floor-invariant) or faithful (Alg. 5)")

@@ -29,7 +29,7 @@ LAYERS = {
     # motor reads and writes MVNX with the imitation module's reader and segment tables
     # (src/motor/recording_io.cpp, mvnx_writer.cpp)
     "motor": ["core", "imitation"],
-    "control": ["core"],
+    "control": ["core", "world"],
     "nav": ["world", "plan", "reach", "control"],
     "manip": ["world", "core", "collision", "plan", "control"],
     "assist": ["plan", "control", "world", "nav", "manip"],

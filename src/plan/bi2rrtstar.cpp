@@ -325,10 +325,13 @@ struct Bi2RrtStar::Impl {
   }
 
   /// Interior points s / steps, s = 1 .. steps - 1, of every edge are checked (the end points
-  /// are the caller's); in bisection order when asked, else from the start.
-  bool edgeValid(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+  /// are the caller's); in bisection order when asked, else from the start. `refine` divides the
+  /// resolution: shortcuts check their edges finer, because a straight shortcut past an obstacle
+  /// can graze it between two samples at the tree's resolution (found by the validator at 5x
+  /// finer, docs/plan.md).
+  bool edgeValid(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int refine = 1) {
     const double d = problem.space.distance(from, to);
-    const int steps = static_cast<int>(std::ceil(d / problem.edge_resolution));
+    const int steps = static_cast<int>(std::ceil(d * refine / problem.edge_resolution));
     if (params.motion_culling && problem.edge_valid) {
       std::int64_t checks = 0;
       const bool ok = problem.edge_valid(from, to, steps, checks);
@@ -487,6 +490,8 @@ struct Bi2RrtStar::Impl {
   }
 
   // ---- shortcutting (improved) ------------------------------------------------------------
+  /// Shortcut edges are checked at 1/10 of the edge resolution (twice as fine as the validator).
+  static constexpr int kShortcutRefine = 10;
 
   std::vector<Eigen::VectorXd> treePath() const {
     std::vector<Eigen::VectorXd> out;
@@ -564,8 +569,8 @@ struct Bi2RrtStar::Impl {
     double old_cost = edgeCostSum(qa, path[i + 1]) + edgeCostSum(path[j], qb);
     for (std::size_t k = i + 1; k < j; ++k) old_cost += edgeCostSum(path[k], path[k + 1]);
     if (edgeCostSum(qa, qb) >= old_cost - 1e-9) return false;
-    if (!valid(qa) || !valid(qb) || !edgeValid(qa, qb) || !edgeValid(path[i], qa) ||
-        !edgeValid(qb, path[j + 1]))
+    if (!valid(qa) || !valid(qb) || !edgeValid(qa, qb, kShortcutRefine) ||
+        !edgeValid(path[i], qa, kShortcutRefine) || !edgeValid(qb, path[j + 1], kShortcutRefine))
       return false;
     std::vector<Eigen::VectorXd> out(path.begin(), path.begin() + static_cast<long>(i) + 1);
     if (problem.space.distance(out.back(), qa) > 1e-9) out.push_back(qa);
@@ -605,7 +610,7 @@ struct Bi2RrtStar::Impl {
     for (std::size_t k = i + 1; k < j; ++k)
       if (!problem.space.inBounds(out[k]) || !valid(out[k])) return false;
     for (std::size_t k = i; k < j; ++k)
-      if (!edgeValid(out[k], out[k + 1])) return false;
+      if (!edgeValid(out[k], out[k + 1], kShortcutRefine)) return false;
     assign(sp, std::move(out));
     ++stats.shortcuts;
     return true;

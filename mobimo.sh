@@ -18,7 +18,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeig
   liboctomap-dev libnanoflann-dev libhdf5-dev nlohmann-json3-dev libpugixml-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev libsqlite3-dev curl libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
-  libmujoco-dev libqhull-dev libedf-dev libbiosig-dev libtorch-dev clang-format nodejs npm chromium
+  libmujoco-dev libqhull-dev libedf-dev libbiosig-dev libtorch-dev clang-format chromium
   clang libclang-rt-14-dev python3-websockets)
 
 usage() {
@@ -60,6 +60,14 @@ setup() {
 # download: the tests drive Debian's chromium.
 web_setup() {
   [ -f web/package-lock.json ] || return 0
+  if ! command -v npm >/dev/null 2>&1; then
+    # Node.js may come from elsewhere than Debian (then npm is its own); only install when absent
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    echo "mobimo setup: installing nodejs npm" >&2
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm >&2
+  fi
   if [ ! -f web/node_modules/.package-lock.json ] ||
     [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
     echo "mobimo setup: npm ci in web/" >&2

@@ -850,15 +850,20 @@ class Parser {
       } else {
         parents.push_back(tn.type);
       }
-      auto& own = d.types[static_cast<std::size_t>(t)].parents;
-      if (own.size() == 1 && own[0] == 0) own.clear();
+      // ensure() may add types (and so move d.types): resolve every parent before holding a
+      // reference into d.types (found by fuzz_pddl_domain: a use after free)
+      std::vector<int> parent_ids;
       for (const SExpr* p : parents) {
         const int parent = ensure(*p);
         if (parent == t || d.isSubtype(parent, t)) {
           fail(*p, "cyclic type hierarchy at '" + tn.name->atom + "'");
         }
-        if (std::find(own.begin(), own.end(), parent) == own.end()) own.push_back(parent);
+        parent_ids.push_back(parent);
       }
+      auto& own = d.types[static_cast<std::size_t>(t)].parents;
+      if (own.size() == 1 && own[0] == 0) own.clear();
+      for (const int parent : parent_ids)
+        if (std::find(own.begin(), own.end(), parent) == own.end()) own.push_back(parent);
       if (own.empty()) own.push_back(0);
     }
   }

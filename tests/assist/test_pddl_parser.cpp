@@ -440,3 +440,15 @@ TEST(PddlParserErrors, FileErrorCarriesLocation) {
 
 }  // namespace
 }  // namespace mobimo::assist
+
+// Found by fuzz_pddl_domain: a parent type first named in a `- (either ...)` of :types used to be
+// added while the child's parent list was held by reference (a use after free, visible under
+// AddressSanitizer). The file's later sections are bad input: one PddlError, no crash.
+TEST(PddlParserErrors, FuzzedDomainWhoseTypesGrowWhileReferenced) {
+  const std::string path = std::string(MOBIMO_SOURCE_DIR) +
+                           "/tests/assist/data/pddl_domain_types_grow_while_referenced.pddl";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;  // a file of this repository: missing is a failure
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THROW((void)mobimo::assist::parseDomain(text, "fuzzed.pddl"), mobimo::assist::PddlError);
+}

@@ -123,11 +123,22 @@ void runServe(const KbArgs& args, Context& context) {
       assist::parseDomain(domain_text, std::filesystem::path(args.domain).filename());
   std::optional<assist::Problem> problem;
   if (!args.problem.empty()) problem = assist::loadProblem(args.problem, domain);
+  // where the world puts each object, written as its `pose` property on the first import (the
+  // browser's 3-D view draws objects there): [x, y, z] of its foot, the robot's [x, y, yaw]
+  std::vector<std::pair<std::string, nlohmann::json>> poses;
 #ifdef MOBIMO_HAS_WORLD
   if (!args.world.empty()) {  // the world's objects and their places, typed by the domain
     if (problem) throw InputError("give either --problem or --world");
     const world::WorldState state(
         std::make_shared<const world::WorldDescription>(world::loadWorld(args.world)));
+    const world::WorldDescription& w = state.description();
+    for (const world::Furniture& f : w.furniture)
+      poses.push_back({f.name, {f.pose.x(), f.pose.y(), 0.0}});
+    for (const world::Person& p : w.persons)
+      poses.push_back({p.name, {p.pose.x(), p.pose.y(), 0.0}});
+    for (const world::Object& o : w.objects)
+      poses.push_back({o.name, {o.position.x(), o.position.y(), o.position.z() - o.height / 2}});
+    poses.push_back({w.robot.name, {w.robot.pose.x(), w.robot.pose.y(), w.robot.pose.z()}});
     const auto known = [&](const std::string& type) { return domain.findType(type).has_value(); };
     problem = assist::parseProblem(
         world::pddlProblem(state, state.description().name, domain.name, "", known), domain,
@@ -138,7 +149,15 @@ void runServe(const KbArgs& args, Context& context) {
   // block the stop signals before any thread exists so that every server thread inherits it
   const BlockedStopSignals stop_signals;
   assist::KnowledgeBase kb(std::move(domain), args.db, kbOptions(args));
-  if (problem && kb.revision() == 0) kb.importProblem(*problem);
+  if (problem && kb.revision() == 0) {
+    kb.importProblem(*problem);
+    for (const auto& [name, pose] : poses) {
+      if (!kb.get(name)) continue;  // e.g. a constant the domain does not list
+      assist::KbPatch patch;
+      patch.properties = {{"pose", pose}};
+      kb.patch(name, patch);
+    }
+  }
 
   assist::KbServerOptions options;
   options.bind_address = args.bind;

@@ -58,5 +58,8 @@ export function layoutHousehold(objects) {
     return p;
   };
   for (const o of objects) if (attr(o, 'position')) resolve(o.name, 0);
-  return { rooms: rooms.map((r) => ({ name: r, origin: roomOrigin.get(r), size: ROOM_SIZE })), positions };
+  // With real poses (a world file seeded the knowledge base) the schematic rooms would not match:
+  // the caller draws one floor under the posed objects instead.
+  const posed = objects.some((o) => poseOf(o) !== null);
+  return { rooms: posed ? [] : rooms.map((r) => ({ name: r, origin: roomOrigin.get(r), size: ROOM_SIZE })), positions, posed };
 }

@@ -54,7 +54,7 @@ export function renderMenu(view, doc = document) {
   });
   const status = doc.getElementById('menu-status');
   status.textContent = view.stale ? 'updating to the latest state\u2026'
-    : `${view.candidates || 0} goals match \u00b7 knowledge base revision ${view.kb_revision ?? '?'}`;
+    : `${(view.path || []).length ? `${view.candidates || 0} goals match` : `${entries.length} actions`} \u00b7 knowledge base revision ${view.kb_revision ?? '?'}`;
 }
 
 /** The plan of a fully specified goal as sentences, one per action. */

@@ -87,8 +87,17 @@ export class View3d {
   /** The knowledge base's objects (GET /objects): rebuild what changed. */
   setObjects(objects) {
     if (!this.renderer) return;
-    const { rooms, positions } = layoutHousehold(objects);
+    const { rooms, positions, posed } = layoutHousehold(objects);
     this.roomGroup.clear();
+    if (posed && positions.size) {
+      const xs = [...positions.values()].map((p) => p[0]);
+      const ys = [...positions.values()].map((p) => p[1]);
+      const [x0, x1, y0, y1] = [Math.min(...xs) - 1, Math.max(...xs) + 1, Math.min(...ys) - 1, Math.max(...ys) + 1];
+      const floor = new THREE.Mesh(new THREE.PlaneGeometry(x1 - x0, y1 - y0), new THREE.MeshLambertMaterial({ color: 0x2a3038 }));
+      floor.position.set((x0 + x1) / 2, (y0 + y1) / 2, 0);
+      this.roomGroup.add(floor);
+      this.bounds = [x0, x1, y0, y1];
+    }
     for (const room of rooms) {
       const floor = new THREE.Mesh(new THREE.PlaneGeometry(room.size, room.size),
         new THREE.MeshLambertMaterial({ color: 0x2a3038 }));
@@ -127,6 +136,13 @@ export class View3d {
   }
 
   frameAll(rooms) {
+    if (!rooms.length && this.bounds) {
+      const [x0, x1, y0, y1] = this.bounds;
+      const span = Math.max(x1 - x0, y1 - y0);
+      this.camera.position.set((x0 + x1) / 2, y0 - span * 0.45, span * 0.75);
+      this.camera.lookAt((x0 + x1) / 2, (y0 + y1) / 2, 0);
+      return;
+    }
     if (!rooms.length) { this.camera.position.set(-4, -6, 5); this.camera.lookAt(0, 0, 0); return; }
     const xs = rooms.map((r) => r.origin[0]);
     const cx = (Math.min(...xs) + Math.max(...xs) + rooms[0].size) / 2;

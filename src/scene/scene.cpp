@@ -1,5 +1,6 @@
 // Scene files (YAML) -> Scene -> CollisionWorld.
 #include <mobimo/scene/scene.hpp>
+#include <mobimo/scene/yaml_fields.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -15,46 +16,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Parser {
-  std::string source;
+struct Parser : YamlFields<SceneError> {
   std::string base_dir;
   std::string repository_root;
   bool world_only = false;  // robot and task optional (loadSceneWorld)
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& reason) const {
-    std::ostringstream os;
-    os << source;
-    if (node.IsDefined() && node.Mark().line >= 0) os << ":" << node.Mark().line + 1;
-    os << ": " << reason;
-    throw SceneError(os.str());
-  }
-
-  void checkKeys(const YAML::Node& node, const std::string& what,
-                 std::initializer_list<const char*> allowed) const {
-    if (!node.IsMap()) fail(node, what + " must be a mapping");
-    const std::set<std::string> keys(allowed.begin(), allowed.end());
-    for (const auto& item : node) {
-      const std::string key = item.first.as<std::string>();
-      if (!keys.count(key)) fail(item.first, "unknown key '" + key + "' in " + what);
-    }
-  }
-
-  YAML::Node require(const YAML::Node& node, const char* key, const std::string& what) const {
-    const YAML::Node child = node[key];
-    if (!child) fail(node, what + " needs '" + key + "'");
-    return child;
-  }
-
-  double number(const YAML::Node& node, const std::string& what) const {
-    if (!node.IsScalar()) fail(node, what + " must be a number");
-    try {
-      const double v = node.as<double>();
-      if (!std::isfinite(v)) fail(node, what + " must be finite");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(node, what + " must be a number");
-    }
-  }
 
   std::string text(const YAML::Node& node, const std::string& what) const {
     if (!node.IsScalar()) fail(node, what + " must be a string");
@@ -270,17 +235,17 @@ std::string folderOf(const std::string& path) {
 
 Scene parseScene(const std::string& text, const std::string& source, const std::string& base_dir,
                  const std::string& repository_root) {
-  return parseWith(Parser{source, base_dir, repository_root}, text);
+  return parseWith(Parser{{source}, base_dir, repository_root}, text);
 }
 
 Scene loadScene(const std::string& path, const std::string& repository_root) {
   const std::string text = readSceneFile(path);
-  return parseWith(Parser{path, folderOf(path), repository_root}, text);
+  return parseWith(Parser{{path}, folderOf(path), repository_root}, text);
 }
 
 Scene loadSceneWorld(const std::string& path, const std::string& repository_root) {
   const std::string text = readSceneFile(path);
-  Parser parser{path, folderOf(path), repository_root};
+  Parser parser{{path}, folderOf(path), repository_root};
   parser.world_only = true;
   return parseWith(parser, text);
 }

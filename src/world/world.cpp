@@ -1,6 +1,8 @@
 // World files (YAML) -> WorldDescription. Every error names the file and line.
 #include <mobimo/world/world.hpp>
 
+#include <mobimo/scene/yaml_fields.hpp>
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -100,40 +102,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Parser {
-  std::string source, base_dir, repository_root;
+struct Parser : scene::YamlFields<WorldError> {
+  std::string base_dir, repository_root;
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& reason) const {
-    std::ostringstream os;
-    os << source;
-    if (node.IsDefined() && node.Mark().line >= 0) os << ":" << node.Mark().line + 1;
-    os << ": " << reason;
-    throw WorldError(os.str());
-  }
-  void checkKeys(const YAML::Node& node, const std::string& what,
-                 std::initializer_list<const char*> allowed) const {
-    if (!node.IsMap()) fail(node, what + " must be a mapping");
-    const std::set<std::string> keys(allowed.begin(), allowed.end());
-    for (const auto& item : node) {
-      const std::string key = item.first.as<std::string>();
-      if (!keys.count(key)) fail(item.first, "unknown key '" + key + "' in " + what);
-    }
-  }
-  YAML::Node require(const YAML::Node& node, const char* key, const std::string& what) const {
-    const YAML::Node child = node[key];
-    if (!child) fail(node, what + " needs '" + key + "'");
-    return child;
-  }
-  double number(const YAML::Node& node, const std::string& what) const {
-    if (!node.IsScalar()) fail(node, what + " must be a number");
-    try {
-      const double v = node.as<double>();
-      if (!std::isfinite(v)) fail(node, what + " must be finite");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(node, what + " must be a number");
-    }
-  }
   double positive(const YAML::Node& node, const std::string& what) const {
     const double v = number(node, what);
     if (!(v > 0)) fail(node, what + " must be positive");
@@ -532,7 +503,7 @@ WorldDescription parseWorld(const std::string& text, const std::string& source,
   } catch (const YAML::Exception& e) {
     throw WorldError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  const Parser parser{source, base_dir, repository_root};
+  const Parser parser{{source}, base_dir, repository_root};
   try {
     return parser.world(root);
   } catch (const YAML::Exception& e) {

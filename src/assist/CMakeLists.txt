@@ -6,6 +6,8 @@ target_link_libraries(mobimo_assist PUBLIC nlohmann_json::nlohmann_json Eigen3::
 # stay out of the public headers. In the build tree the imported targets are linked; an installed
 # mobimo links the plain libraries, so mobimoConfig.cmake needs no extra find_dependency.
 find_package(SQLite3 REQUIRED)
+# The WebSocket endpoint (kb_websocket.cpp) is Boost.Beast: header-only, private.
+find_package(Boost 1.74 REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 foreach(imported SQLite::SQLite3 PkgConfig::HTTPLIB)
   get_target_property(is_global ${imported} IMPORTED_GLOBAL)
@@ -15,6 +17,7 @@ foreach(imported SQLite::SQLite3 PkgConfig::HTTPLIB)
 endforeach()
 target_link_libraries(mobimo_assist
   PRIVATE $<BUILD_INTERFACE:SQLite::SQLite3> $<BUILD_INTERFACE:PkgConfig::HTTPLIB>
+          $<BUILD_INTERFACE:Boost::headers>
           $<BUILD_INTERFACE:Threads::Threads>
   INTERFACE $<INSTALL_INTERFACE:sqlite3> $<INSTALL_INTERFACE:cpp-httplib>
             $<INSTALL_INTERFACE:pthread>)

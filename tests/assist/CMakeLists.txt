@@ -14,12 +14,6 @@ if(TARGET assist_test_kb_restart AND TARGET mobimo)
     MOBIMO_CLI_PATH="$<TARGET_FILE:mobimo>")
   add_dependencies(assist_test_kb_restart mobimo)
 endif()
-# SHA-1 is checked against OpenSSL's as a second implementation where OpenSSL is installed.
-find_package(OpenSSL QUIET COMPONENTS Crypto)
-if(TARGET assist_test_kb_codec AND OpenSSL_FOUND)
-  target_link_libraries(assist_test_kb_codec PRIVATE OpenSSL::Crypto)
-  target_compile_definitions(assist_test_kb_codec PRIVATE MOBIMO_TEST_OPENSSL=1)
-endif()
 add_test(NAME assist_test_kb_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_kb_cli.sh $<TARGET_FILE:mobimo> ${CMAKE_SOURCE_DIR})
 set_tests_properties(assist_test_kb_cli PROPERTIES SKIP_RETURN_CODE 77)  # without curl

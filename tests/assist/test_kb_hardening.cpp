@@ -20,6 +20,7 @@
 #include "mobimo/assist/kb_request.hpp"
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/kb_websocket.hpp"
+#include "ws_frames.hpp"
 
 namespace mobimo::assist {
 namespace {
@@ -27,35 +28,8 @@ namespace {
 using nlohmann::json;
 constexpr const char* kToken = "test-token-13";
 
-int connectTo(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-// Everything the peer sends until it closes or `timeout` passes.
-std::string readAll(int fd, std::chrono::milliseconds timeout) {
-  std::string out;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  char chunk[65536];
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    pollfd p{fd, POLLIN, 0};
-    if (left.count() <= 0 || ::poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
-    const ssize_t n = ::recv(fd, chunk, sizeof chunk, 0);
-    if (n <= 0) break;
-    out.append(chunk, static_cast<std::size_t>(n));
-  }
-  return out;
-}
+using test::readAll;
+const auto connectTo = test::connectRaw;
 
 struct RawReply {
   int status = 0;

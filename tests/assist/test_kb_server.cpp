@@ -22,6 +22,7 @@
 #include "mobimo/assist/kb_server.hpp"
 #include "mobimo/assist/kb_websocket.hpp"
 #include "mobimo/assist/knowledge_base.hpp"
+#include "ws_frames.hpp"
 
 namespace mobimo::assist {
 namespace {
@@ -299,30 +300,8 @@ TEST_F(KbServerTest, WebSocketSubscribersReceiveEveryChangeInOrder) {
   EXPECT_EQ(live.closeCode(), 1000);  // the server echoes the status code
 }
 
-// Raw socket helpers for protocol violations.
-int connectRaw(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  return fd;
-}
-
-std::string readAll(int fd, std::chrono::milliseconds timeout) {
-  std::string out;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    char buf[4096];
-    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n <= 0) break;
-    out.append(buf, static_cast<std::size_t>(n));
-  }
-  return out;
-}
+using test::connectRaw;
+using test::readAll;
 
 TEST_F(KbServerTest, WebSocketRejectsBadHandshakesAndUnmaskedFrames) {
   // wrong version: 426 with the supported version
@@ -350,23 +329,13 @@ TEST_F(KbServerTest, WebSocketRejectsBadHandshakesAndUnmaskedFrames) {
       "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
   ::send(fd, good.data(), good.size(), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const std::string unmasked = encodeWsFrame(WsOpcode::Text, "hi");
+  const std::string unmasked = test::encodeWsFrame(test::WsOpcode::Text, "hi");
   ::send(fd, unmasked.data(), unmasked.size(), 0);
   reply = readAll(fd, std::chrono::seconds(2));
   EXPECT_NE(reply.find("Sec-WebSocket-Accept: s3pPLMBiTxaQ9kYGzzhZRbK+xOo="), std::string::npos);
   const std::size_t frames = reply.find("\r\n\r\n") + 4;
   std::string_view rest = std::string_view(reply).substr(frames);
-  std::uint16_t close_code = 0;
-  while (!rest.empty()) {
-    const WsDecodeResult r = decodeWsFrame(rest, 1 << 20);
-    ASSERT_EQ(r.status, WsDecodeResult::Status::Frame);
-    if (r.frame.opcode == WsOpcode::Close) {
-      close_code = static_cast<std::uint16_t>((static_cast<std::uint8_t>(r.frame.payload[0]) << 8) |
-                                              static_cast<std::uint8_t>(r.frame.payload[1]));
-    }
-    rest.remove_prefix(r.consumed);
-  }
-  EXPECT_EQ(close_code, 1002);
+  EXPECT_EQ(test::firstCloseCode(rest), 1002);
   ::close(fd);
   // a client for an unknown path is closed with 1008
   WebSocketClient wrong("127.0.0.1", server_->wsPort(), "/other");

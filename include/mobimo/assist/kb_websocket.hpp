@@ -1,18 +1,17 @@
 #pragma once
-// A small WebSocket (RFC 6455) server endpoint and client over plain TCP sockets, for the
-// knowledge base's change notifications (cpp-httplib 0.11 has no WebSocket support).
+// The knowledge base's WebSocket (RFC 6455) endpoint and a blocking client, over Boost.Beast
+// (cpp-httplib 0.11 has no WebSocket support, so the endpoint has a port of its own).
 //
-// Server: one I/O thread polls the listening socket and every connection; it answers the opening
-// handshake (section 4.2), reads masked client frames (text, binary, continuation, ping, pong,
-// close), answers pings with pongs and closes with the close handshake (section 5.5.1). Messages
-// to clients are unmasked text frames queued per connection, so a slow subscriber never blocks
-// the writer that broadcasts; a connection whose queue outgrows `max_queued_bytes` is closed with
-// 1008 (it can catch up over HTTP `GET /changes?since=`). Protocol errors close with 1002, too
-// large messages with 1009.
-#include <array>
+// Server: one I/O thread (an asio::io_context) serves every connection. It reads the opening
+// request itself (so that refusals name their cause: 426 for plain HTTP or a wrong version, 400
+// for a malformed key, 431 for oversized headers) and lets Beast complete the handshake, frame
+// the messages, answer pings and run the close handshake. Messages to clients are queued per
+// connection, so a slow subscriber never blocks the writer that broadcasts; a connection whose
+// queue outgrows `max_queued_bytes` is closed with 1008 (it can catch up over HTTP
+// `GET /changes?since=`). Beast closes protocol errors with 1002, too large messages with 1009
+// and text that is not UTF-8 with 1007.
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -20,43 +19,6 @@
 #include <string_view>
 
 namespace mobimo::assist {
-
-enum class WsOpcode : std::uint8_t {
-  Continuation = 0x0,
-  Text = 0x1,
-  Binary = 0x2,
-  Close = 0x8,
-  Ping = 0x9,
-  Pong = 0xA,
-};
-
-struct WsFrame {
-  bool fin = true;
-  WsOpcode opcode = WsOpcode::Text;
-  bool masked = false;
-  std::string payload;  ///< unmasked
-};
-
-/// Encodes one frame; with `mask` the payload is masked (required from clients, section 5.3).
-std::string encodeWsFrame(WsOpcode opcode, std::string_view payload,
-                          const std::optional<std::array<std::uint8_t, 4>>& mask = std::nullopt,
-                          bool fin = true);
-
-/// Result of decoding the front of a byte buffer.
-struct WsDecodeResult {
-  enum class Status : std::uint8_t { Frame, NeedMore, ProtocolError, TooLarge };
-  Status status = Status::NeedMore;
-  WsFrame frame;
-  std::size_t consumed = 0;  ///< bytes of the buffer the frame took (Status::Frame)
-  std::string error;         ///< ProtocolError/TooLarge: why
-};
-
-/// Decodes the first frame of `buffer`: reserved bits, unknown opcodes, control frames longer
-/// than 125 bytes or fragmented, and non-minimal lengths are protocol errors.
-WsDecodeResult decodeWsFrame(std::string_view buffer, std::size_t max_payload);
-
-/// Close frame payload: 2-byte status code then UTF-8 reason.
-std::string wsClosePayload(std::uint16_t code, std::string_view reason);
 
 /// The server endpoint.
 class WebSocketServer {
@@ -113,7 +75,7 @@ class WebSocketClient {
  public:
   /// Connects to host:port (IPv4 dotted or "localhost") and does the opening handshake for
   /// `target`; throws std::runtime_error with the reason (e.g. the server's HTTP status line)
-  /// when the handshake fails or the Sec-WebSocket-Accept is wrong.
+  /// when the connection or the handshake fails.
   WebSocketClient(const std::string& host, int port, const std::string& target,
                   std::chrono::milliseconds timeout = std::chrono::seconds(5));
   ~WebSocketClient();
@@ -123,6 +85,7 @@ class WebSocketClient {
   /// Next text message; answers pings on the way. nullopt on timeout or when the server closed
   /// (see closed(), closeCode()).
   std::optional<std::string> receiveText(std::chrono::milliseconds timeout);
+  /// Sends one text message; throws std::runtime_error when the connection is gone.
   void sendText(std::string_view text);
   /// Sends a ping and waits for the matching pong (text messages that arrive meanwhile are kept
   /// for receiveText). Returns false on timeout.
@@ -130,23 +93,13 @@ class WebSocketClient {
   /// Close handshake: sends close `code` and waits for the server's close.
   void close(std::uint16_t code = 1000,
              std::chrono::milliseconds timeout = std::chrono::seconds(2));
-  bool closed() const { return closed_; }
+  bool closed() const;
   /// Status code of the server's close frame (0 when none was received).
-  std::uint16_t closeCode() const { return close_code_; }
+  std::uint16_t closeCode() const;
 
  private:
-  // Reads one frame (control frames handled); nullopt on timeout/close.
-  std::optional<WsFrame> readFrame(std::chrono::steady_clock::time_point deadline);
-  void writeAll(const std::string& bytes);
-  std::array<std::uint8_t, 4> nextMask();
-
-  int fd_ = -1;
-  std::string buffer_;
-  std::deque<std::string> pending_text_;
-  std::string fragments_;
-  bool closed_ = false;
-  std::uint16_t close_code_ = 0;
-  std::uint64_t mask_state_;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace mobimo::assist

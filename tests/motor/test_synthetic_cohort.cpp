@@ -158,16 +158,13 @@ TEST(MotorSynthetic, NoiselessTrialIsReproducedByThePlantedWeights) {
 }
 
 // The goal of issue 13: learning on noiseless data must recover the planted weights (every ratio
-// learned / planted within 10 % of their common value) with a residual near zero. NOT MET yet
-// (docs/motor.md, "Noiseless recovery"): the refined method stops at a residual of 2.6 mrad
-// (the planted weights give 1.1) with shoulder_pitch 1.5x and elbow_yaw 2.0x the common ratio.
-// Disabled so that CI stays green; GoogleTest lists it as disabled in every run.
-TEST(MotorSynthetic, DISABLED_NoiselessTrialRecoversThePlantedWeights) {
+// learned / planted within 10 % of their common value) with a residual near zero. The seed's
+// coordinate search and the refined pattern search stop short of it (docs/motor.md, "Noiseless
+// recovery"); Levenberg-Marquardt on the whole joint trajectories reaches it.
+TEST(MotorSynthetic, NoiselessTrialRecoversThePlantedWeights) {
   const NoiselessTrial trial = writeNoiselessTrial();
   WeightLearningParams learning;
-  learning.method = LearningMethod::Refined;
-  learning.refine_min_step = 0.01;
-  learning.refine_max_sweeps = 20;
+  learning.method = LearningMethod::LeastSquares;
   const TrialWeights learned = learnRecordingFile(trial.path, Side::Left, learning);
   const Eigen::ArrayXd ratio = learned.weights.array() / trial.planted.array();
   std::vector<double> sorted(ratio.data(), ratio.data() + ratio.size());
@@ -177,6 +174,9 @@ TEST(MotorSynthetic, DISABLED_NoiselessTrialRecoversThePlantedWeights) {
     EXPECT_NEAR(ratio[j] / common, 1.0, 0.10)
         << upperBodyJointNames()[static_cast<std::size_t>(j)] << ": planted " << trial.planted[j]
         << ", learned " << learned.weights[j];
+  std::cout << "least squares: residual " << learned.joint_rmse_rad << " rad, ratios / common in ["
+            << sorted.front() / common << ", " << sorted.back() / common << "], "
+            << learned.learned.controller_runs << " controller runs\n";
   EXPECT_LT(learned.joint_rmse_rad, 2e-3);
   std::filesystem::remove_all(trial.dir);
 }

@@ -9,7 +9,7 @@ add_test(NAME web_assistant_screen
           --mobimo $<TARGET_FILE:mobimo> --web ${CMAKE_BINARY_DIR}/web
           --artifacts ${CMAKE_BINARY_DIR}/web-artifacts
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(web_assistant_screen PROPERTIES LABELS web SKIP_RETURN_CODE 77 TIMEOUT 240)
+set_tests_properties(web_assistant_screen PROPERTIES LABELS web SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME web_viewers
   COMMAND ${MOBIMO_NODE} ${CMAKE_SOURCE_DIR}/web/tests/viewer.test.mjs
           --mobimo $<TARGET_FILE:mobimo> --web ${CMAKE_BINARY_DIR}/web

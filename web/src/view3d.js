@@ -151,6 +151,11 @@ export class View3d {
     this.camera.lookAt(cx, rooms[0].size / 2, 0);
   }
 
+  /** How many knowledge-base objects are drawn. */
+  objectCount() {
+    return this.meshes.size;
+  }
+
   /** Where an object is drawn (its centre), for tests and tooltips. */
   objectPosition(name) {
     const mesh = this.meshes.get(name);

@@ -4,7 +4,9 @@
 // search, tests/assist/test_menu.cpp), a knowledge-base write reaches the menu and the 3-D view,
 // and a lost server shows the banner and recovers. Figures (first paint, command latency, frame
 // rate) go to ARTIFACTS/assistant.json beside the screenshots; they are reported, not asserted.
-import { existsSync, writeFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { check, ensureDir, http, launchChromium, loadPlaywright, parseArgs, skip, startServer } from './harness.mjs';
 
@@ -17,9 +19,26 @@ const playwright = await loadPlaywright();
 const browser = await launchChromium(playwright);
 const figures = {};
 
-// The study tasks: the labels a user selects, and the minimal command counts of the C++ BFS.
+// The study tasks as key presses: 'up' / 'down' move the highlight (the menu wraps around), '=X'
+// is Enter while the entry labelled X is highlighted. The routes are GoalMenu::shortestCommands
+// on the knowledge base served from each task's problem file; their lengths are the minima an independent breadth-first search pins in
+// tests/assist/test_menu.cpp (S1 3, S2 11, S3 9, S4 14, S5 13 + 12). S5 is two goals, as in the
+// seed: fill the balloon glass with red wine, then (its effect written to the knowledge base) give
+// it to the friend.
 const STUDY = [
-  { task: 'S1', problem: 'scenes/assist/domestic-s1.pddl', labels: ['move', 'garden'], minimal: 3 },
+  { task: 'S1', problem: 'scenes/assist/domestic-s1.pddl', stages: [{ minimal: 3, keys: ['=move', 'down', '=garden'] }] },
+  { task: 'S2', problem: 'scenes/assist/domestic-s2.pddl', stages: [{ minimal: 11, keys: [
+    'up', '=drink', 'up', 'up', 'up', 'up', '=the glass with shape beer-mug', 'down', '=in-room living-room', 'down', '=beer'] }] },
+  { task: 'S3', problem: 'scenes/assist/domestic-s3.pddl', stages: [{ minimal: 9, keys: [
+    'up', 'up', 'up', 'up', '=arrange', 'down', '=the rose with position v2', 'down', '=position the table with (position b5 it)'] }] },
+  { task: 'S4', problem: 'scenes/assist/domestic-s4.pddl', stages: [{ minimal: 14, keys: [
+    'down', 'down', 'down', '=drop', 'down', 'down', 'down', '=rose', 'down', '=position the vase with (position r1 it)',
+    'up', 'up', 'up', '=the table with (position b5 it)'] }] },
+  { task: 'S5', problem: 'scenes/assist/domestic-s5.pddl', stages: [
+    { minimal: 13, keys: ['up', 'up', '=pour', 'up', 'up', 'up', '=other', '=shape balloon', 'down', 'down', 'down', 'down', '=red-wine'],
+      effect: { object: 'g2', attributes: { content: 'red-wine' } } },
+    { minimal: 12, keys: ['down', 'down', 'down', 'down', '=give', 'down', 'down', '=glass', 'down', 'down',
+      '=the glass with position shelf-right', '=in-room garden'] }] },
 ];
 
 async function menuLabels(page) {
@@ -32,21 +51,21 @@ async function waitForRevision(page, revision) {
   await page.waitForFunction((r) => window.mobimo.state.view && window.mobimo.state.view.kb_revision >= r, revision, { timeout: 10000 });
 }
 
-// Presses keys to select each label in turn; returns the number of commands used.
-async function driveTo(page, labels) {
+// Presses the keys of a route; checks the highlighted label before each Enter; returns the number
+// of commands used.
+async function driveKeys(page, task, keys) {
   let commands = 0;
-  for (const label of labels) {
-    const items = await menuLabels(page);
-    const target = items.indexOf(label);
-    if (target < 0) throw new Error(`'${label}' is not offered; the menu shows ${JSON.stringify(items)}`);
-    let cursor = await selectedIndex(page);
-    while (cursor !== target) {
-      await page.keyboard.press(cursor < target ? 'ArrowDown' : 'ArrowUp');
-      commands += 1;
-      await page.evaluate(() => window.mobimo.state.pending);
-      cursor = await selectedIndex(page);
+  for (const key of keys) {
+    if (key.startsWith('=')) {
+      const items = await menuLabels(page);
+      const highlighted = items[await selectedIndex(page)];
+      if (highlighted !== key.slice(1)) {
+        throw new Error(`${task}: '${key.slice(1)}' should be highlighted before Enter, the menu highlights '${highlighted}' of ${JSON.stringify(items)}`);
+      }
+      await page.keyboard.press('Enter');
+    } else {
+      await page.keyboard.press(key === 'up' ? 'ArrowUp' : 'ArrowDown');
     }
-    await page.keyboard.press('Enter');
     commands += 1;
     await page.evaluate(() => window.mobimo.state.pending);
   }
@@ -88,13 +107,34 @@ try {
         const refused = await http(server.port, 'POST', '/menu/command', { body: { command: 'down' } });
         check(refused.status === 401, 'a menu command without the token is refused (401)');
       }
-      const used = await driveTo(page, study.labels);
-      const view = (await http(server.port, 'GET', '/menu')).json;
-      check(view.fully_specified, `${study.task}: the goal is fully specified after ${used} commands`);
-      check(used === study.minimal, `${study.task}: ${used} commands, the minimum ${study.minimal}`);
-      const reference = await page.textContent('[data-goal-reference]');
-      check(reference.includes(view.goal), `${study.task}: the goal reference shows '${view.goal}'`);
-      await page.screenshot({ path: join(artifacts, `assistant-${study.task}.png`) });
+      for (const [k, stage] of study.stages.entries()) {
+        const name = study.stages.length > 1 ? `${study.task} goal ${k + 1}` : study.task;
+        const used = await driveKeys(page, name, stage.keys);
+        const view = (await http(server.port, 'GET', '/menu')).json;
+        check(view.fully_specified, `${name}: the goal is fully specified after ${used} commands`);
+        check(used === stage.minimal, `${name}: ${used} commands, the minimum ${stage.minimal}`);
+        const reference = await page.textContent('[data-goal-reference]');
+        check(reference.includes(view.goal), `${name}: the goal reference shows '${view.goal}'`);
+        await page.screenshot({ path: join(artifacts, `assistant-${study.task}${study.stages.length > 1 ? `-${k + 1}` : ''}.png`) });
+        if (stage.effect) {
+          // the robot carried the goal out: its effect reaches the knowledge base, the menu follows
+          const write = await http(server.port, 'PATCH', `/objects/${stage.effect.object}`, { token, body: { attributes: stage.effect.attributes } });
+          check(write.status === 200, `${name}: its effect is written to the knowledge base`);
+          await waitForRevision(page, write.json.revision);
+          // back to the first entry of the top menu (not counted: the seed's GUI returns there after a
+          // goal, as the BCI study does, src/bci/study.cpp)
+          for (let guard = 0; guard < 20 && ((await http(server.port, 'GET', '/menu')).json.path || []).length > 0; ++guard) {
+            await page.keyboard.press('Backspace');
+            await page.evaluate(() => window.mobimo.state.pending);
+          }
+          for (let guard = 0; guard < 20 && (await http(server.port, 'GET', '/menu')).json.cursor !== 0; ++guard) {
+            await page.keyboard.press('ArrowUp');
+            await page.evaluate(() => window.mobimo.state.pending);
+          }
+          const top = (await http(server.port, 'GET', '/menu')).json;
+          check((top.path || []).length === 0 && top.cursor === 0, `${name}: the menu is back at its first entry`);
+        }
+      }
 
       if (study.task === 'S1') {
         // Backspace goes back to the refinement; a knowledge-base write reaches menu and 3-D view
@@ -143,6 +183,31 @@ try {
       await server.stop();
     }
   }
+  // the 3-D view's frame rate with the omniRob and 200 objects (a generated domestic problem)
+  {
+    const dir = mkdtempSync(join(tmpdir(), 'mobimo-web-200-'));
+    const problem = join(dir, 'domestic-200.pddl');
+    execFileSync(args.mobimo, ['assist', 'generate', '--objects', '200', '--seed', '7', '--goal', 's1', '--out', problem]);
+    const server = await startServer({ mobimo: args.mobimo, web: args.web, problem, token });
+    try {
+      const page = await browser.newPage({ viewport: { width: 1600, height: 900 } });
+      await page.goto(`http://127.0.0.1:${server.port}/#token=${token}`);
+      await page.waitForFunction(() => window.mobimo.view3d.robot !== null, null, { timeout: 20000 });
+      // every object with a place is drawn; drinks, shapes, colours and rooms are not things
+      const abstract = new Set(['robot', 'drink', 'shape', 'color', 'room']);
+      const things = (await http(server.port, 'GET', '/objects')).json.objects.filter((o) => !abstract.has(o.type)).length;
+      await page.waitForFunction((n) => window.mobimo.view3d.objectCount() >= n, things, { timeout: 20000 });
+      check(things >= 200, `the 3-D view draws all ${things} things of the 200-object problem`);
+      await page.waitForTimeout(2500);
+      figures.fps_200_objects = await page.evaluate(() => window.mobimo.view3d.fps());
+      figures.objects_drawn = await page.evaluate(() => window.mobimo.view3d.objectCount());
+      await page.screenshot({ path: join(artifacts, 'assistant-200-objects.png') });
+      await page.close();
+    } finally {
+      await server.stop();
+      rmSync(dir, { recursive: true, force: true });
+    }
+  }
   // the executor: its plan, the confirmation (Enter), interrupt and resume, poses in 3-D
   const server = await startServer({ mobimo: args.mobimo, web: args.web, problem: 'scenes/assist/lab.pddl', token,
     extra: ['--executor', 'scenes/assist/lab.layout.json', '--real-time-factor', '20'] });
@@ -164,9 +229,14 @@ try {
     await page.waitForFunction(() => window.mobimo.state.executor.last && ['action_started', 'progress', 'action_succeeded', 'waiting_for_confirmation'].includes(window.mobimo.state.executor.last.type), null, { timeout: 20000 });
     check(true, 'Enter confirmed the action and the executor ran it');
     await page.click('#interrupt');
-    await page.waitForFunction(() => window.mobimo.state.executor.last && ['interrupted', 'finished'].includes(window.mobimo.state.executor.last.type)
-      || document.getElementById('progress-label').textContent.startsWith('Interrupted'), null, { timeout: 10000 });
-    check(true, 'Interrupt reached the executor (the robot stopped)');
+    // the executor is paused (braked in motion, or held at its next confirmation) or already done
+    let interrupted = false;
+    for (let k = 0; k < 100 && !interrupted; ++k) {
+      const state = (await http(server.port, 'GET', '/executor')).json;
+      interrupted = state.paused === true || state.running === false;
+      if (!interrupted) await page.waitForTimeout(100);
+    }
+    check(interrupted, 'Interrupt reached the executor (the robot stopped)');
     await page.click('#resume');
     await page.waitForTimeout(500);
     const pose = (await http(server.port, 'GET', '/executor')).json.pose;

@@ -322,6 +322,37 @@ std::string GoalMenu::goalText() const {
   return text;
 }
 
+std::string GoalMenu::goalPddl() const {
+  if (!finished()) return {};
+  const Domain& domain = assistant_->domain();
+  const Problem& problem = assistant_->problem();
+  const auto object = [&](int o) { return problem.objects[static_cast<std::size_t>(o)].name; };
+  std::vector<std::string> alternatives;
+  for (const GoalCandidate& c : result()) {
+    std::vector<std::string> atoms;
+    for (const GroundAtom& g : assistant_->goalAtoms(c)) {
+      const Predicate& p = domain.predicates[static_cast<std::size_t>(g.predicate)];
+      std::string text = "(" + p.name;
+      const std::size_t arity = p.is_fluent ? g.args.size() - 1 : g.args.size();
+      for (std::size_t k = 0; k < arity; ++k) text += " " + object(g.args[k]);
+      text += ")";
+      if (p.is_fluent) text = "(= " + text + " " + object(g.args.back()) + ")";
+      atoms.push_back(std::move(text));
+    }
+    if (atoms.empty()) continue;
+    std::string conjunction = atoms.size() == 1 ? atoms.front() : "(and";
+    if (atoms.size() > 1) {
+      for (const std::string& a : atoms) conjunction += " " + a;
+      conjunction += ")";
+    }
+    alternatives.push_back(std::move(conjunction));
+  }
+  if (alternatives.size() <= 1) return alternatives.empty() ? std::string() : alternatives.front();
+  std::string disjunction = "(or";
+  for (const std::string& a : alternatives) disjunction += " " + a;
+  return disjunction + ")";
+}
+
 nlohmann::json GoalMenu::view() const {
   const Level& level = levels_.back();
   nlohmann::json entries = nlohmann::json::array();
@@ -351,6 +382,7 @@ nlohmann::json GoalMenu::view() const {
     nlohmann::json goals = nlohmann::json::array();
     for (const GoalCandidate& c : result()) goals.push_back(assistant_->candidateName(c));
     j["result"] = goals;
+    j["goal_pddl"] = goalPddl();
   }
   return j;
 }

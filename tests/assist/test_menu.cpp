@@ -5,13 +5,16 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <fstream>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "mobimo/assist/grounding.hpp"
 #include "mobimo/assist/menu.hpp"
 #include "mobimo/assist/plan_validator.hpp"
+#include "mobimo/assist/task_search.hpp"
 
 namespace mobimo::assist {
 namespace {
@@ -127,6 +130,52 @@ TEST(GoalMenu, StudyTasksS1toS4InTheirMinimalNumberOfCommands) {
     std::cout << s << ": " << t.commands << " commands, " << t.selects << " selects\n";
     EXPECT_EQ(t.commands, counts.first) << s;
     EXPECT_EQ(t.selects, counts.second) << s;
+  }
+}
+
+// `problem_text` with its (:goal ...) section replaced by (:goal `goal`).
+std::string withGoal(const std::string& problem_text, const std::string& goal) {
+  const std::size_t start = problem_text.find("(:goal");
+  EXPECT_NE(start, std::string::npos);
+  int depth = 0;
+  std::size_t end = start;
+  for (; end < problem_text.size(); ++end) {
+    if (problem_text[end] == '(') ++depth;
+    if (problem_text[end] == ')' && --depth == 0) break;
+  }
+  return problem_text.substr(0, start) + "(:goal " + goal + ")" + problem_text.substr(end + 1);
+}
+
+// The menu's finished goal as PDDL (what the browser posts to the executor): planned on its own,
+// its plan reaches the study task's goal of the problem file (checked by the validator against
+// the file, not against the menu's formula).
+TEST(GoalMenu, FinishedGoalAsPddlPlansToTheStudyGoal) {
+  const Domain d = loadDomain(kDir + "domestic.pddl");
+  for (const std::string s : {"s1", "s2", "s3", "s4"}) {
+    const std::string file = kDir + "domestic-" + s + ".pddl";
+    const Problem p = loadProblem(file, d);
+    GoalAssistant a(d, p);
+    const LiftedModel model(d, p);
+    GoalMenu menu(a);
+    EXPECT_EQ(menu.goalPddl(), "") << s;  // nothing chosen yet
+    for (const MenuCommand c :
+         menu.shortestCommands([&](const GoalCandidate& g) { return achieves(a, model, g); })) {
+      menu.command(c);
+    }
+    ASSERT_TRUE(menu.finished()) << s;
+    const std::string goal = menu.goalPddl();
+    EXPECT_EQ(menu.view().value("goal_pddl", ""), goal) << s;
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const Problem own = parseProblem(withGoal(text.str(), goal), d, s + " with the menu's goal");
+    const PlanResult planned = planProblem(d, own);
+    ASSERT_EQ(planned.status, SearchStatus::Solved) << s << ": " << goal;
+    std::string plan_text;
+    for (const std::string& step : planned.plan) plan_text += step + "\n";
+    const ValidationResult v = validatePlan(d, p, parsePlan(plan_text));
+    EXPECT_TRUE(v.valid) << s << ": the plan for " << goal
+                         << " misses the study goal: " << v.reason;
   }
 }
 

@@ -40,6 +40,7 @@ export class Api {
   command(command) { return this.request('POST', '/menu/command', { command }); }
   objects() { return this.request('GET', '/objects'); }
   executor() { return this.request('GET', '/executor'); }
+  goal(goal) { return this.request('POST', '/goal', { goal }); }
   confirm(accept, action) { return this.request('POST', '/confirm', { accept, action }); }
   interrupt() { return this.request('POST', '/interrupt', {}); }
   resume() { return this.request('POST', '/resume', {}); }

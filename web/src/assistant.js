@@ -36,13 +36,31 @@ async function refreshObjects() {
   try { view3d.setObjects((await api.objects()).objects || []); } catch { /* banner shows it */ }
 }
 
+// A goal the user has just finished in the menu goes to the executor when the server hosts one
+// and it is idle (seed Fig. 6.1: goal, plan, confirmation of each action); the plan and the
+// confirmation then arrive as executor events.
+async function startFinishedGoal(before, view) {
+  if (!state.executor || !view.fully_specified || !view.goal_pddl || (before && before.fully_specified)) return;
+  try {
+    const status = await api.executor();
+    if (status.running) return;
+    state.startedGoal = view.goal_pddl;
+    await api.goal(view.goal_pddl);
+  } catch (error) {
+    document.getElementById('failure').textContent = `the goal could not be started: ${error.message}`;
+  }
+}
+
 // Commands run one after another, in key order, each showing the server's reply at once.
 function sendCommand(command) {
   const started = performance.now();
   state.pending = state.pending.then(async () => {
     try {
-      showView(await api.command(command));
+      const before = state.view;
+      const view = await api.command(command);
+      showView(view);
       state.commandTimes.push(performance.now() - started);
+      await startFinishedGoal(before, view);
     } catch (error) {
       document.getElementById('menu-status').textContent = `${command}: ${error.message}`;
     }

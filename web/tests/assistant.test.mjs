@@ -215,8 +215,20 @@ try {
     const page = await browser.newPage({ viewport: { width: 1600, height: 900 } });
     await page.goto(`http://127.0.0.1:${server.port}/#token=${token}`);
     await page.waitForFunction(() => window.mobimo.state.executor, null, { timeout: 20000 });
-    const goal = await http(server.port, 'POST', '/goal', { token, body: { goal: '(= (position c1) lab-table)' } });
-    check(goal.status === 202, 'POST /goal starts a task (202)');
+    // the goal is chosen in the menu (the cup c1 onto the table); finishing it starts the task
+    await page.waitForSelector('[data-menu-item]');
+    const used = await driveKeys(page, 'executor goal', ['down', 'down', 'down', '=drop', 'down', 'down',
+      '=the cup with position shelf-left', 'down', '=table']);
+    const chosen = (await http(server.port, 'GET', '/menu')).json;
+    check(chosen.fully_specified && chosen.goal_pddl.includes('(= (position c1) lab-table)'),
+      `the menu formulated ${chosen.goal_pddl} in ${used} commands`);
+    let started = null;
+    for (let k = 0; k < 100 && !started; ++k) {
+      const status = (await http(server.port, 'GET', '/executor')).json;
+      if (status.goal === chosen.goal_pddl) started = status;
+      else await page.waitForTimeout(100);
+    }
+    check(started !== null, 'finishing the goal in the menu started the executor on it');
     await page.waitForSelector('#confirmation:not([hidden])', { timeout: 20000 });
     const waiting = (await http(server.port, 'GET', '/executor')).json.waiting_for_confirmation;
     check(typeof waiting === 'string' && (await page.textContent('#confirm-text')).length > 0,

@@ -55,8 +55,13 @@ class GoalMenu {
   std::vector<std::string> path() const;
   /// The partial goal, e.g. "drop omnirob (the rose with color red) ?f".
   std::string goalText() const;
+  /// The finished goal as a PDDL goal formula over the assistant's problem, e.g.
+  /// "(= (position g2) couch-table)": each candidate's goal atoms in a conjunction (object
+  /// fluents as `(= (f args) value)`), several candidates ("any") as a disjunction of those.
+  /// Empty until finished(). What `POST /goal` of the executor takes.
+  std::string goalPddl() const;
   /// JSON view for a GUI: {entries:[{label, kind, mark, candidates}], cursor, path, goal,
-  /// fully_specified, parameter, result}.
+  /// fully_specified, parameter, result, goal_pddl}.
   nlohmann::json view() const;
   /// Back to the root menu (e.g. after a state change), rebuilt from the assistant.
   void reset();

@@ -8,10 +8,13 @@ const COLORS = { red: 0xd62828, white: 0xf0f0f0, yellow: 0xffd400, green: 0x2a9d
 const TYPE_SIZE = {
   table: [1.2, 0.8, 0.72], shelf: [0.4, 1.0, 1.6], flowerbed: [1.5, 1.0, 0.2], person: [0.4, 0.4, 1.7],
 };
+const ITEM_SIZE = [0.08, 0.08, 0.16];  // cups, glasses, bottles, flowers, vases
 
 export class View3d {
   constructor(container, { modelsUrl = 'models/' } = {}) {
     this.container = container;
+    this.placed = new Map();  // object name -> drawn centre [x, y, z]
+    this.instanced = [];  // the objects' THREE.InstancedMesh, one per size
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x101418);
     this.camera = new THREE.PerspectiveCamera(50, 1, 0.05, 200);
@@ -28,7 +31,6 @@ export class View3d {
     const sun = new THREE.DirectionalLight(0xffffff, 1.5);
     sun.position.set(5, -5, 10);
     this.scene.add(sun);
-    this.meshes = new Map();  // object name -> THREE.Object3D
     this.roomGroup = new THREE.Group();
     this.scene.add(this.roomGroup);
     this.robot = null;
@@ -105,32 +107,46 @@ export class View3d {
       floor.name = `room:${room.name}`;
       this.roomGroup.add(floor);
     }
-    const seen = new Set();
+    // one instanced mesh per object size: a few draw calls however many objects there are
+    // (SwiftShader and small GPUs pay per draw call)
+    const groups = new Map();
+    this.placed = new Map();  // object name -> drawn centre
     for (const o of objects) {
+      const p = positions.get(o.name);
       if (o.type === 'robot') {
-        const p = positions.get(o.name);
         const pose = o.properties && o.properties.pose;
         if (p && !this.poseEventsSeen) this.setRobotPose(p[0], p[1], Array.isArray(pose) && pose.length >= 3 ? pose[2] : 0);
         continue;
       }
-      const p = positions.get(o.name);
       if (!p) continue;
-      seen.add(o.name);
-      let mesh = this.meshes.get(o.name);
-      const color = COLORS[o.attributes && o.attributes.color] ?? 0x9aa5b1;
-      if (!mesh) {
-        const size = TYPE_SIZE[o.type] || [0.08, 0.08, 0.16];
-        mesh = new THREE.Mesh(new THREE.BoxGeometry(...size), new THREE.MeshLambertMaterial({ color }));
-        mesh.userData.height = size[2];
-        mesh.name = o.name;
-        this.scene.add(mesh);
-        this.meshes.set(o.name, mesh);
-      }
-      mesh.material.color.setHex(color);
-      mesh.position.set(p[0], p[1], p[2] + mesh.userData.height / 2);
+      const key = o.type in TYPE_SIZE ? o.type : 'item';
+      const size = TYPE_SIZE[key] || ITEM_SIZE;
+      const centre = [p[0], p[1], p[2] + size[2] / 2];
+      this.placed.set(o.name, centre);
+      if (!groups.has(key)) groups.set(key, []);
+      groups.get(key).push({ centre, color: COLORS[o.attributes && o.attributes.color] ?? 0x9aa5b1 });
     }
-    for (const [name, mesh] of this.meshes) {
-      if (!seen.has(name)) { this.scene.remove(mesh); this.meshes.delete(name); }
+    for (const mesh of this.instanced) {
+      this.scene.remove(mesh);
+      mesh.geometry.dispose();
+      mesh.material.dispose();
+      mesh.dispose();
+    }
+    this.instanced = [];
+    const matrix = new THREE.Matrix4();
+    const color = new THREE.Color();
+    for (const [key, items] of groups) {
+      const mesh = new THREE.InstancedMesh(new THREE.BoxGeometry(...(TYPE_SIZE[key] || ITEM_SIZE)),
+        new THREE.MeshLambertMaterial({ color: 0xffffff }), items.length);
+      items.forEach((item, i) => {
+        mesh.setMatrixAt(i, matrix.makeTranslation(...item.centre));
+        mesh.setColorAt(i, color.setHex(item.color));
+      });
+      mesh.instanceMatrix.needsUpdate = true;
+      if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+      mesh.name = `objects:${key}`;
+      this.scene.add(mesh);
+      this.instanced.push(mesh);
     }
     this.frameAll(rooms);
   }
@@ -153,12 +169,17 @@ export class View3d {
 
   /** How many knowledge-base objects are drawn. */
   objectCount() {
-    return this.meshes.size;
+    return this.placed.size;
   }
 
   /** Where an object is drawn (its centre), for tests and tooltips. */
   objectPosition(name) {
-    const mesh = this.meshes.get(name);
-    return mesh ? [mesh.position.x, mesh.position.y, mesh.position.z] : null;
+    const centre = this.placed.get(name);
+    return centre ? [...centre] : null;
+  }
+
+  /** Draw calls of the objects (one per object size), for tests. */
+  objectDrawCalls() {
+    return this.instanced.length;
   }
 }

@@ -201,6 +201,7 @@ try {
       await page.waitForTimeout(2500);
       figures.fps_200_objects = await page.evaluate(() => window.mobimo.view3d.fps());
       figures.objects_drawn = await page.evaluate(() => window.mobimo.view3d.objectCount());
+      figures.object_draw_calls_200 = await page.evaluate(() => window.mobimo.view3d.objectDrawCalls());
       await page.screenshot({ path: join(artifacts, 'assistant-200-objects.png') });
       await page.close();
     } finally {

@@ -50,6 +50,7 @@ void addMotorCommand(CLI::App& app, Context& context);
 #endif
 #ifdef MOBIMO_HAS_REACH
 void addReachCommand(CLI::App& app, Context& context);
+void addReachStanceCommands(CLI::App& reach, Context& context);  // `reach stance|eval`
 #endif
 #if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_BENCH_IMITATION_COMMAND)
 void addBenchImitationCommand(CLI::App& app, Context& context);  // `bench imitation`
@@ -68,6 +69,7 @@ void addManipCommand(CLI::App& app, Context& context);  // `ptrm build|bench`, `
 #endif
 #if defined(MOBIMO_HAS_BCI) && defined(MOBIMO_HAS_BCI_COMMAND)
 void addBciCommand(CLI::App& app, Context& context);  // `bci info|synth|train|decode|bench|study`
+void addBciOnlineCommands(CLI::App& bci, Context& context);  // `bci decode|bench|study`
 #endif
 #if defined(MOBIMO_HAS_PLAN) && defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_VIEW_COMMAND)
 void addViewCommand(CLI::App& app, Context& context);  // `view FILE`: outputs in 3-D in the browser

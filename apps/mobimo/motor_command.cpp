@@ -2,13 +2,10 @@
 #ifdef MOBIMO_HAS_MOTOR
 #include "cli.hpp"
 
-#include <mobimo/imitation/mocap_frame.hpp>
 #include <mobimo/motor/motor_benchmark.hpp>
-#include <mobimo/motor/study.hpp>
-#include <mobimo/motor/synthetic_cohort.hpp>
+#include <mobimo/motor/motor_report.hpp>
 
 #include <unistd.h>
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -23,48 +20,10 @@ motor::Side parseSide(const std::string& name) {
   return *side;
 }
 
-nlohmann::json weightsJson(const Eigen::VectorXd& weights) {
-  nlohmann::json out = nlohmann::json::object();
-  for (int j = 0; j < motor::kUpperBodyDof; ++j)
-    out[motor::upperBodyJointNames()[static_cast<size_t>(j)]] = weights[j];
-  return out;
-}
-
 motor::LearningMethod parseLearner(const std::string& name) {
   const auto method = motor::learningMethodFromName(name);
   if (!method) throw InputError("--learner must be seed or refined, not '" + name + "'");
   return *method;
-}
-
-motor::TrialWeights learnFile(const std::string& path, motor::Side side,
-                              motor::LearningMethod method) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such file");
-  motor::WeightLearningParams params;
-  params.method = method;
-  try {
-    return motor::learnRecordingFile(path, side, params);
-  } catch (const imitation::MocapError& e) {
-    throw InputError(e.what());
-  } catch (const std::invalid_argument& e) {
-    throw InputError(e.what());
-  }
-}
-
-// Weights and every residual measure of one learning result.
-nlohmann::json resultJson(const motor::WeightLearningResult& r) {
-  return {{"learner", std::string(motor::learningMethodName(r.method))},
-          {"weights", weightsJson(r.weights)},
-          {"ee_tracking_error_cm", r.tracking_error_m * 100.0},
-          {"joint_rmse_rad", r.joint_rmse_rad},
-          {"joint_rmse_all_rad", r.joint_rmse_all_rad},
-          {"joint_mean_abs_rad", r.joint_mean_abs_rad},
-          {"joint_rmse_per_joint_rad", weightsJson(r.joint_rmse)},
-          {"iterations", r.iterations},
-          {"controller_runs", r.controller_runs}};
-}
-
-double finiteOrZero(double v) {
-  return std::isfinite(v) ? v : (v > 0 ? 1e300 : -1e300);
 }
 
 }  // namespace
@@ -96,15 +55,12 @@ void addMotorCommand(CLI::App& app, Context& context) {
   learn->add_option("--learner", *learner, "refined (default) or seed");
   learn->add_flag("--json", *json, "print one JSON object");
   learn->callback([file, side, learner, json, &context] {
-    const motor::TrialWeights t = learnFile(*file, parseSide(*side), parseLearner(*learner));
-    nlohmann::json out = resultJson(t.learned);
-    out["file"] = *file;
-    out["side"] = *side;
-    out["runtime_s"] = t.runtime_s;
-    out["cpu_s"] = t.cpu_s;
-    if (t.learned.seed) out["seed"] = resultJson(*t.learned.seed);
+    if (!std::filesystem::is_regular_file(*file)) throw InputError(*file + ": no such file");
+    motor::WeightLearningParams params;
+    params.method = parseLearner(*learner);
+    const motor::TrialWeights t = motor::learnRecordingFile(*file, parseSide(*side), params);
     if (*json) {
-      printJson(out);
+      printJson(motor::toJson(t, parseSide(*side)));
     } else {
       auto line = [](const char* name, const motor::WeightLearningResult& r) {
         std::cout << name << ": tracking error " << r.tracking_error_m * 100
@@ -139,12 +95,7 @@ void addMotorCommand(CLI::App& app, Context& context) {
   bench->callback([bench_options, bench_learner, bench_json, &context] {
     motor::MotorBenchmarkOptions options = *bench_options;
     options.method = parseLearner(*bench_learner);
-    motor::MotorBenchmark result;
-    try {
-      result = motor::benchmark(options);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(e.what());
-    }
+    const motor::MotorBenchmark result = motor::benchmark(options);
     if (*bench_json)
       printJson(motor::toJson(result));
     else
@@ -185,17 +136,8 @@ void addMotorCommand(CLI::App& app, Context& context) {
     params->profile = *p;
     params->side = parseSide(*synth_side);
     const auto trials = motor::writeSyntheticCohort(*params, *out_dir);
-    nlohmann::json files = nlohmann::json::array();
-    for (const auto& t : trials)
-      files.push_back({{"file", t.path},
-                       {"subject", t.subject},
-                       {"trial", t.trial},
-                       {"weights", weightsJson(t.weights)}});
     if (*synth_json)
-      printJson({{"profile", *profile},
-                 {"out", *out_dir},
-                 {"files", files},
-                 {"true_profile", weightsJson(motor::profileWeights(*p))}});
+      printJson(motor::cohortJson(*p, *out_dir, trials));
     else
       std::cout << "wrote " << trials.size() << " recordings to " << *out_dir << "\n";
     context.exit_code = 0;
@@ -221,89 +163,34 @@ void addMotorCommand(CLI::App& app, Context& context) {
   study->add_option("--learner", *study_learner,
                     "seed (default, Algorithms 1-2) or refined (see motor learn --help)");
   study->add_flag("--json", *study_json, "print one JSON object");
-  study->callback(
-      [group_specs, scores_file, report, study_side, study_learner, study_json, &context] {
-        const motor::Side s = parseSide(*study_side);
-        const motor::LearningMethod method = parseLearner(*study_learner);
-        std::vector<motor::StudyGroup> groups;
-        for (const std::string& spec : *group_specs) {
-          const size_t eq = spec.find('=');
-          if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-            throw InputError("--group must be NAME=DIR, not '" + spec + "'");
-          motor::StudyGroup g{spec.substr(0, eq), {}};
-          const std::string dir = spec.substr(eq + 1);
-          if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": no such directory");
-          std::vector<std::string> files;
-          for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-            std::string ext = entry.path().extension().string();
-            std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-            if (entry.is_regular_file() && ext == ".mvnx") files.push_back(entry.path().string());
-          }
-          std::sort(files.begin(), files.end());
-          if (files.size() < 2) throw InputError(dir + ": needs at least 2 .mvnx files");
-          for (const std::string& f : files) {
-            if (isatty(2)) std::cerr << "\rlearning " << f << std::flush;
-            g.trials.push_back(learnFile(f, s, method));
-          }
-          if (isatty(2)) std::cerr << "\n";
-          groups.push_back(std::move(g));
-        }
-        std::map<std::string, double> scores;
-        if (!scores_file->empty()) {
-          try {
-            scores = motor::readScores(*scores_file);
-          } catch (const std::invalid_argument& e) {
-            throw InputError(e.what());
-          }
-        }
-        const motor::StudyResult result = motor::analyzeStudy(groups, scores);
-        if (!report->empty()) {
-          std::ofstream out(*report);
-          if (!out) throw InputError(*report + ": cannot write");
-          out << motor::studyReportHtml(result, groups);
-        }
-        nlohmann::json joints = nlohmann::json::array();
-        for (const auto& j : result.joints) {
-          nlohmann::json entry = {{"name", j.name},
-                                  {"mean", j.mean},
-                                  {"sd", j.sd},
-                                  {"t", finiteOrZero(j.t_test.t)},
-                                  {"df", j.t_test.df},
-                                  {"p", j.t_test.p},
-                                  {"anova_F", finiteOrZero(j.anova.f)},
-                                  {"anova_p", j.anova.p}};
-          if (j.score_correlation.n > 0)
-            entry["score_correlation"] = {{"r", j.score_correlation.r},
-                                          {"p", j.score_correlation.p},
-                                          {"n", j.score_correlation.n}};
-          joints.push_back(entry);
-        }
-        nlohmann::json trials = nlohmann::json::array();
-        for (const auto& g : groups)
-          for (const auto& t : g.trials)
-            trials.push_back({{"file", t.file},
-                              {"group", g.name},
-                              {"subject", t.subject},
-                              {"ee_tracking_error_cm", t.tracking_error_m * 100.0},
-                              {"joint_rmse_rad", t.joint_rmse_rad},
-                              {"joint_rmse_all_rad", t.learned.joint_rmse_all_rad},
-                              {"runtime_s", t.runtime_s}});
-        const nlohmann::json out = {{"groups", result.groups},
-                                    {"learner", *study_learner},
-                                    {"joints", joints},
-                                    {"trials", trials},
-                                    {"report", *report}};
-        if (*study_json) {
-          printJson(out);
-        } else {
-          for (const auto& j : result.joints) {
-            std::cout << j.name;
-            for (const auto& g : result.groups) std::cout << "  " << g << " " << j.mean.at(g);
-            std::cout << "  t " << j.t_test.t << " p " << j.t_test.p << "\n";
-          }
-        }
-        context.exit_code = 0;
-      });
+  study->callback([group_specs, scores_file, report, study_side, study_learner, study_json,
+                   &context] {
+    motor::StudyRunOptions options;
+    options.side = parseSide(*study_side);
+    options.learning.method = parseLearner(*study_learner);
+    for (const std::string& spec : *group_specs)
+      options.groups.push_back(motor::parseStudyGroupSpec(spec));
+    options.scores_path = *scores_file;
+    if (isatty(2))
+      options.on_file = [](const std::string& f) { std::cerr << "\rlearning " << f << std::flush; };
+    const motor::StudyRun run = motor::runStudy(options);
+    if (isatty(2)) std::cerr << "\n";
+    if (!report->empty()) {
+      std::ofstream out(*report);
+      if (!out) throw InputError(*report + ": cannot write");
+      out << motor::studyReportHtml(run.result, run.groups);
+    }
+    if (*study_json) {
+      printJson(motor::toJson(run, *study_learner, *report));
+    } else {
+      for (const auto& j : run.result.joints) {
+        std::cout << j.name;
+        for (const auto& g : run.result.groups) std::cout << "  " << g << " " << j.mean.at(g);
+        std::cout << "  t " << j.t_test.t << " p " << j.t_test.p << "\n";
+      }
+    }
+    context.exit_code = 0;
+  });
 }
 
 }  // namespace mobimo::cli

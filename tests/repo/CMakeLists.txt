@@ -11,3 +11,11 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/check_includes.py --self-test)
   set_tests_properties(repo_include_rule repo_include_rule_self_test PROPERTIES LABELS repo)
 endif()
+# The CLI stays thin: no apps/mobimo/*_command.cpp over 250 lines (allow-list in the script for
+# the files still being thinned on other branches; empty it as they merge).
+add_test(NAME repo_command_length
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_command_length.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME repo_command_length_self_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_command_length.sh --self-test)
+set_tests_properties(repo_command_length repo_command_length_self_test PROPERTIES LABELS repo
+  WILL_FAIL OFF)

@@ -55,12 +55,13 @@ void addMotorCommand(CLI::App& app, Context& context) {
   learn->add_option("--learner", *learner, "refined (default) or seed");
   learn->add_flag("--json", *json, "print one JSON object");
   learn->callback([file, side, learner, json, &context] {
-    if (!std::filesystem::is_regular_file(*file)) throw InputError(*file + ": no such file");
     motor::WeightLearningParams params;
     params.method = parseLearner(*learner);
-    const motor::TrialWeights t = motor::learnRecordingFile(*file, parseSide(*side), params);
+    const motor::Side arm = parseSide(*side);
+    if (!std::filesystem::is_regular_file(*file)) throw InputError(*file + ": no such file");
+    const motor::TrialWeights t = motor::learnRecordingFile(*file, arm, params);
     if (*json) {
-      printJson(motor::toJson(t, parseSide(*side)));
+      printJson(motor::toJson(t, arm));
     } else {
       auto line = [](const char* name, const motor::WeightLearningResult& r) {
         std::cout << name << ": tracking error " << r.tracking_error_m * 100

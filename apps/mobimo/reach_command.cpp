@@ -105,9 +105,7 @@ void addReachCommand(CLI::App& app, Context& context) {
         context.exit_code = 0;
         return;
       }
-      std::vector<reach::ReachabilityMap> shards;
-      for (const std::string& bytes : parts) shards.push_back(reach::deserializeShard(bytes, map));
-      map = reach::mergeReachabilityShards(std::move(shards));
+      map = reach::mergeSerializedShards(parts, map);
       map.build_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }

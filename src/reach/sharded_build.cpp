@@ -290,4 +290,12 @@ ReachabilityMap mergeReachabilityShards(std::vector<ReachabilityMap> shards) {
   return map;
 }
 
+ReachabilityMap mergeSerializedShards(const std::vector<std::string>& parts,
+                                      const ReachabilityMap& like) {
+  std::vector<ReachabilityMap> shards;
+  shards.reserve(parts.size());
+  for (const std::string& bytes : parts) shards.push_back(deserializeShard(bytes, like));
+  return mergeReachabilityShards(std::move(shards));
+}
+
 }  // namespace mobimo::reach

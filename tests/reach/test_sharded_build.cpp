@@ -41,10 +41,9 @@ ReachabilityMap buildSharded(const std::string& urdf, BuildParams p, int count, 
     built.push_back(buildReachabilityMap(urdf, p));
     EXPECT_EQ(built.back().shard_index, s);
   }
-  std::vector<ReachabilityMap> shards;
-  for (const ReachabilityMap& m : built)
-    shards.push_back(deserializeShard(serializeShard(m), built.front()));
-  return mergeReachabilityShards(std::move(shards));
+  std::vector<std::string> parts;  // what the transport gathers on the root
+  for (const ReachabilityMap& m : built) parts.push_back(serializeShard(m));
+  return mergeSerializedShards(parts, built.front());
 }
 
 BuildParams planarParams(double step, double voxel, double orientation_bin) {

@@ -8,9 +8,7 @@
 //   ReachabilityMap mine = buildReachabilityMap(urdf, p);
 //   std::vector<std::string> parts = gatherToRoot(serializeShard(mine));   // transport
 //   // on the root:
-//   std::vector<ReachabilityMap> shards;
-//   for (const std::string& bytes : parts) shards.push_back(deserializeShard(bytes, mine));
-//   ReachabilityMap map = mergeReachabilityShards(std::move(shards));
+//   ReachabilityMap map = mergeSerializedShards(parts, mine);  // deserializeShard each, merge
 //
 // Why the merge is exact: every entry is computed from its own samples only (the swing-leg IK is
 // seeded by the sample index), and both reductions of the build use total orders: cells keep
@@ -42,5 +40,10 @@ ReachabilityMap deserializeShard(const std::string& bytes, const ReachabilityMap
 /// identical to buildReachabilityMap without shards, build_seconds = the longest shard.
 /// Throws std::invalid_argument on a missing, duplicate or mismatched shard.
 ReachabilityMap mergeReachabilityShards(std::vector<ReachabilityMap> shards);
+
+/// The root's side of the transport: every shard's bytes (any order, its own included) rebuilt
+/// with deserializeShard(bytes, like) and merged. Throws std::invalid_argument as both do.
+ReachabilityMap mergeSerializedShards(const std::vector<std::string>& parts,
+                                      const ReachabilityMap& like);
 
 }  // namespace mobimo::reach

@@ -86,4 +86,10 @@ if(MOBIMO_BUILD_TESTS)
   add_subdirectory(docs/examples)
 endif()
 
+# Python bindings (python/, docs/python.md): built when pybind11 is found, else a message
+option(MOBIMO_PYTHON "Build the Python package mobimo (needs pybind11-dev)" ON)
+if(MOBIMO_PYTHON)
+  add_subdirectory(python)
+endif()
+
 include(MobimoInstall)

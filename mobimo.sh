@@ -19,7 +19,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeig
   libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev libsqlite3-dev curl libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
   libmujoco-dev libqhull-dev libedf-dev libbiosig-dev libtorch-dev clang-format chromium
-  clang libclang-rt-14-dev python3-websockets)
+  clang libclang-rt-14-dev python3-websockets pybind11-dev python3-numpy python3-pytest)
 
 usage() {
   cat <<'TXT'

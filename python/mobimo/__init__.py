@@ -1,0 +1,37 @@
+"""mobimo: motion imitation and motion generation for mobile robots.
+
+Python bindings of the C++20 library (docs/python.md). Submodules, one per library module:
+
+    core        Model (URDF + SRDF), Data, forward kinematics, Jacobians, CoM, chains, IK
+    collision   CollisionWorld (FCL) and shapes
+    scene       planning scene files
+    plan        BI²RRT* and its family, the path validator, the planner benchmark
+    imitation   MVNX/BVH readers, the MXTP receiver, the whole-body imitation pipeline
+    motor       joint-weight learning of arm motions
+    reach       reachability maps, inverse maps, stance selection
+    assist      PDDL planning and validation, the goal menu
+
+    >>> import mobimo
+    >>> m = mobimo.core.Model("models/omnirob.urdf")
+    >>> m.frame_pose(m.neutral(), "tcp")   # 4x4 NumPy array
+
+Configurations are NumPy vectors in URDF joint order (Model.variable_names), poses 4x4
+homogeneous arrays, lengths in metres, angles in radians. Bad input raises ValueError or a
+RuntimeError subclass (ModelError, SceneError, ...) with the library's one-line message.
+"""
+import sys as _sys
+
+from . import _mobimo
+from ._mobimo import (GeometryError, MapFileError, MocapError, ModelError, PddlError,
+                      ProblemError, SceneError)
+from ._mobimo import assist, collision, core, imitation, motor, plan, reach, scene
+
+__all__ = ["core", "collision", "scene", "plan", "imitation", "motor", "reach", "assist",
+           "ModelError", "GeometryError", "SceneError", "ProblemError", "MocapError",
+           "MapFileError", "PddlError"]
+__version__ = "@MOBIMO_VERSION@"
+
+# `import mobimo.core` and `from mobimo.plan import Planner` find the extension's submodules
+for _name in ("core", "collision", "scene", "plan", "imitation", "motor", "reach", "assist"):
+    _sys.modules[__name__ + "." + _name] = getattr(_mobimo, _name)
+del _name

@@ -437,7 +437,7 @@ class WeightedDlsParams:
 
 
 def benchmark_frame_pose(model: mobimo.core.Model, q: numpy.ndarray, frame: str, calls: int) -> float:
-    """C++ loop of `calls` FK + frame-pose calls; wall ns per call (the FK overhead benchmark)."""
+    """C++ loop of `calls` FK + frame-pose calls; thread CPU ns per call (the FK overhead benchmark, python/bench/bench_fk.py)."""
     ...
 
 

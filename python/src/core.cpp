@@ -8,7 +8,8 @@
 #include <mobimo/core/manipulability.hpp>
 #include <mobimo/core/stability.hpp>
 
-#include <chrono>
+#include <time.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -159,7 +160,8 @@ py::dict jointPositions(const RobotModel& m, const Eigen::Ref<const Eigen::Vecto
 }
 
 // The C++ side of the FK overhead benchmark: `calls` times FK + frame pose + the 16 numbers
-// copied out, in one C++ loop; wall ns per call.
+// copied out, in one C++ loop; thread CPU ns per call (python/bench/bench_fk.py times its loop
+// with the same clock).
 double benchmarkFramePose(RobotModel& m, const Eigen::Ref<const Eigen::VectorXd>& q,
                           const std::string& frame, long calls) {
   if (calls <= 0) throw std::invalid_argument("calls must be > 0");
@@ -167,7 +169,12 @@ double benchmarkFramePose(RobotModel& m, const Eigen::Ref<const Eigen::VectorXd>
   const int index = m.model.frameIndex(frame);
   Eigen::Matrix4d out = Eigen::Matrix4d::Identity();
   double sink = 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto cpu_ns = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
+  };
+  const double t0 = cpu_ns();
   for (long i = 0; i < calls; ++i) {
     core::forwardKinematics(m.model, m.data, q);
     const core::Transform t = core::framePose(m.model, m.data, index);
@@ -175,9 +182,9 @@ double benchmarkFramePose(RobotModel& m, const Eigen::Ref<const Eigen::VectorXd>
     out.topRightCorner<3, 1>() = t.translation;
     sink += out(0, 3);
   }
-  const auto t1 = std::chrono::steady_clock::now();
+  const double t1 = cpu_ns();
   if (!std::isfinite(sink)) throw std::runtime_error("benchmark: non-finite pose");
-  return std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(calls);
+  return (t1 - t0) / static_cast<double>(calls);
 }
 
 Eigen::VectorXd copyOf(const Eigen::Ref<const Eigen::VectorXd>& q, const core::Chain& chain) {
@@ -488,7 +495,8 @@ void bindCore(py::module_& m) {
         "Yoshikawa manipulability sqrt(det(J J^T)) (seed Eq. 4.5).");
   m.def("benchmark_frame_pose", &benchmarkFramePose, py::arg("model"), py::arg("q"),
         py::arg("frame"), py::arg("calls"),
-        "C++ loop of `calls` FK + frame-pose calls; wall ns per call (the FK overhead benchmark).");
+        "C++ loop of `calls` FK + frame-pose calls; thread CPU ns per call (the FK overhead "
+        "benchmark, python/bench/bench_fk.py).");
 
   m.def(
       "pose_from_xyz_rpy",

@@ -2,6 +2,7 @@
 """The FK call overhead of the bindings and the leak check over 10^6 calls; prints one JSON
 object.
 
+Times are thread CPU time (the machine is shared: wall time depends on the load).
 python_call_ns: one `Model.frame_pose(q, "tcp")` from Python (FK + frame pose + a new 4x4
 array), best of `repeats` loops of `calls`; cpp_loop_ns: the same FK + frame pose + 16 numbers
 copied out in a C++ loop in this process (mobimo.core.benchmark_frame_pose), same model, q and
@@ -10,7 +11,7 @@ frame; overhead_ns = python - C++ (goal: <= 1000). Also the free-function form
 (Model.nq), the floor of any call. rss_*: resident memory before and after 10^6 calls
 (goal: flat).
 
-    PYTHONPATH=build/python python3 python/bench_fk.py [--calls N] [--leak-calls N] [--robot URDF]
+    PYTHONPATH=build/python python3 python/bench/bench_fk.py [--calls N] [--leak-calls N] [--robot URDF]
 """
 import argparse
 import json
@@ -19,7 +20,7 @@ import time
 
 import mobimo
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def rss_kib():
@@ -30,9 +31,9 @@ def rss_kib():
 def best_ns(loop, calls, repeats):
     best = float("inf")
     for _ in range(repeats):
-        t0 = time.perf_counter_ns()
+        t0 = time.thread_time_ns()
         loop(calls)
-        best = min(best, (time.perf_counter_ns() - t0) / calls)
+        best = min(best, (time.thread_time_ns() - t0) / calls)
     return best
 
 

@@ -47,6 +47,9 @@ py::array_t<double> toMatrix(const core::Transform& transform);
 core::Transform toTransform(const Eigen::Ref<const Eigen::Matrix4d>& matrix);
 /// A JSON value as the Python object json.loads would give.
 py::object toPython(const nlohmann::json& value);
+/// {URDF joint: value} of every moving joint at q (mimic joints included), as the CLI prints a
+/// configuration.
+py::dict jointPositions(const core::Model& model, const Eigen::Ref<const Eigen::VectorXd>& q);
 /// Throws std::invalid_argument naming `what` when q does not have `size` entries.
 void checkSize(const Eigen::Ref<const Eigen::VectorXd>& q, int size, const char* what);
 

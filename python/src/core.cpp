@@ -55,6 +55,16 @@ void checkSize(const Eigen::Ref<const Eigen::VectorXd>& q, int size, const char*
                                 " entries, expected " + std::to_string(size));
 }
 
+py::dict jointPositions(const core::Model& model, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  checkSize(q, model.nq, "q");
+  py::dict out;
+  for (std::size_t k = 1; k < model.bodies.size(); ++k) {
+    const core::Body& body = model.bodies[k];
+    out[py::str(body.joint_name)] = body.multiplier * q[body.variable] + body.offset;
+  }
+  return out;
+}
+
 namespace {
 
 // A chain with the buffers its queries and IK solves use (one per thread, as in C++).
@@ -146,16 +156,6 @@ Eigen::MatrixX2d supportPolygonOf(RobotModel& m, const Eigen::Ref<const Eigen::V
   Eigen::MatrixX2d out(polygon.size, 2);
   for (int i = 0; i < polygon.size; ++i)
     out.row(i) = polygon.vertices[static_cast<std::size_t>(i)].transpose();
-  return out;
-}
-
-py::dict jointPositions(const RobotModel& m, const Eigen::Ref<const Eigen::VectorXd>& q) {
-  checkSize(q, m.model.nq, "q");
-  py::dict out;
-  for (std::size_t k = 1; k < m.model.bodies.size(); ++k) {
-    const core::Body& body = m.model.bodies[k];
-    out[py::str(body.joint_name)] = body.multiplier * q[body.variable] + body.offset;
-  }
   return out;
 }
 
@@ -442,8 +442,12 @@ void bindCore(py::module_& m) {
       .def("support_polygon", &supportPolygonOf, py::arg("q"),
            py::arg("soles") = std::vector<std::string>{},
            "Support polygon (k x 2, counter-clockwise, world xy) of the soles at q.")
-      .def("joint_positions", &jointPositions, py::arg("q"),
-           "{URDF joint: value} for every moving joint, mimic joints included.")
+      .def(
+          "joint_positions",
+          [](const RobotModel& r, const Eigen::Ref<const Eigen::VectorXd>& q) {
+            return jointPositions(r.model, q);
+          },
+          py::arg("q"), "{URDF joint: value} for every moving joint, mimic joints included.")
       .def("__repr__", [](const RobotModel& r) {
         return "<mobimo.core.Model '" + r.model.name + "' nq=" + std::to_string(r.model.nq) +
                " frames=" + std::to_string(r.model.frames.size()) + ">";

@@ -69,17 +69,6 @@ re::StanceResult select(re::StanceSelector& s, const Eigen::Matrix4d& grasp,
   return s.select(target, p);
 }
 
-py::dict stanceJointPositions(re::StanceSelector& s, const Eigen::Ref<const Eigen::VectorXd>& q) {
-  const core::Model& model = s.robot().model();
-  checkSize(q, model.nq, "q");
-  py::dict out;
-  for (std::size_t k = 1; k < model.bodies.size(); ++k) {
-    const core::Body& body = model.bodies[k];
-    out[py::str(body.joint_name)] = body.multiplier * q[body.variable] + body.offset;
-  }
-  return out;
-}
-
 }  // namespace
 
 void bindReach(py::module_& m) {
@@ -187,8 +176,12 @@ void bindReach(py::module_& m) {
           },
           py::arg("q"), py::arg("x"), py::arg("y"), py::arg("yaw"),
           "Tip pose (4x4) of q with the stance frame at floor pose (x, y, yaw).")
-      .def("joint_positions", &stanceJointPositions, py::arg("q"),
-           "{URDF joint: value} of a configuration of the map's robot.")
+      .def(
+          "joint_positions",
+          [](re::StanceSelector& s, const Eigen::Ref<const Eigen::VectorXd>& q) {
+            return jointPositions(s.robot().model(), q);
+          },
+          py::arg("q"), "{URDF joint: value} of a configuration of the map's robot.")
       .def_property_readonly(
           "variable_names", [](re::StanceSelector& s) { return s.robot().model().variable_names; });
 }

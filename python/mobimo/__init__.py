@@ -5,6 +5,7 @@ Python bindings of the C++20 library (docs/python.md). Submodules, one per libra
     core        Model (URDF + SRDF), Data, forward kinematics, Jacobians, CoM, chains, IK
     collision   CollisionWorld (FCL) and shapes
     scene       planning scene files
+    world       household worlds and their occupancy grids
     plan        BI²RRT* and its family, the path validator, the planner benchmark
     imitation   MVNX/BVH readers, the MXTP receiver, the whole-body imitation pipeline
     motor       joint-weight learning of arm motions
@@ -23,15 +24,16 @@ import sys as _sys
 
 from . import _mobimo
 from ._mobimo import (GeometryError, MapFileError, MocapError, ModelError, PddlError,
-                      ProblemError, SceneError)
-from ._mobimo import assist, collision, core, imitation, motor, plan, reach, scene
+                      ProblemError, SceneError, WorldError)
+from ._mobimo import assist, collision, core, imitation, motor, plan, reach, scene, world
 
-__all__ = ["core", "collision", "scene", "plan", "imitation", "motor", "reach", "assist",
-           "ModelError", "GeometryError", "SceneError", "ProblemError", "MocapError",
-           "MapFileError", "PddlError"]
+__all__ = ["core", "collision", "scene", "world", "plan", "imitation", "motor", "reach",
+           "assist", "ModelError", "GeometryError", "SceneError", "ProblemError", "MocapError",
+           "MapFileError", "PddlError", "WorldError"]
 __version__ = "@MOBIMO_VERSION@"
 
 # `import mobimo.core` and `from mobimo.plan import Planner` find the extension's submodules
-for _name in ("core", "collision", "scene", "plan", "imitation", "motor", "reach", "assist"):
+for _name in ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach",
+              "assist"):
     _sys.modules[__name__ + "." + _name] = getattr(_mobimo, _name)
 del _name

@@ -8,6 +8,7 @@ import mobimo
 import mobimo.core
 import mobimo.collision
 import mobimo.scene
+import mobimo.world
 import mobimo.plan
 import mobimo.imitation
 import mobimo.motor

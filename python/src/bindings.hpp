@@ -60,6 +60,7 @@ void addSceneObjects(const scene::Scene& scene, collision::CollisionWorld& world
 void bindCore(py::module_& m);
 void bindCollision(py::module_& m);
 void bindScene(py::module_& m);
+void bindWorld(py::module_& m);
 void bindPlan(py::module_& m);
 void bindImitation(py::module_& m);
 void bindMotor(py::module_& m);

@@ -10,6 +10,7 @@
 #include <mobimo/plan/robot_problem.hpp>
 #include <mobimo/reach/map_io.hpp>
 #include <mobimo/scene/scene.hpp>
+#include <mobimo/world/world.hpp>
 
 PYBIND11_MODULE(_mobimo, m) {
   namespace py = pybind11;
@@ -22,6 +23,7 @@ PYBIND11_MODULE(_mobimo, m) {
   py::register_exception<mobimo::imitation::MocapError>(m, "MocapError", PyExc_RuntimeError);
   py::register_exception<mobimo::reach::MapFileError>(m, "MapFileError", PyExc_RuntimeError);
   py::register_exception<mobimo::assist::PddlError>(m, "PddlError", PyExc_RuntimeError);
+  py::register_exception<mobimo::world::WorldError>(m, "WorldError", PyExc_RuntimeError);
 
   // lower modules first: later ones use their types in signatures
   py::module_ core = m.def_submodule("core");
@@ -30,6 +32,8 @@ PYBIND11_MODULE(_mobimo, m) {
   mp::bindCollision(collision);
   py::module_ scene = m.def_submodule("scene");
   mp::bindScene(scene);
+  py::module_ world = m.def_submodule("world");
+  mp::bindWorld(world);
   py::module_ imitation = m.def_submodule("imitation");
   mp::bindImitation(imitation);
   py::module_ motor = m.def_submodule("motor");

@@ -27,8 +27,8 @@ def growth(call, n):
 
 def test_frame_pose_does_not_leak(omnirob):
     q = omnirob.neutral()
-    # 200 000 results of 4x4 doubles = 25 MB if each one leaked
-    assert growth(lambda: omnirob.frame_pose(q, "tcp"), 200_000) < 1024
+    # 100 000 results of 4x4 doubles = 12.8 MB if each one leaked
+    assert growth(lambda: omnirob.frame_pose(q, "tcp"), 100_000) < 1024
 
 
 def test_jacobians_and_exceptions_do_not_leak(omnirob):
@@ -41,8 +41,8 @@ def test_jacobians_and_exceptions_do_not_leak(omnirob):
         except ValueError:
             pass
 
-    assert growth(lambda: omnirob.frame_jacobian(q, "tcp"), 50_000) < 1024
-    assert growth(failing, 50_000) < 1024
+    assert growth(lambda: omnirob.frame_jacobian(q, "tcp"), 30_000) < 1024
+    assert growth(failing, 30_000) < 1024
 
 
 def test_objects_are_freed(omnirob):

@@ -137,3 +137,25 @@ def test_planner_misuse():
     with pytest.raises(RuntimeError, match="setup"):
         planner.solve(iterations=10)
     assert "ompl:RRTConnect" in mobimo.plan.planner_names()
+
+
+def test_every_variant_runs_as_in_the_cli_benchmark():
+    seed, iterations = 2, 200
+    names = ["rrt", "rrtstar", "informed_rrtstar", "birrtstar", "rrt_connect", "bi2rrtstar_faithful"]
+    out = cli_json("bench", "plan", "--scene", COLLISION_FREE, "--planners", ",".join(names),
+                   "--runs", "1", "--seed", str(seed), "--iterations", str(iterations))
+    by_name = {p["name"]: p for p in out["planners"]}
+    s = mobimo.scene.load(COLLISION_FREE)
+    for name in names:
+        faithful = name.endswith("_faithful")
+        context = mobimo.plan.PlanningContext(s, improved=not faithful, seed=seed)
+        planner = mobimo.plan.Planner(name.removesuffix("_faithful"), improved=not faithful, seed=seed)
+        planner.setup(context)
+        planner.solve(iterations=iterations)
+        expected = by_name[name]["cost_at_budget_median"]  # over valid solutions only
+        valid = planner.has_solution and mobimo.plan.validate_path(context, planner.path(context)).valid
+        assert by_name[name]["successes"] == int(valid), name
+        if valid:
+            assert expected == pytest.approx(planner.statistics.best_cost, rel=1e-12), name
+        else:
+            assert expected is None, name

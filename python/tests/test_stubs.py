@@ -11,7 +11,7 @@ import pytest
 import mobimo
 from conftest import SOURCE
 
-SUBMODULES = ("core", "collision", "scene", "plan", "imitation", "motor", "reach", "assist")
+SUBMODULES = ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach", "assist")
 BUILT = pathlib.Path(mobimo.__file__).parent
 
 

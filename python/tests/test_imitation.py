@@ -81,9 +81,10 @@ def test_a_live_stream_is_imitated():
                                "--rate", "240"], cwd=SOURCE,
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
-        run = mobimo.imitation.Pipeline(NAO).imitate_live(receiver, frames=100, timeout=5.0)
+        # the sender parses the whole recording first: seconds on a loaded machine
+        run = mobimo.imitation.Pipeline(NAO).imitate_live(receiver, frames=100, timeout=60.0)
     finally:
-        sender.wait(timeout=30)
+        sender.wait(timeout=60)
     assert run.summary["frames"] == 100 and run.summary["packets"] > 0
     assert run.summary["unstable_frames"] == 0
     assert run.q.shape[0] >= 100 and np.all(np.isfinite(run.q))

@@ -1,6 +1,11 @@
 # Python bindings: the package `mobimo` (build/python/mobimo: __init__.py, the extension
 # _mobimo and the .pyi stubs generated from it), its pytest suite run by CTest, and its install
 # under the interpreter's site-packages. Needs pybind11-dev; NumPy and pytest at run time.
+if(MOBIMO_SANITIZE OR MOBIMO_FUZZ)
+  # an instrumented extension cannot be loaded by an uninstrumented interpreter
+  message(STATUS "mobimo: Python bindings skipped in sanitizer and fuzz builds")
+  return()
+endif()
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   # Debian's interpreter (the one python3-numpy and python3-pytest belong to), not a pyenv one
   set(Python3_EXECUTABLE /usr/bin/python3)

@@ -22,7 +22,8 @@ motor::Side parseSide(const std::string& name) {
 
 motor::LearningMethod parseLearner(const std::string& name) {
   const auto method = motor::learningMethodFromName(name);
-  if (!method) throw InputError("--learner must be seed or refined, not '" + name + "'");
+  if (!method)
+    throw InputError("--learner must be seed, refined or least-squares, not '" + name + "'");
   return *method;
 }
 
@@ -43,6 +44,9 @@ void addMotorCommand(CLI::App& app, Context& context) {
       "                     (default; an improvement: the JSON also holds the result of\n"
       "                     Algorithms 1-2 alone under \"seed\")\n"
       "  --learner seed     Algorithms 1-2 only (the seed's method; what study uses by default)\n"
+      "  --learner least-squares  Algorithms 1-2, then Levenberg-Marquardt on the whole joint\n"
+      "                     trajectories (recovers planted weights on noiseless data, "
+      "docs/motor.md)\n"
       "Residuals [rad]: joint_rmse_rad is the seed's mean residual (mean over the 19 joints of\n"
       "each joint's trajectory RMSE); joint_rmse_all_rad the RMS over all joints and frames.\n"
       "Example: mobimo motor learn take.mvnx --side left --json");
@@ -52,7 +56,7 @@ void addMotorCommand(CLI::App& app, Context& context) {
   auto json = std::make_shared<bool>(false);
   learn->add_option("FILE", *file, "MVNX recording")->required();
   learn->add_option("--side", *side, "arm: left (default, the seed's pouring hand) or right");
-  learn->add_option("--learner", *learner, "refined (default) or seed");
+  learn->add_option("--learner", *learner, "refined (default), seed or least-squares");
   learn->add_flag("--json", *json, "print one JSON object");
   learn->callback([file, side, learner, json, &context] {
     motor::WeightLearningParams params;
@@ -91,7 +95,8 @@ void addMotorCommand(CLI::App& app, Context& context) {
   bench->add_option("--duration", bench_options->duration_s, "trial length [s] (default 10)");
   bench->add_option("--rate", bench_options->rate_hz, "frame rate [Hz] (default 120)");
   bench->add_option("--repeat", bench_options->repeat, "repetitions (default 3)");
-  bench->add_option("--learner", *bench_learner, "refined (default, as motor learn) or seed");
+  bench->add_option("--learner", *bench_learner,
+                    "refined (default, as motor learn), seed or least-squares");
   bench->add_flag("--json", *bench_json, "print one JSON object");
   bench->callback([bench_options, bench_learner, bench_json, &context] {
     motor::MotorBenchmarkOptions options = *bench_options;

@@ -209,12 +209,16 @@ std::string studyReportHtml(const StudyResult& r, const std::vector<StudyGroup>&
   html << "Weights learned with the weighted damped least-squares controller and Algorithms 1-2 "
           "(w = 1, w_inc = 0.8, incScaleFactor = 0.8, rmse_thr = 0.02, drmse_thr = 0.001, "
           "maxIter = 10)";
-  const bool refined = std::any_of(groups.begin(), groups.end(), [](const StudyGroup& g) {
-    return std::any_of(g.trials.begin(), g.trials.end(), [](const TrialWeights& t) {
-      return t.learned.method == LearningMethod::Refined;
+  const auto used = [&](LearningMethod method) {
+    return std::any_of(groups.begin(), groups.end(), [method](const StudyGroup& g) {
+      return std::any_of(g.trials.begin(), g.trials.end(),
+                         [method](const TrialWeights& t) { return t.learned.method == method; });
     });
-  });
-  if (refined) html << ", refined by a pattern search on the mean joint residual";
+  };
+  if (used(LearningMethod::Refined))
+    html << ", refined by a pattern search on the mean joint residual";
+  if (used(LearningMethod::LeastSquares))
+    html << ", refined by Levenberg-Marquardt on the joint trajectories";
   html << ".</p>\n";
   html << "<h2>Average joint weights per group (cf. seed Fig. 3.5)</h2>\n" << weightsChart(r);
   if (r.groups.size() >= 2)

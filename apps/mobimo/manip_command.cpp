@@ -109,7 +109,7 @@ struct BenchOptions {
   int queries = 100;
   std::uint64_t seed = 1;
   double ompl_time = 1.0, standoff = 0.70;
-  bool no_ompl = false, eager = false, faithful = false, json = false;
+  bool no_ompl = false, eager = false, faithful = false, json = false, per_query = false;
 };
 
 void runBench(const BenchOptions& o, Context&) {
@@ -151,6 +151,13 @@ void runBench(const BenchOptions& o, Context&) {
       {"query_ms_p99", r.query_ms_p99},
       {"query_ms_max", r.query_ms_max},
       {"solved_query_ms_p99", r.solved_query_ms_p99},
+      {"query_cpu_ms_p50", r.query_cpu_ms_p50},
+      {"query_cpu_ms_p99", r.query_cpu_ms_p99},
+      {"ompl_query_cpu_ms_p50", r.ompl_query_cpu_ms_p50},
+      {"ompl_query_cpu_ms_p99", r.ompl_query_cpu_ms_p99},
+      {"fallbacks", r.ptrm_fallbacks},
+      {"ompl_max_tilt_rad_p50", r.ompl_max_tilt_rad_p50},
+      {"ompl_max_tilt_rad_max", r.ompl_max_tilt_rad_max},
       {"straight_line_rate", r.straight_line_rate},
       {"search", options.ptrm.search == manip::PtrmSearch::Eager ? "eager" : "lazy"},
       {"node_configurations", options.ptrm.node_configurations},
@@ -161,9 +168,24 @@ void runBench(const BenchOptions& o, Context&) {
       {"ompl_time_budget_s", o.ompl_time},
       {"furniture", furniture.name},
       {"nodes", map.size()}};
+  if (o.per_query)
+    for (const auto& q : r.queries)
+      if (q.reachable)
+        j["per_query"].push_back({{"ms", q.ptrm_ms},
+                                  {"solved", q.ptrm_solved},
+                                  {"straight", q.ptrm_straight},
+                                  {"edges", q.ptrm_edges_checked},
+                                  {"searches", q.ptrm_searches},
+                                  {"ompl_ms", q.ompl_ms},
+                                  {"fallback", q.ptrm_fallback},
+                                  {"cpu_ms", q.ptrm_cpu_ms},
+                                  {"ompl_tilt", q.ompl_max_tilt_rad},
+                                  {"ompl", q.ompl_solved},
+                                  {"reason", q.ptrm_reason}});
   if (o.no_ompl)
-    for (const char* k :
-         {"ompl_success_rate", "ompl_query_ms_p50", "ompl_query_ms_p99", "ompl_query_ms_max"})
+    for (const char* k : {"ompl_success_rate", "ompl_query_ms_p50", "ompl_query_ms_p99",
+                          "ompl_query_ms_max", "ompl_query_cpu_ms_p50", "ompl_query_cpu_ms_p99",
+                          "ompl_max_tilt_rad_p50", "ompl_max_tilt_rad_max"})
       j[k] = nullptr;
   if (o.json)
     printJson(j);
@@ -268,6 +290,7 @@ void addManipCommand(CLI::App& app, Context& context) {
                    "arm base distance from the work point 0.15 m inside the front edge [m]")
       ->capture_default_str();
   bench->add_flag("--no-ompl", be->no_ompl, "PTRM only");
+  bench->add_flag("--per-query", be->per_query, "also list every reachable query");
   bench->add_flag("--eager", be->eager, "eager A* (edges checked as relaxed) instead of lazy");
   bench->add_flag("--faithful", be->faithful,
                   "the seed's query: eager A*, edges stepped from the previous IK solution");

@@ -6,7 +6,7 @@ find_package(ompl REQUIRED)
 find_package(Boost REQUIRED COMPONENTS serialization filesystem system)
 mobimo_add_module(manip)
 target_include_directories(mobimo_manip SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(mobimo_manip PUBLIC mobimo::core mobimo::collision
+target_link_libraries(mobimo_manip PUBLIC mobimo::core mobimo::collision mobimo::plan
   PRIVATE TBB::tbb PkgConfig::HDF5 ${OMPL_LIBRARIES} Boost::serialization Boost::filesystem
           Boost::system)
 if(TARGET mobimo::world)

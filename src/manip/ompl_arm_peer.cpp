@@ -1,6 +1,7 @@
 // RRTConnect on the arm, same checker as PTRM.
 #include <mobimo/core/ik.hpp>
 #include <mobimo/manip/ompl_arm_peer.hpp>
+#include <mobimo/plan/bi2rrtstar.hpp>
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -96,12 +97,14 @@ OmplArmResult solveArmWithOmpl(ArmChecker& checker, const Eigen::VectorXd& q_sta
   ompl::RNG::setSeed(std::max<std::uint32_t>(1, options.seed));
   OmplArmResult result;
   const auto t0 = Clock::now();
+  const double cpu0 = plan::threadCpuSeconds();
   const auto goal_q = goalConfigurations(checker, goals, q_start, options.goal_solutions,
                                          options.goal_ik_restarts, options.seed);
   result.ik_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   result.goal_reachable = !goal_q.empty();
   const auto done = [&] {
     result.query_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    result.query_cpu_ms = (plan::threadCpuSeconds() - cpu0) * 1e3;
     return result;
   };
   if (goal_q.empty() || !checker.isValid(q_start)) return done();

@@ -1,7 +1,9 @@
 // PTRM queries: straight line, then A* (eager or lazy edge checks), edges by IK stepping.
+#include "lazy_search.hpp"
 #include "position_index.hpp"
 
 #include <mobimo/manip/ptrm_planner.hpp>
+#include <mobimo/plan/bi2rrtstar.hpp>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -282,7 +284,10 @@ struct PtrmPlanner::Search {
   }
 };
 
-PtrmPlanner::PtrmPlanner(const PtrmMap& map) : map_(map), search_(std::make_unique<Search>(map)) {}
+PtrmPlanner::PtrmPlanner(const PtrmMap& map)
+    : map_(map),
+      search_(std::make_unique<Search>(map)),
+      lazy_(std::make_unique<detail::LazyNodeSearch>(map, search_->index)) {}
 PtrmPlanner::~PtrmPlanner() = default;
 
 std::vector<int> PtrmPlanner::shortestPath(int from, int to) {
@@ -309,12 +314,14 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
                            const std::vector<core::Transform>& goals,
                            const PtrmQueryOptions& options) {
   const auto started = std::chrono::steady_clock::now();
+  const double cpu_started = plan::threadCpuSeconds();
   Search& s = *search_;
   PtrmPath result;
   const auto finish = [&](PtrmPath& r) -> PtrmPath {
     r.plan_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
             .count();
+    r.plan_cpu_ms = (plan::threadCpuSeconds() - cpu_started) * 1e3;
     return std::move(r);
   };
   if (q_start.size() != map_.dof())
@@ -327,6 +334,11 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
   }
   if (goals.empty()) {
     result.reason = "no goal poses";
+    return finish(result);
+  }
+  if (options.search == PtrmSearch::Lazy && options.node_configurations) {
+    lazy_->plan(checker, q_start, goals, options, result);
+    result.length_m = polylineLength(result.waypoints);
     return finish(result);
   }
   LineStepper stepper(checker.chain());
@@ -367,17 +379,7 @@ PtrmPath PtrmPlanner::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
         return LineFailure::None;
       q = q0;
       if (out) out->resize(kept);
-      const int n_steps =
-          std::max(1, static_cast<int>(std::ceil((*arrive - q0).cwiseAbs().maxCoeff() /
-                                                 (0.5 * options.step.max_joint_step))));
-      for (int i = 1; i <= n_steps; ++i) {
-        const Eigen::VectorXd next = q0 + (static_cast<double>(i) / n_steps) * (*arrive - q0);
-        if (!checker.segmentValid(q, next, options.step.joint_resolution))
-          return LineFailure::Collision;
-        q = next;
-        if (out) out->push_back(q);
-      }
-      return LineFailure::None;
+      return detail::moveInJointSpace(checker, q, *arrive, options.step, out);
     }
     return stepLine(checker, stepper, q, s.pose(to), options.step, out, arrive);
   };

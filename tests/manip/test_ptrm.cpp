@@ -3,6 +3,7 @@
 // path validator (collision and the fixed orientation at every interpolated state).
 #include <mobimo/collision/collision_world.hpp>
 #include <mobimo/core/kinematics.hpp>
+#include <mobimo/manip/ompl_arm_peer.hpp>
 #include <mobimo/manip/ptrm.hpp>
 #include <mobimo/manip/ptrm_io.hpp>
 #include <mobimo/manip/ptrm_planner.hpp>
@@ -355,4 +356,61 @@ TEST(PtrmPlanner, StraightLineWhenFreeAndNoPathIntoTheWall) {
   const auto some = planner.plan(query.checker, q_start, {inside, beyond, near});
   EXPECT_TRUE(some.solved());
   EXPECT_EQ(some.goal, 2);
+}
+
+TEST(PtrmPlanner, ConstrainedConnectKeepsTheOrientationIntoAnotherIkSolution) {
+  WallQuery query;
+  const auto& map = denseMap();
+  const int start = query.validNodeNear(query.toRoot({0.9, -0.05, 0.9}), map);
+  ASSERT_GE(start, 0);
+  const Eigen::VectorXd q_start = map.configuration(static_cast<std::size_t>(start));
+  // a goal 12 cm lower, solved from random restarts: configurations far from the start's in
+  // joint space (other elbow positions and branches), not the IK continuation of the start
+  core::Transform goal = map.pose(static_cast<std::size_t>(start));
+  goal.translation.z() -= 0.12;
+  const auto solutions = manip::goalConfigurations(query.checker, {goal}, q_start, 12, 200, 3);
+  ASSERT_FALSE(solutions.empty());
+  manip::LineStepper stepper(query.checker.chain());
+  int connected = 0;
+  for (const Eigen::VectorXd& target : solutions) {
+    if ((target - q_start).cwiseAbs().maxCoeff() < 0.5) continue;  // the near continuation
+    Eigen::VectorXd q = q_start;
+    manip::PtrmPath path;
+    path.status = manip::PtrmStatus::Solved;
+    path.configurations = {q_start};
+    if (manip::connectKeepingOrientation(query.checker, stepper, q, target, map.orientation, {},
+                                         &path.configurations) != manip::LineFailure::None)
+      continue;
+    ++connected;
+    EXPECT_LT((q - target).cwiseAbs().maxCoeff(), 1e-12);  // arrives in that configuration
+    expectValidPath(path, query.checker, goal);            // orientation and collision, densely
+  }
+  EXPECT_GE(connected, 1);
+  // into a configuration whose tip is in the wall: refused
+  const core::Transform inside{map.orientation, query.toRoot({0.9, 0.18, 0.9})};
+  const auto blocked = manip::goalConfigurations(query.checker, {inside}, q_start, 1, 20, 3);
+  EXPECT_TRUE(blocked.empty());  // the IK solutions collide: nothing to connect to
+}
+
+TEST(PtrmPlanner, GoalIkFallbackReachesAGoalTheMapCannotLink) {
+  WallQuery query;
+  const auto& map = denseMap();
+  const int start = query.validNodeNear(query.toRoot({0.9, -0.05, 0.9}), map);
+  ASSERT_GE(start, 0);
+  const Eigen::VectorXd q_start = map.configuration(static_cast<std::size_t>(start));
+  core::Transform goal = map.pose(static_cast<std::size_t>(start));
+  goal.translation.z() -= 0.08;
+  manip::PtrmPlanner planner(map);
+  manip::PtrmQueryOptions options;
+  options.straight_line_first = false;
+  options.connect_radius = 1e-6;  // no node links to start or goal: the map alone cannot solve
+  options.goal_ik_fallback = false;
+  const auto without = planner.plan(query.checker, q_start, {goal}, options);
+  EXPECT_EQ(without.status, manip::PtrmStatus::NoPath);
+  EXPECT_FALSE(without.fallback);
+  options.goal_ik_fallback = true;
+  const auto with = planner.plan(query.checker, q_start, {goal}, options);
+  EXPECT_TRUE(with.fallback);
+  expectValidPath(with, query.checker, goal);
+  EXPECT_TRUE(with.nodes.empty());
 }

@@ -28,6 +28,7 @@ struct OmplArmResult {
   std::vector<Eigen::VectorXd> path;  ///< dim dof waypoints
   double query_ms = 0.0;              ///< IK of the goals + planning, wall time
   double ik_ms = 0.0;                 ///< of which goal IK
+  double query_cpu_ms = 0.0;          ///< CPU time of the query (IK included)
 };
 
 /// Valid IK solutions (dim dof) of `goals` (tip poses in the chain root frame), up to

@@ -32,8 +32,13 @@ struct PtrmBenchQuery {
   bool reachable = false;
   bool ptrm_solved = false, ptrm_straight = false, ompl_solved = false;
   double ptrm_ms = 0, ompl_ms = 0, ptrm_length_m = 0;
-  int ptrm_edges_checked = 0;
-  std::string ptrm_reason;  ///< why PTRM failed
+  double ptrm_cpu_ms = 0, ompl_cpu_ms = 0;  ///< thread CPU time
+  /// [rad] largest deviation of the tip from the map orientation along RRTConnect's path
+  /// (states interpolated at the motion resolution); PTRM's stays within the IK tolerance.
+  double ompl_max_tilt_rad = 0;
+  int ptrm_edges_checked = 0, ptrm_searches = 0;
+  bool ptrm_fallback = false;  ///< the goal-IK fallback ran
+  std::string ptrm_reason;     ///< why PTRM failed
 };
 
 struct PtrmBenchResult {
@@ -43,6 +48,11 @@ struct PtrmBenchResult {
   double query_ms_p50 = 0, query_ms_p99 = 0, query_ms_max = 0;  ///< PTRM, reachable queries
   double solved_query_ms_p99 = 0;                               ///< PTRM, the solved queries only
   double ompl_query_ms_p50 = 0, ompl_query_ms_p99 = 0, ompl_query_ms_max = 0;
+  /// thread CPU time of the same queries (what load on a shared machine does not add)
+  double query_cpu_ms_p50 = 0, query_cpu_ms_p99 = 0;
+  double ompl_query_cpu_ms_p50 = 0, ompl_query_cpu_ms_p99 = 0;
+  int ptrm_fallbacks = 0;  ///< queries where PTRM's goal-IK fallback ran
+  double ompl_max_tilt_rad_p50 = 0, ompl_max_tilt_rad_max = 0;  ///< over RRTConnect's solutions
   double straight_line_rate = 0;  ///< PTRM solutions by the straight line
 };
 

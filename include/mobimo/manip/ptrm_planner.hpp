@@ -9,9 +9,14 @@
 // null space), so edge verdicts hold for one query only. Two searches:
 //  - PtrmSearch::Eager (faithful reading of the seed): A* checks an edge when it relaxes it,
 //    from the configuration the search reached its tail node with.
-//  - PtrmSearch::Lazy (default, after Bohlin and Kavraki's Lazy PRM): A* on the unchecked
-//    graph, then the path's edges are checked from the start; a failing edge is removed and A*
-//    runs again (the checked prefix is reused). Same answers on free maps, far fewer checks.
+//  - PtrmSearch::Lazy (after Bohlin and Kavraki's Lazy PRM): A* on the unchecked graph, then
+//    the path's edges are checked from the start; a failing edge is removed and A* runs again
+//    (the checked prefix is reused). Same answers on free maps, far fewer checks.
+//  - Lazy with node configurations (the default, improved): every edge arrives in its node's
+//    stored configuration, so verdicts depend on the world only: all of them are memoised for
+//    the query, all goals are searched at once, the goal and start links are checked first,
+//    a budget of failed edges bounds the query, and a goal-IK fallback reaches goals that need
+//    another IK branch than the map's (src/manip/lazy_search.hpp).
 //
 //   manip::PtrmPlanner planner(map);
 //   manip::PtrmPath path = planner.plan(checker, q_start, goals_in_root);
@@ -20,11 +25,15 @@
 #include <mobimo/manip/ptrm.hpp>
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace mobimo::manip {
+namespace detail {
+class LazyNodeSearch;
+}
 
 /// Stepping IK along a straight task-space line.
 struct LineStepParams {
@@ -59,6 +68,16 @@ LineFailure stepLine(ArmChecker& checker, LineStepper& stepper, Eigen::VectorXd&
                      const core::Transform& to, const LineStepParams& params,
                      std::vector<Eigen::VectorXd>* out, const Eigen::VectorXd* to_config = nullptr);
 
+/// Constrained connect (as CBiRRT's constrained extend): joint-space steps from q (updated)
+/// towards `to`, at most half the jump limit each, every step projected back onto the tip
+/// orientation `orientation` (root frame) by orientation-only IK, each motion checked densely.
+/// The tip keeps the orientation while its position follows the joints. Fails when a
+/// projection does not converge, jumps, stops making progress or collides.
+LineFailure connectKeepingOrientation(ArmChecker& checker, LineStepper& stepper, Eigen::VectorXd& q,
+                                      const Eigen::VectorXd& to, const Eigen::Matrix3d& orientation,
+                                      const LineStepParams& params,
+                                      std::vector<Eigen::VectorXd>* out);
+
 enum class PtrmSearch { Eager, Lazy };
 
 struct PtrmQueryOptions {
@@ -66,7 +85,9 @@ struct PtrmQueryOptions {
   bool straight_line_first = true;  ///< seed: "initially attempt ... a straight line"
   int connect_k = 8;                ///< start and goal join their k nearest nodes ...
   double connect_radius = 0.0;      ///< ... within this radius [m]; 0: 2 x the edge radius
-  int max_searches = 60;            ///< Lazy: A* runs per goal; Eager: x 100 edge checks
+  /// Lazy: A* runs per goal (with node configurations: per phase, all goals at once);
+  /// Eager: x 100 edge checks
+  int max_searches = 60;
   /// Improvement (false = faithful): step every edge into a node towards the node's stored
   /// configuration (stepLine's to_config), so that the arm arrives at each node in the map's
   /// configuration: edge verdicts no longer depend on the path and are kept across goals, nodes
@@ -74,6 +95,17 @@ struct PtrmQueryOptions {
   /// off the map's orientation (a travel pose) whose IK line to a node fails moves onto the map
   /// in joint space (checked like any edge; the tip orientation is free on that move).
   bool node_configurations = true;
+  /// Improved search (Lazy with node configurations): failed edge checks after which the
+  /// search over the map's configurations gives up (then the fallback, with as many again).
+  int max_failed_edges = 8;
+  /// Improved search: when the map's configurations reach no goal, solve each goal pose by
+  /// exact IK with random restarts (other IK branches or elbow positions than the map's near
+  /// it), try the straight line into each solution, then search again with every goal link
+  /// stepped into one of them. The tip keeps the map orientation on every edge.
+  bool goal_ik_fallback = true;
+  int fallback_solutions = 3;       ///< distinct IK solutions per goal pose
+  int fallback_restarts = 20;       ///< random restarts per goal pose
+  std::uint64_t fallback_seed = 1;  ///< restarts of goal i draw from fallback_seed + i
   LineStepParams step;
 };
 
@@ -84,15 +116,17 @@ struct PtrmPath {
   PtrmStatus status = PtrmStatus::NoPath;
   int goal = -1;               ///< index of the goal reached
   bool straight_line = false;  ///< solved by the straight line
+  bool fallback = false;       ///< the goal-IK fallback ran (PtrmQueryOptions::goal_ik_fallback)
   std::vector<int> nodes;      ///< map nodes on the path (empty for a straight line)
   /// Tip poses in the chain root frame: start, the nodes, the goal.
   std::vector<core::Transform> waypoints;
   /// Arm configurations (dim dof) at every IK step from the start (first) to the goal (last).
   std::vector<Eigen::VectorXd> configurations;
-  double length_m = 0.0;  ///< Euclidean length of the waypoint polyline
-  double plan_ms = 0.0;   ///< wall time
-  int searches = 0;       ///< A* runs
-  int edges_checked = 0;  ///< edges stepped (straight lines included)
+  double length_m = 0.0;     ///< Euclidean length of the waypoint polyline
+  double plan_ms = 0.0;      ///< wall time
+  double plan_cpu_ms = 0.0;  ///< CPU time of the planning thread (what machine load does not add)
+  int searches = 0;          ///< A* runs
+  int edges_checked = 0;     ///< edges stepped (straight lines included)
   /// failed edges by LineFailure (index 1 unreachable, 2 joint jump, 3 collision)
   std::array<int, 4> edge_failures{};
   std::string reason;  ///< why not solved
@@ -122,6 +156,7 @@ class PtrmPlanner {
   struct Search;
   const PtrmMap& map_;
   std::unique_ptr<Search> search_;
+  std::unique_ptr<detail::LazyNodeSearch> lazy_;  ///< the improved search
 };
 
 }  // namespace mobimo::manip

@@ -56,6 +56,13 @@ NavBenchResult runNavBench(const Navigator& nav, const NavBenchParams& params) {
     BasePlan plan = planBasePath(nav.checker(), start, goal, np.planner);
     plan_ms.push_back(plan.plan_ms);
     plan_cpu_ms.push_back(plan.plan_cpu_ms);
+    NavBenchPair& record = r.pair_results.emplace_back();
+    record.start = start;
+    record.goal = goal;
+    record.plan_ms = plan.plan_ms;
+    record.plan_cpu_ms = plan.plan_cpu_ms;
+    record.iterations = static_cast<int>(plan.statistics.iterations);
+    record.path_length_m = plan.path_length_m;
     if (plan.status != plan::PlannerStatus::Solved) continue;
     const ValidationResult pc = validatePath(nav.grid(), nav.footprint().polygon, plan.path,
                                              np.validate_step_m, np.validate_step_rad);
@@ -66,6 +73,7 @@ NavBenchResult runNavBench(const Navigator& nav, const NavBenchParams& params) {
       continue;
     }
     ++solved;
+    record.solved = true;
     length_sum += plan.path_length_m;
     control::SimulatedBase base(noise, np.wheels, start);
     const auto waypoints = control::densifyPath(plan.path, np.densify_m, np.densify_rad);
@@ -81,6 +89,7 @@ NavBenchResult runNavBench(const Navigator& nav, const NavBenchParams& params) {
     r.max_tracking_error_m = std::max(r.max_tracking_error_m, t.max_tracking_error_m);
     duration_sum += t.duration_s;
     if (t.arrived) {
+      record.arrived = true;
       ++arrived;
       errors.push_back(t.final_error_m);
       r.final_error_m_max = std::max(r.final_error_m_max, t.final_error_m);

@@ -30,8 +30,9 @@ struct BasePlan {
   std::vector<Eigen::Vector3d> path;      ///< (x, y, theta) poses, shortcut
   std::vector<Eigen::Vector3d> raw_path;  ///< the planner's path before shortcutting
   double plan_ms = 0.0;                   ///< wall time incl. shortcutting
-  double plan_cpu_ms = 0.0;  ///< CPU time of the planning thread (what load on the machine adds not)
-  double path_length_m = 0.0;             ///< x-y length of `path`
+  double plan_cpu_ms =
+      0.0;  ///< CPU time of the planning thread (what load on the machine adds not)
+  double path_length_m = 0.0;  ///< x-y length of `path`
   plan::PlannerStatistics statistics;
   /// Tree edges for pictures (start tree, goal tree) when `keep_trees`.
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> start_tree, goal_tree;

@@ -15,13 +15,22 @@ struct NavBenchParams {
   std::function<void(double)> progress;
 };
 
+/// One pair of the benchmark, for finding the tail.
+struct NavBenchPair {
+  Eigen::Vector3d start = Eigen::Vector3d::Zero(), goal = Eigen::Vector3d::Zero();
+  bool solved = false, arrived = false;
+  double plan_ms = 0.0, plan_cpu_ms = 0.0, path_length_m = 0.0;
+  int iterations = 0;  ///< planner iterations
+};
+
 struct NavBenchResult {
+  std::vector<NavBenchPair> pair_results;  ///< every pair, in order
   int pairs = 0;
   double solved_rate = 0.0;   ///< planner found a path the validator accepts
   double arrived_rate = 0.0;  ///< tracked to the goal within the tight thresholds
   double plan_ms_p50 = 0.0, plan_ms_p99 = 0.0, plan_ms_max = 0.0;  ///< wall time
   double plan_cpu_ms_p50 = 0.0, plan_cpu_ms_p99 = 0.0;             ///< thread CPU time
-  double final_error_m_max = 0.0, final_error_rad_max = 0.0;  ///< over arrived pairs
+  double final_error_m_max = 0.0, final_error_rad_max = 0.0;       ///< over arrived pairs
   double final_error_m_p50 = 0.0;
   double max_tracking_error_m = 0.0;
   double path_length_m_mean = 0.0, duration_s_mean = 0.0;

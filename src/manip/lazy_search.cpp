@@ -378,37 +378,34 @@ void LazyNodeSearch::plan(ArmChecker& checker, const Eigen::VectorXd& q_start,
   std::vector<EdgeRef> path;
   bool solved = lazyRounds(options.max_failed_edges, options.max_searches, result, path);
   if (!solved && options.goal_ik_fallback) {
-    // goal configurations by exact IK with restarts: another branch or elbow position
+    // goal configurations by exact IK with restarts (another branch or elbow position), goal
+    // by goal nearest first, each tried at once by the straight line into it and by the
+    // constrained connect; the search after that links the goals into all of them
     std::vector<GoalEntry> entries;
     for (const int gi : order) {
+      const core::Transform& pose = goals[static_cast<std::size_t>(gi)];
       const auto solutions = goalConfigurations(
-          checker, {goals[static_cast<std::size_t>(gi)]}, q_start, options.fallback_solutions,
-          options.fallback_restarts, options.fallback_seed + static_cast<std::uint64_t>(gi));
-      for (const Eigen::VectorXd& q_goal : solutions)
-        entries.push_back({goals[static_cast<std::size_t>(gi)], q_goal, gi});
-    }
-    result.fallback = !entries.empty();
-    for (const GoalEntry& entry : entries) {  // the straight line into that configuration
-      configs.assign(1, q_start);
-      Eigen::VectorXd q = q_start;
-      ++result.edges_checked;
-      const LineFailure f =
-          stepLine(checker, stepper, q, entry.pose, options.step, &configs, &entry.config);
-      if (f == LineFailure::None) return solvedStraight(entry.goal_index, std::move(configs));
-      ++result.edge_failures[static_cast<std::size_t>(f)];
-    }
-    for (const GoalEntry& entry : entries) {  // the constrained connect into it
-      configs.assign(1, q_start);
-      Eigen::VectorXd q = q_start;
-      ++result.edges_checked;
-      const LineFailure f = connectKeepingOrientation(checker, stepper, q, entry.config,
-                                                      map_.orientation, options.step, &configs);
-      if (f == LineFailure::None) {
-        solvedStraight(entry.goal_index, std::move(configs));
-        result.straight_line = false;
-        return;
+          checker, {pose}, q_start, options.fallback_solutions, options.fallback_restarts,
+          options.fallback_seed + static_cast<std::uint64_t>(gi));
+      result.fallback = result.fallback || !solutions.empty();
+      for (const Eigen::VectorXd& q_goal : solutions) {
+        for (const bool line : {true, false}) {
+          configs.assign(1, q_start);
+          Eigen::VectorXd q = q_start;
+          ++result.edges_checked;
+          const LineFailure f =
+              line ? stepLine(checker, stepper, q, pose, options.step, &configs, &q_goal)
+                   : connectKeepingOrientation(checker, stepper, q, q_goal, map_.orientation,
+                                               options.step, &configs);
+          if (f == LineFailure::None) {
+            solvedStraight(gi, std::move(configs));
+            result.straight_line = line;
+            return;
+          }
+          ++result.edge_failures[static_cast<std::size_t>(f)];
+        }
+        entries.push_back({pose, q_goal, gi});
       }
-      ++result.edge_failures[static_cast<std::size_t>(f)];
     }
     if (!entries.empty()) {
       goals_ = std::move(entries);

@@ -104,7 +104,7 @@ struct PtrmQueryOptions {
   /// stepped into one of them. The tip keeps the map orientation on every edge.
   bool goal_ik_fallback = true;
   int fallback_solutions = 3;       ///< distinct IK solutions per goal pose
-  int fallback_restarts = 20;       ///< random restarts per goal pose
+  int fallback_restarts = 20;       ///< random restarts per goal pose (as the OMPL peer's goal IK)
   std::uint64_t fallback_seed = 1;  ///< restarts of goal i draw from fallback_seed + i
   LineStepParams step;
 };

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <stdexcept>
@@ -27,11 +28,18 @@ inline void printJson(const nlohmann::json& object) {
   std::cout << object.dump(2) << std::endl;
 }
 
+/// Throws InputError("cannot open file 'PATH'") unless `path` is a regular file.
+inline void requireInputFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError("cannot open file '" + path + "'");
+}
+
 // Command groups, one file each (apps/mobimo/<group>_command.cpp).
 void addModelCommand(CLI::App& app, Context& context);
 void addBenchCommand(CLI::App& app, Context& context);
 #ifdef MOBIMO_HAS_ASSIST
 void addPddlCommand(CLI::App& app, Context& context);
+void addAssistCommand(CLI::App& app, Context& context);     // `assist generate|menu|bench`
+void addPddlBenchCommand(CLI::App& app, Context& context);  // `pddl bench|bench-domestic`
 #endif
 #ifdef MOBIMO_HAS_IMITATION
 void addMocapCommand(CLI::App& app, Context& context);

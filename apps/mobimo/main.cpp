@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   mobimo::cli::addBenchCommand(app, context);
 #ifdef MOBIMO_HAS_ASSIST
   mobimo::cli::addPddlCommand(app, context);
+  mobimo::cli::addPddlBenchCommand(app, context);  // extends the `pddl` group
+  mobimo::cli::addAssistCommand(app, context);
 #endif
 #ifdef MOBIMO_HAS_IMITATION
   mobimo::cli::addMocapCommand(app, context);

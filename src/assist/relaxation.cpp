@@ -64,6 +64,18 @@ RelaxationHeuristic::RelaxationHeuristic(const GroundTask& task) : task_(task) {
       add_of_begin_.push_back(static_cast<int>(add_of_.size()));
     }
   }
+  {
+    const std::size_t units = task.actions.size() + task.axioms.size();
+    std::vector<std::vector<int>> ops_of(units);
+    for (std::size_t op = 0; op < op_action_.size(); ++op) {
+      ops_of[static_cast<std::size_t>(op_action_[op])].push_back(static_cast<int>(op));
+    }
+    ops_of_begin_.push_back(0);
+    for (const auto& list : ops_of) {
+      ops_of_.insert(ops_of_.end(), list.begin(), list.end());
+      ops_of_begin_.push_back(static_cast<int>(ops_of_.size()));
+    }
+  }
   op_supporter_.assign(op_action_.size(), -1);
   integral_task_costs_ = std::all_of(op_cost_.begin(), op_cost_.end(), [](double c) {
     return c >= 0 && c == std::floor(c) && c < 1e6;
@@ -197,13 +209,68 @@ double RelaxationHeuristic::hAdd(StateWords state) {
   return explore(state, true, false, nullptr);
 }
 
+void RelaxationHeuristic::lowerCosts(const std::vector<int>& reduced) {
+  heap_.clear();
+  const auto greater = std::greater<>{};
+  auto fire = [&](std::size_t op) {
+    const double c = op_acc_[op] + lmCutOpCost(op);
+    for (int k = op_add_begin_[op]; k < op_add_begin_[op + 1]; ++k) {
+      const auto q = static_cast<std::size_t>(op_add_[static_cast<std::size_t>(k)]);
+      if (c < cost_[q]) {
+        cost_[q] = c;
+        supporter_[q] = static_cast<int>(op);
+        heap_.emplace_back(c, static_cast<int>(q));
+        std::push_heap(heap_.begin(), heap_.end(), greater);
+      }
+    }
+  };
+  for (const int a : reduced) {
+    const auto au = static_cast<std::size_t>(a);
+    for (int k = ops_of_begin_[au]; k < ops_of_begin_[au + 1]; ++k) {
+      const auto op = static_cast<std::size_t>(ops_of_[static_cast<std::size_t>(k)]);
+      if (opReached(op)) fire(op);
+    }
+  }
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), greater);
+    const auto [c, p] = heap_.back();
+    heap_.pop_back();
+    const auto pu = static_cast<std::size_t>(p);
+    if (c > cost_[pu]) continue;
+    // only operators supported by p can get cheaper: the others' costliest precondition stays
+    for (int k = pre_of_begin_[pu]; k < pre_of_begin_[pu + 1]; ++k) {
+      const auto op = static_cast<std::size_t>(pre_of_[static_cast<std::size_t>(k)]);
+      if (op_supporter_[op] != p || !opReached(op)) continue;
+      // the costliest precondition, ties to the highest atom (the one a fresh exploration pops
+      // last: its heap orders by cost, then atom)
+      int best = p;
+      for (int j = op_pre_begin_[op]; j < op_pre_begin_[op + 1]; ++j) {
+        const int q = op_pre_[static_cast<std::size_t>(j)];
+        const double cq = cost_[static_cast<std::size_t>(q)];
+        const double cb = cost_[static_cast<std::size_t>(best)];
+        if (cq > cb || (cq == cb && q > best)) best = q;
+      }
+      op_supporter_[op] = best;
+      op_acc_[op] = cost_[static_cast<std::size_t>(best)];
+      fire(op);
+    }
+  }
+}
+
 double RelaxationHeuristic::hLmCut(StateWords state) {
+  const std::size_t units = task_.actions.size() + task_.axioms.size();
   for (std::size_t a = 0; a < task_.actions.size(); ++a) action_cost_[a] = task_.actions[a].cost;
+  for (std::size_t a = task_.actions.size(); a < units; ++a) action_cost_[a] = 0.0;
   double h = 0.0;
+  // the first exploration in full, then after each cut only the costs the cut lowered are
+  // propagated (lowerCosts). The first uses the binary heap, which orders ties by atom, so that
+  // the supporters lowerCosts picks (ties to the highest atom) are those a fresh exploration
+  // would pick: the cuts, and the values, are those of recomputing h_max after every cut.
+  std::fill(op_supporter_.begin(), op_supporter_.end(), -1);
+  if (explore(state, false, true, action_cost_.data()) == kInfinity) return kInfinity;
   while (true) {
-    std::fill(op_supporter_.begin(), op_supporter_.end(), -1);
-    const double hmax = explore(state, false, true, action_cost_.data());
-    if (hmax == kInfinity) return kInfinity;
+    double hmax = 0.0;
+    for (const int g : task_.goal_pos) hmax = std::max(hmax, cost_[static_cast<std::size_t>(g)]);
     if (hmax == 0.0) return h;
     // goal zone: atoms from which a goal is reached through zero-cost justification edges
     std::fill(zone_.begin(), zone_.end(), 0);
@@ -273,14 +340,16 @@ double RelaxationHeuristic::hLmCut(StateWords state) {
       return h;  // a zero-cost cut (e.g. a rule without preconditions): stop, admissible
     h += m;
     // reduce each action of the landmark once (its operators share the cost)
+    reduced_.clear();
     for (const int op : cut_) {
       const auto a = static_cast<std::size_t>(op_action_[static_cast<std::size_t>(op)]);
       if (action_marked_[a] != 0) continue;
       action_marked_[a] = 1;
       action_cost_[a] -= m;
+      reduced_.push_back(static_cast<int>(a));
     }
-    for (const int op : cut_)
-      action_marked_[static_cast<std::size_t>(op_action_[static_cast<std::size_t>(op)])] = 0;
+    for (const int a : reduced_) action_marked_[static_cast<std::size_t>(a)] = 0;
+    lowerCosts(reduced_);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <functional>
 #include <queue>
+#include <stdexcept>
 
 #include <time.h>
 
@@ -28,6 +29,40 @@ const char* toString(SearchStatus status) {
       return "limit";
   }
   return "?";
+}
+
+const char* toString(SearchAlgorithm algorithm) {
+  switch (algorithm) {
+    case SearchAlgorithm::AStar:
+      return "astar";
+    case SearchAlgorithm::Gbfs:
+      return "gbfs";
+    case SearchAlgorithm::LazyGbfs:
+      return "lazy-gbfs";
+    case SearchAlgorithm::Anytime:
+      return "anytime";
+    case SearchAlgorithm::Portfolio:
+      return "portfolio";
+  }
+  return "?";
+}
+
+SearchAlgorithm parseSearchAlgorithm(const std::string& name) {
+  for (const SearchAlgorithm a :
+       {SearchAlgorithm::Portfolio, SearchAlgorithm::Anytime, SearchAlgorithm::LazyGbfs,
+        SearchAlgorithm::Gbfs, SearchAlgorithm::AStar}) {
+    if (name == toString(a)) return a;
+  }
+  throw std::invalid_argument("unknown search '" + name +
+                              "' (expected portfolio, anytime, lazy-gbfs, gbfs or astar)");
+}
+
+const char* searchAlgorithmHelp() {
+  return "portfolio: lazy GBFS's first plan, then A* + LM-cut bounded by its cost (optimal when "
+         "it finishes); anytime: lazy GBFS (h_FF + landmarks, preferred operators), then "
+         "weighted A* restarts w=5,3,2,1, then A* + LM-cut to prove the best plan optimal, within "
+         "--time-limit; lazy-gbfs: its first plan only; gbfs: eager GBFS with h_FF; astar: A* "
+         "(optimal)";
 }
 
 namespace {
@@ -288,7 +323,7 @@ SearchResult search(const GroundTask& task, const SearchOptions& options) {
     }
     ++result.expanded;
     if (result.expanded >= options.max_expansions) return finish(SearchStatus::Limit);
-    if ((result.expanded & 255) == 0 && budgetNow(options.cpu_time) > deadline) {
+    if ((result.expanded & 15) == 0 && budgetNow(options.cpu_time) > deadline) {
       return finish(SearchStatus::Limit);
     }
     if (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) {
@@ -401,8 +436,9 @@ class AnytimeSearch {
     if (task_.goal_impossible || landmarks_.goal_unreachable) return finish();
     const bool unit_task = task_.unit_cost;
     bool exhausted = lazy({-1.0, true, "lazy-gbfs"});
-    // an exhausted greedy phase without a plan: nothing is reachable below the bound
-    if (result_.plans == 0 && exhausted) return finish();
+    // an exhausted greedy phase without a bound proves the task unsolvable; with a bound it
+    // proves nothing (states are not reopened when reached again more cheaply): A* decides
+    if (result_.plans == 0 && exhausted && std::isinf(options_.bound)) return finish();
     if (!options_.first_plan_only) {
       for (const double w : options_.weights) {
         if (outOfTime()) break;
@@ -751,6 +787,7 @@ double secondsLeft(double deadline, bool cpu) {
 struct AnytimeCall {
   bool first_only = false;
   bool reduced = false;
+  bool portfolio = false;  // no weighted A* restarts; the bounded A* also on reduced problems
   std::int64_t max_expansions = 0;
   double bound = std::numeric_limits<double>::infinity();
   Clock::time_point start;
@@ -774,9 +811,10 @@ PlanResult planAnytime(const Domain& domain, const Problem& problem, const Plann
     AnytimeOptions ao;
     ao.time_limit_s = secondsLeft(call.deadline, call.cpu);
     ao.cpu_time = call.cpu;
-    ao.weights = options.weights;
+    ao.weights = call.portfolio ? std::vector<double>{} : options.weights;
     ao.first_plan_only = call.first_only;
-    ao.prove_optimal = options.prove_optimal && !call.reduced && task.stats.complete;
+    ao.prove_optimal =
+        options.prove_optimal && task.stats.complete && (!call.reduced || call.portfolio);
     ao.max_expansions = call.max_expansions;
     ao.bound = call.bound;
     ao.stop = options.stop;
@@ -833,6 +871,7 @@ PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
   call.cpu = options.cpu_time;
   call.deadline = budgetNow(call.cpu) + options.time_limit_s;
   call.first_only = options.algorithm == SearchAlgorithm::LazyGbfs;
+  call.portfolio = options.algorithm == SearchAlgorithm::Portfolio;
   if (options.object_reduction &&
       static_cast<int>(problem.objects.size()) >= options.reduction_min_objects) {
     // (fanout, depth) of the object neighbourhoods tried before the full problem
@@ -885,7 +924,8 @@ PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
 PlanResult planProblem(const Domain& domain, const Problem& problem,
                        const PlannerOptions& options) {
   if (options.algorithm == SearchAlgorithm::LazyGbfs ||
-      options.algorithm == SearchAlgorithm::Anytime) {
+      options.algorithm == SearchAlgorithm::Anytime ||
+      options.algorithm == SearchAlgorithm::Portfolio) {
     return planProblemAnytime(domain, problem, options);
   }
   PlanResult total;

@@ -47,6 +47,13 @@ class RelaxationHeuristic {
   // `action_costs` (dim actions, optional) replaces the actions' costs
   double explore(StateWords state, bool additive, bool full, const double* action_costs);
   bool opReached(std::size_t op) const { return unsatisfied_[op] == 0; }
+  // LM-cut: after the costs of `reduced` actions dropped, lower the h_max costs that depend on
+  // them (Dijkstra from the reduced operators only, as Fast Downward's incremental exploration)
+  void lowerCosts(const std::vector<int>& reduced);
+  // LM-cut: operator cost with the current reduced action costs
+  double lmCutOpCost(std::size_t op) const {
+    return action_cost_[static_cast<std::size_t>(op_action_[op])];
+  }
 
   const GroundTask& task_;
   // unary operators in flat storage
@@ -57,6 +64,7 @@ class RelaxationHeuristic {
   std::vector<int> pre_of_begin_, pre_of_;  // atom -> operators having it as precondition
   std::vector<int> no_pre_ops_;
   std::vector<int> add_of_begin_, add_of_;  // atom -> operators adding it
+  std::vector<int> ops_of_begin_, ops_of_;  // action (or rule) -> its operators
   // workspace
   std::vector<double> cost_;
   std::vector<int> supporter_;
@@ -78,6 +86,7 @@ class RelaxationHeuristic {
   std::vector<char> zone_;
   std::vector<char> reached_;
   std::vector<int> cut_;
+  std::vector<int> reduced_;  // LM-cut: actions whose cost the last cut lowered
 };
 
 /// True when the goal of `task` is reachable from its initial state under delete relaxation.

@@ -25,7 +25,19 @@ namespace mobimo::assist {
 /// preferred-operator list; then lazy weighted A* restarts (w = 5, 3, 2, 1) bounded by the best
 /// cost so far; then A* with LM-cut bounded by it, which proves the last plan optimal when it
 /// finishes within the time limit.
-enum class SearchAlgorithm { AStar, Gbfs, LazyGbfs, Anytime };
+/// Portfolio (the default of `pddl plan`): the lazy GBFS's first plan at once, then A* with
+/// LM-cut bounded by that plan's cost in the rest of the budget (no weighted A* in between: on
+/// small tasks the bounded A* is the faster way to the optimum, and the first plan's cost prunes
+/// it). On an object-importance reduction the bounded A* runs on the reduced problem (an optimum
+/// of the reduced problem, not claimed optimal for the full one).
+enum class SearchAlgorithm { AStar, Gbfs, LazyGbfs, Anytime, Portfolio };
+
+/// Name of a search in the CLI ("astar", "gbfs", "lazy-gbfs", "anytime", "portfolio").
+const char* toString(SearchAlgorithm algorithm);
+/// Inverse of toString(SearchAlgorithm); throws std::invalid_argument naming the choices.
+SearchAlgorithm parseSearchAlgorithm(const std::string& name);
+/// What each search does, one sentence each (the CLI's help of --search).
+const char* searchAlgorithmHelp();
 
 /// Admissible heuristic of A*.
 enum class AdmissibleHeuristic { LmCut, HMax };

@@ -1,0 +1,139 @@
+// `mobimo pddl bench|bench-domestic`: the planner's benchmarks, thin over assist (pddl_bench,
+// domestic_bench, pddl_report). Added to the `pddl` group of pddl_command.cpp.
+#ifdef MOBIMO_HAS_ASSIST
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli.hpp"
+#include "mobimo/assist/domestic_bench.hpp"
+#include "mobimo/assist/pddl_report.hpp"
+
+namespace mobimo::cli {
+
+namespace {
+
+namespace assist = mobimo::assist;
+namespace fs = std::filesystem;
+
+struct BenchArgs {
+  std::string domain, dir, filter, plans_dir;
+  std::string search = "anytime";
+  double time_limit = 10.0;
+  bool no_reduction = false, cpu_time = false, json = false;
+};
+
+void checkTimeLimit(double seconds) {
+  if (!std::isfinite(seconds) || seconds <= 0) {
+    throw InputError("--time-limit must be a positive number of seconds");
+  }
+}
+
+int runIpcBench(const BenchArgs& a) {
+  checkTimeLimit(a.time_limit);
+  if (!fs::is_directory(a.dir)) throw InputError("'" + a.dir + "' is not a folder");
+  if (!a.plans_dir.empty() && !fs::is_directory(a.plans_dir)) {
+    throw InputError("--plans '" + a.plans_dir + "' is not a folder");
+  }
+  assist::BenchOptions options;
+  options.planner.algorithm = assist::parseSearchAlgorithm(a.search);
+  options.planner.time_limit_s = a.time_limit;
+  options.planner.object_reduction = !a.no_reduction;
+  options.planner.cpu_time = a.cpu_time;
+  options.filter = a.filter;
+  options.on_problem = [&](const assist::BenchProblemResult& r) {
+    std::cerr << assist::progressLine(r) << "\n";
+    if (!a.plans_dir.empty()) assist::writeBenchPlans(a.plans_dir, r);
+  };
+  const assist::BenchResult b = assist::runBench(assist::findBenchProblems(a.dir), options);
+  if (a.json) {
+    printJson(assist::toJson(b, options));
+  } else {
+    std::cout << assist::summaryLine(b) << "\n";
+  }
+  return 0;
+}
+
+int runBenchDomestic(const BenchArgs& a) {
+  checkTimeLimit(a.time_limit);
+  requireInputFile(a.domain);
+  const assist::Domain domain = assist::loadDomain(a.domain);
+  assist::DomesticOptimalityOptions options;
+  for (int s = 1; s <= 5; ++s) {
+    const fs::path file = fs::path(a.dir) / ("domestic-s" + std::to_string(s) + ".pddl");
+    requireInputFile(file.string());
+    options.problems.push_back(file);
+  }
+  options.search = assist::parseSearchAlgorithm(a.search);
+  options.time_limit_s = a.time_limit;
+  const auto r = assist::benchDomesticOptimality(
+      domain, options, [](const auto& c) { std::cerr << assist::summaryLine(c) << "\n"; });
+  if (a.json) printJson(assist::toJson(r));
+  std::cerr << r.cost_equal << " of " << r.compared
+            << " costs equal A* + LM-cut's; plan <= " << r.plan_ms_max
+            << " ms; first plan <= " << r.first_plan_ms_max << " ms\n";
+  return r.cost_equal == r.compared ? 0 : 1;
+}
+
+CLI::App* command(CLI::App* group, const std::string& name, const std::string& help,
+                  const std::shared_ptr<BenchArgs>& args, Context& context,
+                  int (*run)(const BenchArgs&)) {
+  CLI::App* c = group->add_subcommand(name, help);
+  c->callback([args, &context, run] { context.exit_code = run(*args); });
+  return c;
+}
+
+}  // namespace
+
+void addPddlBenchCommand(CLI::App& app, Context& context) {
+  CLI::App* pddl = app.get_subcommand("pddl");
+  auto b = std::make_shared<BenchArgs>();
+  CLI::App* bench = command(
+      pddl, "bench",
+      "Plan every problem of a folder laid out like ../shared/data/pddl-ipc/ (one folder per\n"
+      "domain: domain.pddl and problems, or domain_<problem>.pddl per problem) and check every\n"
+      "plan with the validator. time_s is wall time from reading the files until the planner\n"
+      "returned (anytime: the whole budget unless proved optimal); first_time_s until the first\n"
+      "plan. Example: mobimo pddl bench ../shared/data/pddl-ipc --time-limit 10 --json",
+      b, context, runIpcBench);
+  bench->add_option("dir", b->dir, "folder of domain folders")->required();
+  bench->add_option("--time-limit", b->time_limit, "seconds per problem")->capture_default_str();
+  bench->add_option("--search", b->search, assist::searchAlgorithmHelp())->capture_default_str();
+  bench->add_option("--filter", b->filter, "only problems whose domain/problem contains this text");
+  bench->add_option("--plans", b->plans_dir,
+                    "write DOMAIN__PROBLEM.plan (returned) and .first.plan here (for VAL)");
+  bench->add_flag("--cpu-time", b->cpu_time,
+                  "the limit counts CPU time, not wall-clock time (Fast Downward's limits are "
+                  "CPU time)");
+  bench->add_flag("--no-reduction", b->no_reduction,
+                  "plan on the full problems only (no object-importance reduction)");
+  bench->add_flag("--json", b->json,
+                  "print {problems, parsed, solved, valid, time_s_median, per_problem:[{domain, "
+                  "problem, solved, valid, length, cost, time_s, ...}]}");
+
+  auto d = std::make_shared<BenchArgs>();
+  d->domain = "scenes/assist/domestic.pddl";
+  d->dir = "scenes/assist";
+  d->time_limit = 1.0;
+  CLI::App* domestic = command(
+      pddl, "bench-domestic",
+      "Issue 15's planning goals in one run: S1-S5 (DIR/domestic-s1..s5.pddl) and generated\n"
+      "problems of 50, 100, 200 objects (goals s1..s5) planned with --search within --time-limit,\n"
+      "each cost compared with A* + LM-cut on the full problem; the first plan at 1000 objects.\n"
+      "Exit 1 when a cost differs. Example: mobimo pddl bench-domestic --json",
+      d, context, runBenchDomestic);
+  domestic->add_option("--domain", d->domain, "domain file")->capture_default_str();
+  domestic->add_option("--dir", d->dir, "folder of domestic-s1..s5.pddl")->capture_default_str();
+  domestic->add_option("--search", d->search, assist::searchAlgorithmHelp())->capture_default_str();
+  domestic->add_option("--time-limit", d->time_limit, "budget [s] per problem")
+      ->capture_default_str();
+  domestic->add_flag("--json", d->json,
+                     "print {compared, cost_equal, plan_ms_max, first_plan_ms_max, cases:[...]}");
+}
+
+}  // namespace mobimo::cli
+
+#endif  // MOBIMO_HAS_ASSIST

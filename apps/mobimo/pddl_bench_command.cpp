@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "mobimo/assist/domestic_bench.hpp"
@@ -23,7 +24,9 @@ struct BenchArgs {
   std::string domain, dir, filter, plans_dir;
   std::string search = "anytime";
   double time_limit = 10.0;
-  bool no_reduction = false, cpu_time = false, json = false;
+  double reference_time_limit = 60.0;
+  std::vector<int> objects = {50, 100, 200};
+  bool no_reduction = false, cpu_time = false, wall_time = false, json = false;
 };
 
 void checkTimeLimit(double seconds) {
@@ -69,6 +72,10 @@ int runBenchDomestic(const BenchArgs& a) {
   }
   options.search = assist::parseSearchAlgorithm(a.search);
   options.time_limit_s = a.time_limit;
+  checkTimeLimit(a.reference_time_limit);
+  options.reference_time_limit_s = a.reference_time_limit;
+  options.objects = a.objects;
+  options.cpu_time = !a.wall_time;
   const auto r = assist::benchDomesticOptimality(
       domain, options, [](const auto& c) { std::cerr << assist::summaryLine(c) << "\n"; });
   if (a.json) printJson(assist::toJson(r));
@@ -118,10 +125,11 @@ void addPddlBenchCommand(CLI::App& app, Context& context) {
   d->domain = "scenes/assist/domestic.pddl";
   d->dir = "scenes/assist";
   d->time_limit = 1.0;
+  d->search = "portfolio";
   CLI::App* domestic = command(
       pddl, "bench-domestic",
       "Issue 15's planning goals in one run: S1-S5 (DIR/domestic-s1..s5.pddl) and generated\n"
-      "problems of 50, 100, 200 objects (goals s1..s5) planned with --search within --time-limit,\n"
+      "problems of --objects sizes (goals s1..s5) planned with --search within --time-limit,\n"
       "each cost compared with A* + LM-cut on the full problem; the first plan at 1000 objects.\n"
       "Exit 1 when a cost differs. Example: mobimo pddl bench-domestic --json",
       d, context, runBenchDomestic);
@@ -130,6 +138,15 @@ void addPddlBenchCommand(CLI::App& app, Context& context) {
   domestic->add_option("--search", d->search, assist::searchAlgorithmHelp())->capture_default_str();
   domestic->add_option("--time-limit", d->time_limit, "budget [s] per problem")
       ->capture_default_str();
+  domestic->add_option("--objects", d->objects, "sizes of the generated problems, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  domestic
+      ->add_option("--reference-time-limit", d->reference_time_limit,
+                   "budget [s] of the reference A* + LM-cut per problem")
+      ->capture_default_str();
+  domestic->add_flag("--wall-time", d->wall_time,
+                     "budgets count wall-clock time (default: process CPU time)");
   domestic->add_flag("--json", d->json,
                      "print {compared, cost_equal, plan_ms_max, first_plan_ms_max, cases:[...]}");
 }

@@ -211,6 +211,7 @@ DomesticOptimalityCase planCase(const Domain& domain, const Problem& problem, st
   PlannerOptions planner;
   planner.algorithm = first_only ? SearchAlgorithm::LazyGbfs : options.search;
   planner.time_limit_s = options.time_limit_s;
+  planner.cpu_time = options.cpu_time;
   const double c0 = cpuMs();
   planner.on_plan = [&](const PlanImprovement&) {
     if (c.first_plan_cpu_ms < 0) c.first_plan_cpu_ms = cpuMs() - c0;
@@ -235,6 +236,7 @@ DomesticOptimalityCase planCase(const Domain& domain, const Problem& problem, st
   reference.algorithm = SearchAlgorithm::AStar;
   reference.admissible = AdmissibleHeuristic::LmCut;
   reference.time_limit_s = options.reference_time_limit_s;
+  reference.cpu_time = options.cpu_time;
   const double r0 = wallMs();
   const PlanResult a = planProblem(domain, problem, reference);
   c.reference_ms = wallMs() - r0;
@@ -316,6 +318,7 @@ nlohmann::json toJson(const DomesticOptimalityResult& result) {
   }
   return {{"search", toString(result.options.search)},
           {"time_limit_s", result.options.time_limit_s},
+          {"time_limit_clock", result.options.cpu_time ? "cpu" : "wall"},
           {"reference", "astar lmcut, full problem"},
           {"compared", result.compared},
           {"cost_equal", result.cost_equal},

@@ -82,7 +82,9 @@ struct DomesticOptimalityOptions {
   /// Sizes at which only the first plan is timed (goal: <= 100 ms at 1000 objects).
   std::vector<int> first_plan_objects = {1000};
   SearchAlgorithm search = SearchAlgorithm::Portfolio;
-  double time_limit_s = 1.0;             ///< the executor's budget per problem
+  double time_limit_s = 1.0;  ///< the executor's budget per problem
+  /// Budgets count process CPU time (a shared machine's load does not change the figures).
+  bool cpu_time = true;
   double reference_time_limit_s = 60.0;  ///< A* + LM-cut on the full problem
 };
 

@@ -3,9 +3,11 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -31,6 +33,23 @@ inline void printJson(const nlohmann::json& object) {
 /// Throws InputError("cannot open file 'PATH'") unless `path` is a regular file.
 inline void requireInputFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError("cannot open file '" + path + "'");
+}
+
+/// Throws InputError("OPTION must be a positive number of seconds") unless `seconds` is.
+inline void requirePositiveSeconds(double seconds, const std::string& option) {
+  if (!std::isfinite(seconds) || seconds <= 0) {
+    throw InputError(option + " must be a positive number of seconds");
+  }
+}
+
+/// Adds the subcommand `name` to `group`; its callback runs `run(*args)` into the exit code.
+template <class Args>
+CLI::App* addRunCommand(CLI::App* group, const std::string& name, const std::string& help,
+                        const std::shared_ptr<Args>& args, Context& context,
+                        int (*run)(const Args&)) {
+  CLI::App* c = group->add_subcommand(name, help);
+  c->callback([args, &context, run] { context.exit_code = run(*args); });
+  return c;
 }
 
 // Command groups, one file each (apps/mobimo/<group>_command.cpp).

@@ -2,7 +2,6 @@
 // domestic_bench, pddl_report). Added to the `pddl` group of pddl_command.cpp.
 #ifdef MOBIMO_HAS_ASSIST
 
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -29,14 +28,8 @@ struct BenchArgs {
   bool no_reduction = false, cpu_time = false, wall_time = false, json = false;
 };
 
-void checkTimeLimit(double seconds) {
-  if (!std::isfinite(seconds) || seconds <= 0) {
-    throw InputError("--time-limit must be a positive number of seconds");
-  }
-}
-
 int runIpcBench(const BenchArgs& a) {
-  checkTimeLimit(a.time_limit);
+  requirePositiveSeconds(a.time_limit, "--time-limit");
   if (!fs::is_directory(a.dir)) throw InputError("'" + a.dir + "' is not a folder");
   if (!a.plans_dir.empty() && !fs::is_directory(a.plans_dir)) {
     throw InputError("--plans '" + a.plans_dir + "' is not a folder");
@@ -61,7 +54,7 @@ int runIpcBench(const BenchArgs& a) {
 }
 
 int runBenchDomestic(const BenchArgs& a) {
-  checkTimeLimit(a.time_limit);
+  requirePositiveSeconds(a.time_limit, "--time-limit");
   requireInputFile(a.domain);
   const assist::Domain domain = assist::loadDomain(a.domain);
   assist::DomesticOptimalityOptions options;
@@ -72,7 +65,7 @@ int runBenchDomestic(const BenchArgs& a) {
   }
   options.search = assist::parseSearchAlgorithm(a.search);
   options.time_limit_s = a.time_limit;
-  checkTimeLimit(a.reference_time_limit);
+  requirePositiveSeconds(a.reference_time_limit, "--reference-time-limit");
   options.reference_time_limit_s = a.reference_time_limit;
   options.objects = a.objects;
   options.cpu_time = !a.wall_time;
@@ -85,20 +78,12 @@ int runBenchDomestic(const BenchArgs& a) {
   return r.cost_equal == r.compared ? 0 : 1;
 }
 
-CLI::App* command(CLI::App* group, const std::string& name, const std::string& help,
-                  const std::shared_ptr<BenchArgs>& args, Context& context,
-                  int (*run)(const BenchArgs&)) {
-  CLI::App* c = group->add_subcommand(name, help);
-  c->callback([args, &context, run] { context.exit_code = run(*args); });
-  return c;
-}
-
 }  // namespace
 
 void addPddlBenchCommand(CLI::App& app, Context& context) {
   CLI::App* pddl = app.get_subcommand("pddl");
   auto b = std::make_shared<BenchArgs>();
-  CLI::App* bench = command(
+  CLI::App* bench = addRunCommand(
       pddl, "bench",
       "Plan every problem of a folder laid out like ../shared/data/pddl-ipc/ (one folder per\n"
       "domain: domain.pddl and problems, or domain_<problem>.pddl per problem) and check every\n"
@@ -126,7 +111,7 @@ void addPddlBenchCommand(CLI::App& app, Context& context) {
   d->dir = "scenes/assist";
   d->time_limit = 1.0;
   d->search = "portfolio";
-  CLI::App* domestic = command(
+  CLI::App* domestic = addRunCommand(
       pddl, "bench-domestic",
       "Issue 15's planning goals in one run: S1-S5 (DIR/domestic-s1..s5.pddl) and generated\n"
       "problems of --objects sizes (goals s1..s5) planned with --search within --time-limit,\n"

@@ -2,7 +2,6 @@
 // pddl_report). The benchmarks are in pddl_bench_command.cpp.
 #ifdef MOBIMO_HAS_ASSIST
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -36,12 +35,6 @@ std::pair<assist::Domain, assist::Problem> load(const PddlArgs& a) {
   return {std::move(domain), std::move(problem)};
 }
 
-void checkTimeLimit(double seconds) {
-  if (!std::isfinite(seconds) || seconds <= 0) {
-    throw InputError("--time-limit must be a positive number of seconds");
-  }
-}
-
 int runPlan(const PddlArgs& a) {
   const auto [domain, problem] = load(a);
   assist::PlannerOptions options;
@@ -51,7 +44,7 @@ int runPlan(const PddlArgs& a) {
   }
   options.admissible = a.heuristic == "hmax" ? assist::AdmissibleHeuristic::HMax
                                              : assist::AdmissibleHeuristic::LmCut;
-  checkTimeLimit(a.time_limit);
+  requirePositiveSeconds(a.time_limit, "--time-limit");
   options.time_limit_s = a.time_limit;
   options.incremental_grounding = !a.full_grounding;
   options.object_reduction = !a.no_reduction;
@@ -97,21 +90,13 @@ int runGround(const PddlArgs& a) {
   return 0;
 }
 
-CLI::App* command(CLI::App* group, const std::string& name, const std::string& help,
-                  const std::shared_ptr<PddlArgs>& args, Context& context,
-                  int (*run)(const PddlArgs&)) {
-  CLI::App* c = group->add_subcommand(name, help);
-  c->callback([args, &context, run] { context.exit_code = run(*args); });
-  return c;
-}
-
 }  // namespace
 
 void addPddlCommand(CLI::App& app, Context& context) {
   CLI::App* pddl = app.add_subcommand("pddl", "PDDL planning: plan, validate, ground");
   pddl->require_subcommand(1);
   auto p = std::make_shared<PddlArgs>();
-  CLI::App* plan = command(
+  CLI::App* plan = addRunCommand(
       pddl, "plan", "Plan a PDDL problem; prints one (action args) per line (exit 1: no plan)", p,
       context, runPlan);
   plan->add_option("domain", p->domain, "domain file")->required();
@@ -133,13 +118,13 @@ void addPddlCommand(CLI::App& app, Context& context) {
 
   auto g = std::make_shared<PddlArgs>();
   CLI::App* ground =
-      command(pddl, "ground", "Ground a problem and print its size", g, context, runGround);
+      addRunCommand(pddl, "ground", "Ground a problem and print its size", g, context, runGround);
   ground->add_option("domain", g->domain, "domain file")->required();
   ground->add_option("problem", g->problem, "problem file")->required();
   ground->add_flag("--json", g->json, "print {atoms, actions, layers, ground_ms, ...}");
 
   auto v = std::make_shared<PddlArgs>();
-  CLI::App* validate = command(
+  CLI::App* validate = addRunCommand(
       pddl, "validate", "Replay a plan and check every precondition and the goal (exit 1: invalid)",
       v, context, runValidate);
   validate->add_option("domain", v->domain, "domain file")->required();

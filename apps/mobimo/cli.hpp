@@ -3,8 +3,11 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <filesystem>
 #include <functional>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -27,11 +30,35 @@ inline void printJson(const nlohmann::json& object) {
   std::cout << object.dump(2) << std::endl;
 }
 
+/// Throws InputError("cannot open file 'PATH'") unless `path` is a regular file.
+inline void requireInputFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError("cannot open file '" + path + "'");
+}
+
+/// Throws InputError("OPTION must be a positive number of seconds") unless `seconds` is.
+inline void requirePositiveSeconds(double seconds, const std::string& option) {
+  if (!std::isfinite(seconds) || seconds <= 0) {
+    throw InputError(option + " must be a positive number of seconds");
+  }
+}
+
+/// Adds the subcommand `name` to `group`; its callback runs `run(*args)` into the exit code.
+template <class Args>
+CLI::App* addRunCommand(CLI::App* group, const std::string& name, const std::string& help,
+                        const std::shared_ptr<Args>& args, Context& context,
+                        int (*run)(const Args&)) {
+  CLI::App* c = group->add_subcommand(name, help);
+  c->callback([args, &context, run] { context.exit_code = run(*args); });
+  return c;
+}
+
 // Command groups, one file each (apps/mobimo/<group>_command.cpp).
 void addModelCommand(CLI::App& app, Context& context);
 void addBenchCommand(CLI::App& app, Context& context);
 #ifdef MOBIMO_HAS_ASSIST
 void addPddlCommand(CLI::App& app, Context& context);
+void addAssistCommand(CLI::App& app, Context& context);     // `assist generate|menu|bench`
+void addPddlBenchCommand(CLI::App& app, Context& context);  // `pddl bench|bench-domestic`
 #endif
 #ifdef MOBIMO_HAS_IMITATION
 void addMocapCommand(CLI::App& app, Context& context);

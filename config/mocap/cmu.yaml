@@ -3,6 +3,7 @@
 # Keys are mobimo body parts; shoulder/hip are the joints, hand/foot the wrist/ankle.
 # Used automatically when every joint named here exists in a BVH file.
 name: cmu
+order: 0
 require: LHipJoint RHipJoint lowerback
 pelvis: Hips
 head: Head

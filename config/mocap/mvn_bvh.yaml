@@ -3,6 +3,7 @@
 # Keys are mobimo body parts; shoulder/hip are the joints, hand/foot the wrist/ankle.
 # Used automatically when every joint named here exists in a BVH file.
 name: mvn_bvh
+order: 1
 require: Chest Chest2 Chest3 RightCollar LeftCollar
 pelvis: Hips
 head: Head

@@ -72,16 +72,24 @@ BvhMapping parseBvhMapping(const std::string& text, const std::string& source) {
         mapping.name = reading.text(value, "name");
       } else if (key == "require") {
         mapping.require = reading.names(value, "require");
+      } else if (key == "namespace") {
+        mapping.name_space = reading.text(value, "namespace");
+      } else if (key == "order") {
+        const double order = reading.number(value, "order");
+        if (order != std::floor(order) || std::abs(order) > 1e6)
+          reading.fail(value, "order must be an integer");
+        mapping.order = static_cast<int>(order);
       } else if (const std::optional<BodyPart> part = bodyPartFromName(key)) {
         if (!value.IsScalar() || value.Scalar().empty())
           reading.fail(value, "no joint name for '" + key + "'");
         mapping.joints[static_cast<std::size_t>(*part)] = value.Scalar();
       } else {
-        reading.failAtKey(root, key,
-                          "unknown key '" + key +
-                              "' (expected name, require or a body part: pelvis, head, "
-                              "left_shoulder, right_shoulder, left_hand, right_hand, left_hip, "
-                              "right_hip, left_foot, right_foot)");
+        reading.failAtKey(
+            root, key,
+            "unknown key '" + key +
+                "' (expected name, order, require, namespace or a body part: pelvis, head, "
+                "left_shoulder, right_shoulder, left_hand, right_hand, left_hip, "
+                "right_hip, left_foot, right_foot)");
       }
     }
   } catch (const YAML::Exception& e) {
@@ -105,8 +113,8 @@ const std::vector<BvhMapping>& builtinBvhMappings() {
     for (std::size_t i = 0; i < detail::kEmbeddedMappingCount; ++i)
       all.push_back(
           parseBvhMapping(detail::kEmbeddedMappings[i].text, detail::kEmbeddedMappings[i].file));
-    std::stable_partition(all.begin(), all.end(),
-                          [](const BvhMapping& m) { return m.name == "cmu"; });
+    std::stable_sort(all.begin(), all.end(),
+                     [](const BvhMapping& a, const BvhMapping& b) { return a.order < b.order; });
     return all;
   }();
   return mappings;
@@ -125,6 +133,7 @@ struct BvhReader::Impl {
   double scale = 1.0;
   double rest_height = 0.0;
   std::optional<BvhMapping> mapping;
+  SkeletonDetection detection;
   std::string raw;
   std::vector<double> values;
   std::string bad;
@@ -314,37 +323,38 @@ void BvhReader::Impl::chooseUnit(std::optional<double> given) {
 }
 
 void BvhReader::Impl::chooseMapping(const std::optional<BvhMapping>& given) {
-  const auto has = [&](const std::string& name) { return metadata.segmentIndex(name).has_value(); };
-  const auto matches = [&](const BvhMapping& m, std::string* missing) {
-    for (const std::string& r : m.require)
-      if (!has(r)) {
-        if (missing != nullptr) *missing = r;
-        return false;
-      }
-    for (const std::string& j : m.joints)
-      if (!j.empty() && !has(j)) {
-        if (missing != nullptr) *missing = j;
-        return false;
-      }
-    return true;
-  };
   if (given) {
-    std::string missing;
-    if (!matches(*given, &missing))
-      throw MocapError(path + ": mapping '" + given->name + "' names joint '" + missing +
-                       "', which the skeleton does not have");
+    const auto has = [&](const std::string& name) {
+      return metadata.segmentIndex(name).has_value();
+    };
+    std::vector<std::string> named = given->require;
+    named.insert(named.end(), given->joints.begin(), given->joints.end());
+    for (const std::string& j : named)
+      if (!j.empty() && !has(j))
+        throw MocapError(path + ": mapping '" + given->name + "' names joint '" + j +
+                         "', which the skeleton does not have");
     mapping = given;
+    detection.convention = given->name;
+    for (std::size_t i = 0; i < kBodyPartCount; ++i)
+      detection.body_parts[i] =
+          given->joints[i].empty() ? -1 : metadata.segmentIndex(given->joints[i]).value_or(-1);
   } else {
-    for (const BvhMapping& m : builtinBvhMappings())
-      if (matches(m, nullptr)) {
-        mapping = m;
-        break;
-      }
+    RestSkeleton rest;
+    rest.names = metadata.segment_names;
+    rest.parents = metadata.segment_parents;
+    for (const BvhJoint& joint : joints) rest.end_sites.push_back(joint.end_site);
+    for (const SegmentPose& pose : metadata.calibration.front().segments)
+      rest.positions.push_back(pose.position);
+    detection = detectSkeleton(rest, builtinBvhMappings());
+    if (!detection.detected()) return;
+    BvhMapping found;
+    found.name = detection.convention;
+    for (std::size_t i = 0; i < kBodyPartCount; ++i)
+      if (detection.body_parts[i] >= 0)
+        found.joints[i] = metadata.segment_names[static_cast<std::size_t>(detection.body_parts[i])];
+    mapping = std::move(found);
   }
-  if (!mapping) return;
-  for (std::size_t i = 0; i < kBodyPartCount; ++i)
-    metadata.body_parts[i] =
-        mapping->joints[i].empty() ? -1 : metadata.segmentIndex(mapping->joints[i]).value_or(-1);
+  metadata.body_parts = detection.body_parts;
 }
 
 BvhReader::BvhReader(const std::string& path, BvhOptions options)
@@ -437,6 +447,9 @@ double BvhReader::restHeight() const {
 }
 const std::optional<BvhMapping>& BvhReader::mapping() const {
   return impl_->mapping;
+}
+const SkeletonDetection& BvhReader::detection() const {
+  return impl_->detection;
 }
 
 bool BvhReader::next(MocapFrame& frame) {

@@ -15,9 +15,12 @@
 //
 // The rest pose (all rotations zero, feet on the floor) is the reference posture, stored as the
 // "rest" calibration frame. A mapping file names the skeleton's pelvis, head, shoulders, hands,
-// hips and feet; without one, the shipped mappings (config/mocap/*.yaml, compiled in) are tried
-// in turn and the first whose joint names all exist is used, so a CMU file needs no flags.
+// hips and feet; without one, the shipped conventions (config/mocap/*.yaml, compiled in: CMU,
+// Mixamo, Xsens MVN, OptiTrack Motive, Rokoko, LAFAN1, Blender/MakeHuman game rigs, ...) are
+// tried in turn, then the structure of the rest skeleton (skeleton_detection.hpp), so the usual
+// files need no flags.
 #include <mobimo/imitation/mocap_frame.hpp>
+#include <mobimo/imitation/skeleton_detection.hpp>
 
 #include <array>
 #include <memory>
@@ -29,13 +32,17 @@ namespace mobimo::imitation {
 
 /// Names of a skeleton's joints for each BodyPart (the mapping file). File format (a YAML subset):
 ///   name: cmu
+///   order: 0                                 # conventions are tried by order (default 50)
 ///   require: LHipJoint RHipJoint lowerback   # extra joints that identify the skeleton
+///   namespace: mixamorig                     # optional: names only behind a prefix "mixamorig*:"
 ///   pelvis: Hips
 ///   left_hand: LeftWrist
 ///   ...
 struct BvhMapping {
   std::string name;
-  std::vector<std::string> require;                ///< joints that must exist for auto-selection
+  std::vector<std::string> require;  ///< joints that must exist for auto-selection
+  std::string name_space;  ///< the `namespace` key: match only behind a shared prefix starting so
+  int order = 50;          ///< auto-selection tries lower orders first
   std::array<std::string, kBodyPartCount> joints;  ///< by BodyPart; "" = not mapped
 };
 
@@ -43,7 +50,7 @@ struct BvhMapping {
 BvhMapping loadBvhMapping(const std::string& path);
 /// Parses mapping text (`source` names it in errors).
 BvhMapping parseBvhMapping(const std::string& text, const std::string& source);
-/// The mappings shipped in config/mocap/ (compiled into the library), CMU first.
+/// The mappings shipped in config/mocap/ (compiled into the library), by order then file name.
 const std::vector<BvhMapping>& builtinBvhMappings();
 
 /// One BVH joint (or End Site) of the hierarchy.
@@ -83,8 +90,13 @@ class BvhReader final : public MocapReader {
   const std::vector<BvhJoint>& joints() const;  ///< segments of the frames, same order
   double metersPerUnit() const;                 ///< the given or detected unit [m]
   double restHeight() const;                    ///< rest-skeleton height [m]
-  /// The mapping in use (given or auto-selected), or nullopt when none matched (body_parts -1).
+  /// The mapping in use (given, auto-selected or found by structure, named "structure"; its
+  /// joint names as in the file, any shared prefix included), or nullopt when none matched
+  /// (body_parts -1; detection().refusal() says why).
   const std::optional<BvhMapping>& mapping() const;
+  /// How the mapping was found: the convention, the conventions tried before it and what each
+  /// missed (empty `tried` when a mapping was given).
+  const SkeletonDetection& detection() const;
 
  private:
   struct Impl;

@@ -35,6 +35,8 @@ void addPddlCommand(CLI::App& app, Context& context);
 #endif
 #ifdef MOBIMO_HAS_IMITATION
 void addMocapCommand(CLI::App& app, Context& context);
+void addMxtpCommand(CLI::App& app, Context& context);
+void addReplayCommand(CLI::App& app, Context& context);
 #endif
 #if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_IMITATE_COMMAND)
 void addImitateCommand(CLI::App& app, Context& context);

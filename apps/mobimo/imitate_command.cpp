@@ -6,20 +6,17 @@
 
 #include <mobimo/core/model.hpp>
 #include <mobimo/core/semantic.hpp>
-#include <mobimo/imitation/bvh_reader.hpp>
 #include <mobimo/imitation/imitation_config.hpp>
 #include <mobimo/imitation/imitation_json.hpp>
-#include <mobimo/imitation/imitation_pipeline.hpp>
 #include <mobimo/imitation/imitation_report.hpp>
-#include <mobimo/imitation/live_imitation.hpp>
-#include <mobimo/imitation/mvnx_reader.hpp>
+#include <mobimo/imitation/imitation_run.hpp>
 #include <mobimo/imitation/mxtp_udp.hpp>
+#include <mobimo/imitation/recording_info.hpp>
 #include <mobimo/imitation/trajectory_writer.hpp>
 
 #include <csignal>
-#include <filesystem>
 #include <memory>
-#include <optional>
+#include <tuple>
 
 namespace mobimo::cli {
 namespace {
@@ -27,269 +24,174 @@ namespace {
 namespace im = mobimo::imitation;
 
 struct ImitateOptions {
-  std::string file;
-  std::string robot = "models/nao.urdf";
-  std::string config;
-  std::string out;
-  std::string report;
-  std::string stream;
-  std::string mapping;
-  double unit = 0.0;
-  std::string listen;
-  int64_t frames = -1;
-  double stall_ms = 200.0;
-  double blend_s = 2.0;
-  double timeout_s = 10.0;
-  int calibrate_frames = 0;
-  bool no_resume_blend = false;
-  bool no_postprocess = false;
-  bool faithful = false;
-  bool frame_by_frame = false;
+  std::string file, robot = "models/nao.urdf", config, out, report, stream, mapping, listen, naoqi;
+  std::string servo = "stiff";
+  double unit = 0.0, stall_ms = 200.0, blend_s = 2.0, timeout_s = 10.0;
   double capture_point_rate = 0.25;
-  bool no_keep_leg_height = false;
-  bool no_retry = false;
-  bool arm_branch_seeds = false;
-  bool limit_arm_joint_speed = false;
-  bool json = false;
+  std::int64_t frames = -1;
+  int calibrate_frames = 0;
+  bool no_resume_blend = false, no_postprocess = false, faithful = false, frame_by_frame = false;
+  bool no_keep_leg_height = false, no_retry = false, arm_branch_seeds = false;
+  bool limit_arm_joint_speed = false, no_joint_speed_limit = false, replay = false, json = false;
 };
 
-volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) {
-  g_stop = 1;
+volatile std::sig_atomic_t g_stop = 0;  // set by SIGINT / SIGTERM: the live loop ends
+
+im::ImitationParams paramsOf(const ImitateOptions& o) {
+  if (o.faithful && o.frame_by_frame)
+    throw InputError("imitate: --faithful and --frame-by-frame exclude each other");
+  im::ImitationParams params = o.faithful         ? im::ImitationParams::faithful()
+                               : o.frame_by_frame ? im::ImitationParams::frameByFrame()
+                                                  : im::ImitationParams{};
+  params.capture_point_rate = o.capture_point_rate;
+  params.postprocess = !o.no_postprocess;
+  if (o.no_keep_leg_height) params.keep_leg_height = false;
+  if (o.no_retry) params.retry_unstable = false;
+  params.arm_branch_seeds = o.arm_branch_seeds;
+  params.limit_arm_joint_speed = o.limit_arm_joint_speed;
+  if (o.no_joint_speed_limit) params.limit_joint_speed = false;
+  return params;
 }
 
-std::string defaultConfigFor(const std::string& urdf) {
-  const std::filesystem::path path(urdf);
-  return (path.parent_path() / ".." / "config" / "robots" /
-          (path.stem().string() + "_imitation.yaml"))
-      .lexically_normal()
-      .string();
+void print(const ImitateOptions& o, const std::string& title,
+           const std::vector<im::FrameResult>& results, double rate, nlohmann::json extra) {
+  const im::ImitationSummary s = im::summarize(results, rate);
+  if (!o.report.empty()) im::writeImitationReport(o.report, title, results, s);
+  nlohmann::json out = im::toJson(s);
+  for (const auto& [key, value] : extra.items()) out[key] = value;
+  if (o.json) return printJson(out);
+  std::cout << title << ": " << s.frames << " frames at " << s.rate_hz << " Hz, mean " << s.mean_ms
+            << " ms (p99 " << s.p99_ms << ", max " << s.max_ms << "), hand error " << s.hand_err_cm
+            << " cm, foot error " << s.foot_err_cm << " cm, " << s.unstable_frames
+            << " unstable frames, " << s.single_support_frames << " single-support frames";
+  if (out.contains("replay"))
+    std::cout << "; replay: " << (out["replay"]["fell"].get<bool>() ? "falls" : "stays up")
+              << ", peak tilt " << out["replay"]["peak_tilt_deg"] << " deg";
+  std::cout << "\n";
 }
 
-std::unique_ptr<im::MocapReader> openRecording(const ImitateOptions& o) {
-  const std::string ext = std::filesystem::path(o.file).extension().string();
-  const bool bvh = ext == ".bvh" || ext == ".BVH";
-  if (bvh && (!o.mapping.empty() || o.unit > 0.0)) {
-    im::BvhOptions options;
-    if (!o.mapping.empty()) options.mapping = im::loadBvhMapping(o.mapping);
-    if (o.unit > 0.0) options.meters_per_unit = o.unit;
-    return std::make_unique<im::BvhReader>(o.file, options);
-  }
-  return im::openMocapFile(o.file);
-}
-
-struct Outputs {
+void run(const ImitateOptions& o, const core::Model& model,
+         const core::SemanticDescription& semantic, const im::RobotImitationConfig& config,
+         im::ImitationPipeline& pipeline) {
   std::unique_ptr<im::TrajectoryWriter> writer;
   std::unique_ptr<im::TrajectoryStreamer> streamer;
-  void emit(double time, int64_t frame, const Eigen::VectorXd& q) {
+  if (!o.out.empty()) writer = std::make_unique<im::TrajectoryWriter>(o.out, model);
+  if (!o.stream.empty()) streamer = std::make_unique<im::TrajectoryStreamer>(o.stream, model);
+  const auto emit = [&](double time, std::int64_t frame, const Eigen::VectorXd& q) {
     if (writer) writer->write(time, q);
     if (streamer) streamer->send(time, frame, q);
-  }
-};
-
-void finish(const ImitateOptions& o, const std::string& title,
-            const std::vector<im::FrameResult>& results, double rate, nlohmann::json extra,
-            Outputs& outputs) {
-  if (outputs.writer) outputs.writer->close();
-  const im::ImitationSummary summary = im::summarize(results, rate);
-  if (!o.report.empty()) im::writeImitationReport(o.report, title, results, summary);
-  nlohmann::json out = im::toJson(summary);
-  for (const auto& [key, value] : extra.items()) out[key] = value;
-  if (o.json) {
-    printJson(out);
-  } else {
-    std::cout << title << ": " << summary.frames << " frames at " << summary.rate_hz << " Hz, mean "
-              << summary.mean_ms << " ms (p99 " << summary.p99_ms << ", max " << summary.max_ms
-              << "), hand error " << summary.hand_err_cm << " cm, foot error "
-              << summary.foot_err_cm << " cm, " << summary.unstable_frames << " unstable frames, "
-              << summary.single_support_frames << " single-support frames\n";
-  }
-}
-
-void runFile(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& outputs) {
-  std::unique_ptr<im::MocapReader> reader = openRecording(o);
-  const im::MocapMetadata& metadata = reader->metadata();
-  im::MocapFrame frame;
-  std::optional<im::MocapFrame> first;
-  if (!metadata.reference()) {
-    // no T-pose: calibrate on the first frame
-    if (!reader->next(frame)) throw InputError(o.file + ": no frames");
-    first = frame;
-  }
-  pipeline.start(metadata, first ? &*first : nullptr);
-  std::vector<im::FrameResult> results;
-  if (metadata.frame_count) results.reserve(static_cast<size_t>(*metadata.frame_count));
-  const auto step = [&](const im::MocapFrame& f) {
-    results.push_back(pipeline.process(f));
-    outputs.emit(f.time, f.index, pipeline.configuration());
   };
-  if (first) step(*first);
-  while ((o.frames < 0 || static_cast<int64_t>(results.size()) < o.frames) && reader->next(frame))
-    step(frame);
-  if (results.empty()) throw InputError(o.file + ": no frames");
-  finish(o, o.file, results, metadata.frame_rate, nlohmann::json::object(), outputs);
-}
-
-// Live: frames from the MXTP receiver through the shared loop (imitation/live_imitation.hpp);
-// on a stall the last stable pose is held, after the blend time the robot blends to the stance.
-void runLive(const ImitateOptions& o, im::ImitationPipeline& pipeline, Outputs& outputs) {
-  namespace mx = im::mxtp;
-  mx::ReceiverOptions receiver_options;
-  const auto [host, port] = mx::parseEndpoint(o.listen);
-  receiver_options.host = host;
-  receiver_options.port = port;
-  mx::Receiver receiver(receiver_options);
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  im::LiveImitationOptions live;
-  live.max_frames = o.frames;
-  live.stall_ms = o.stall_ms;
-  live.blend_s = o.blend_s;
-  live.timeout_s = o.timeout_s;
-  live.calibrate_frames = o.calibrate_frames;
-  live.blend_on_resume = !o.no_resume_blend;
-  im::LiveImitationResult result;
-  try {
-    result = im::runLiveImitation(
-        receiver, pipeline, live,
-        [&](const im::LiveOutput& out) { outputs.emit(out.time, out.index, *out.q); },
-        [] { return g_stop != 0; });
-  } catch (const im::MocapError& e) {
-    throw InputError(o.listen + ": " + e.what());
+  if (o.file.empty()) {  // live: the shared loop of imitation/live_imitation.hpp
+    im::mxtp::ReceiverOptions endpoint;
+    std::tie(endpoint.host, endpoint.port) = im::mxtp::parseEndpoint(o.listen);
+    im::mxtp::Receiver receiver(endpoint);
+    for (const int signal : {SIGINT, SIGTERM}) std::signal(signal, [](int) { g_stop = 1; });
+    const im::LiveImitationOptions live{o.frames,    o.stall_ms,         o.blend_s,
+                                        o.timeout_s, o.calibrate_frames, !o.no_resume_blend};
+    im::LiveImitationResult result;
+    try {
+      result = im::runLiveImitation(
+          receiver, pipeline, live, [&](const im::LiveOutput& x) { emit(x.time, x.index, *x.q); },
+          [] { return g_stop != 0; });
+    } catch (const im::MocapError& e) {
+      throw InputError(o.listen + ": " + e.what());
+    }
+    for (const std::string& message : result.dropped_messages)
+      std::cerr << "mobimo imitate: dropped frame: " << message << "\n";
+    if (result.frames.empty()) throw InputError(o.listen + ": no frames imitated");
+    if (writer) writer->close();
+    return print(o, o.listen, result.frames, result.rate_hz, im::liveCountersJson(result));
   }
-  for (const std::string& message : result.dropped_messages)
-    std::cerr << "mobimo imitate: dropped frame: " << message << "\n";
-  if (result.frames.empty()) throw InputError(o.listen + ": no frames imitated");
-  const mx::MxtpStats& stats = result.stats;
-  nlohmann::json extra = {{"packets", stats.packets},
-                          {"lost", stats.lost},
-                          {"reordered", stats.reordered},
-                          {"duplicated", stats.duplicated},
-                          {"malformed", stats.malformed},
-                          {"stalls", result.stalls},
-                          {"held_outputs", result.held_outputs},
-                          {"blended_outputs", result.blended_outputs},
-                          {"dropped_frames", result.dropped_frames},
-                          {"calibration_frames", result.calibration_frames},
-                          {"resumes", result.resumes},
-                          {"resuming_outputs", result.resuming_outputs}};
-  finish(o, o.listen, result.frames, result.rate_hz, extra, outputs);
+  const std::unique_ptr<im::MocapReader> reader = im::openRecording(o.file, {o.mapping, o.unit});
+  const im::RecordingRun run = im::imitateRecording(pipeline, *reader, o.frames, emit);
+  if (writer) writer->close();
+  nlohmann::json extra = {{"joint_speed_limit", pipeline.params().limit_joint_speed}};
+  if (pipeline.params().limit_joint_speed) {  // the cost of the limit: the same run without it
+    const std::unique_ptr<im::MocapReader> again = im::openRecording(o.file, {o.mapping, o.unit});
+    extra["without_joint_speed_limit"] = im::speedLimitCostJson(im::imitateWithoutJointSpeedLimit(
+        model, semantic, config, pipeline.params(), *again, o.frames));
+  }
+  if (!o.naoqi.empty())
+    im::writeNaoqiTrajectory(o.naoqi, model, run.trajectory, im::lockedJoints(config));
+  if (o.replay) {
+    im::ReplayOptions replay;
+    replay.servo = im::ServoParams::named(o.servo);
+    extra["replay"] =
+        im::toJson(im::replayTrajectory(model, pipeline.soles(), run.trajectory, replay));
+  }
+  print(o, o.file, run.frames, run.rate_hz, extra);
 }
 
 }  // namespace
 
 void addImitateCommand(CLI::App& app, Context& context) {
-  CLI::App* imitate = app.add_subcommand(
+  CLI::App* c = app.add_subcommand(
       "imitate",
-      "Whole-body imitation of a motion-capture recording (MVNX, BVH) or a live MXTP stream:\n"
-      "posture mapping, DLS IK, CoM offset control, support-mode FSM and foot retargeting\n"
-      "(seed Chapter 2); by default the CoM moves as an inverted pendulum on planted feet and a\n"
-      "foot lifts only when the CoM and its capture point are over the other one (a walk stays\n"
-      "up in a physics replay). Every emitted frame is checked for static stability.\n"
-      "Example: mobimo imitate walk.bvh --out traj.csv --report report.html --json");
+      "Whole-body imitation of a motion-capture recording (MVNX, BVH of any common skeleton) or\n"
+      "a live MXTP stream: posture mapping, DLS IK, CoM offset control, support-mode FSM and\n"
+      "foot retargeting (seed Chapter 2); by default the CoM moves as an inverted pendulum on\n"
+      "planted feet, no joint moves faster than its URDF velocity limit, and every emitted frame\n"
+      "is checked for static stability. --naoqi writes the trajectory for ALMotion, --replay\n"
+      "checks it in a MuJoCo physics replay (docs/imitation.md).\n"
+      "Example: mobimo imitate walk.bvh --out traj.csv --naoqi traj_naoqi.json --replay --json");
   auto o = std::make_shared<ImitateOptions>();
-  imitate->add_option("FILE", o->file, "recording (.mvnx, .bvh)");
-  imitate->add_option("--robot", o->robot, "URDF of the robot (SRDF beside it)")
+  c->add_option("FILE", o->file, "recording (.mvnx, .bvh)");
+  c->add_option("--robot", o->robot, "URDF of the robot (SRDF beside it)")->capture_default_str();
+  c->add_option("--config", o->config,
+                "robot imitation config (default: config/robots/<robot>_imitation.yaml)");
+  c->add_option("--out", o->out, "joint trajectory (.csv or .json)");
+  c->add_option("--naoqi", o->naoqi,
+                "JSON {names, angleLists, timeLists, isAbsolute} for ALMotion.angleInterpolation");
+  c->add_option("--report", o->report, "HTML report with plots");
+  c->add_option("--stream", o->stream, "send joint commands as JSON to udp://HOST:PORT");
+  c->add_option("--mapping", o->mapping, "BVH mapping file (default: detected, see mocap info)");
+  c->add_option("--unit", o->unit, "BVH metres per file unit (default: detected)");
+  c->add_flag("--replay", o->replay, "replay the output in MuJoCo (adds \"replay\" to the JSON)");
+  c->add_option("--servo", o->servo, "--replay servo model: stiff or soft")->capture_default_str();
+  c->add_option("--listen", o->listen, "receive MXTP on HOST:PORT (e.g. 127.0.0.1:9763)");
+  c->add_option("--frames", o->frames, "stop after N frames");
+  c->add_option("--stall-ms", o->stall_ms, "live: a stall starts after this gap [ms]")
       ->capture_default_str();
-  imitate->add_option("--config", o->config,
-                      "robot imitation config (default: config/robots/<robot>_imitation.yaml)");
-  imitate->add_option("--out", o->out, "joint trajectory (.csv or .json)");
-  imitate->add_option("--report", o->report, "HTML report with plots");
-  imitate->add_option("--stream", o->stream, "send joint commands as JSON to udp://HOST:PORT");
-  imitate->add_option("--mapping", o->mapping, "BVH mapping file (joint names to body parts)");
-  imitate->add_option("--unit", o->unit, "BVH metres per file unit (default: detected)");
-  imitate->add_option("--listen", o->listen, "receive MXTP on HOST:PORT (e.g. 127.0.0.1:9763)");
-  imitate->add_option("--frames", o->frames, "stop after N frames");
-  imitate->add_option("--stall-ms", o->stall_ms, "live: a stall starts after this gap [ms]")
+  c->add_option("--blend", o->blend_s,
+                "live: hold the last stable pose this long, then blend to the stance [s]")
       ->capture_default_str();
-  imitate
-      ->add_option("--blend", o->blend_s,
-                   "live: hold the last stable pose this long, then blend to the stance over "
-                   "the same time [s]")
+  c->add_option("--timeout", o->timeout_s, "live: give up after this long without data [s]")
       ->capture_default_str();
-  imitate->add_option("--timeout", o->timeout_s, "live: give up after this long without data [s]")
+  c->add_option("--calibrate-frames", o->calibrate_frames,
+                "live, no T-pose in the stream: the mean of the first N frames is the reference")
       ->capture_default_str();
-  imitate
-      ->add_option("--calibrate-frames", o->calibrate_frames,
-                   "live, stream without a T-pose: stand in the T-pose while the first N frames "
-                   "arrive; the mean of them is the reference (0: the first frame)")
-      ->capture_default_str();
-  imitate->add_flag("--no-resume-blend", o->no_resume_blend,
-                    "live: after a stall jump to the live pose instead of approaching it from "
-                    "the held/blended pose at the end-effector speed limits");
-  imitate->add_flag("--no-postprocess", o->no_postprocess,
-                    "skip the post-processing of section 2.5 (for comparison)");
-  imitate->add_flag("--faithful", o->faithful,
-                    "the seed's variant: DLS (lambda 0.3) for the 5-D foot IK of the "
-                    "stabilization and 30 DLS iterations only for the arms (no "
-                    "Levenberg-Marquardt finish), mapped targets not clamped into the "
-                    "reachable shells, no leg levelling, no retry of failing frames, no gentle "
-                    "touch-down, single support only at offset 0/1, hand speed limit also while "
-                    "the CoM shifts in double support, foot targets pushed apart along their "
-                    "difference (see docs/imitation.md, Improvements)");
-  imitate->add_flag("--frame-by-frame", o->frame_by_frame,
-                    "improved variant with the seed's frame-by-frame offset control (Fig. 2.4 "
-                    "velocity limit, Eq. 2.12 lean) instead of the default capture-point stepping: "
-                    "smaller end-effector errors, but the feet slide against each other in double "
-                    "support and a walk falls in the physics replay (see docs/imitation.md)");
-  imitate
-      ->add_option("--capture-point-rate", o->capture_point_rate,
-                   "default stepping: the capture point converges at this multiple of the "
-                   "pendulum's rate; <= 0.35 keeps a walking NAO's feet planted (it steps when "
-                   "the human stands on one leg long enough), >= 0.5 steps with a walk and "
-                   "falls in the replay")
+  c->add_flag("--no-resume-blend", o->no_resume_blend,
+              "live: after a stall jump to the live pose instead of approaching it");
+  c->add_flag("--no-postprocess", o->no_postprocess, "skip the post-processing of section 2.5");
+  c->add_flag("--faithful", o->faithful,
+              "the seed's variant: every improvement off (docs/imitation.md, Improvements)");
+  c->add_flag("--frame-by-frame", o->frame_by_frame,
+              "the seed's frame-by-frame offset control (Fig. 2.4, Eq. 2.12 lean) with the other "
+              "improvements: smaller errors, but feet that slide; a walk falls in the replay");
+  c->add_option("--capture-point-rate", o->capture_point_rate,
+                "default stepping: the capture point converges at this multiple of the "
+                "pendulum's rate (<= 0.35 keeps a walking NAO's feet planted)")
       ->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& value) {
-            try {
-              if (std::stod(value) > 0.0) return std::string();
-            } catch (const std::exception&) {
-            }
-            return "must be a number > 0, got '" + value + "'";
-          },
-          "> 0"));
-  imitate->add_flag("--no-keep-leg-height", o->no_keep_leg_height,
-                    "improved variant without the leg levelling (double-support feet height "
-                    "follows the human's support foot at <= 5 cm/s; see docs/imitation.md)");
-  imitate->add_flag("--no-retry", o->no_retry,
-                    "improved variant without the retry of a failing frame from the last "
-                    "stable legs (such frames are held)");
-  imitate->add_flag("--arm-branch-seeds", o->arm_branch_seeds,
-                    "when an arm's IK stops more than 5 mm from its target, also start it from "
-                    "the 3 grid configurations whose hands lie nearest to the target and take "
-                    "a better branch (CMU walk: hands 1.51 -> 1.48 cm, certified floor 1.44; the "
-                    "switch is a jump in joint space unless --limit-arm-joint-speed is given)");
-  imitate->add_flag("--limit-arm-joint-speed", o->limit_arm_joint_speed,
-                    "arm joints move at most at their URDF velocity limits (a trajectory a servo "
-                    "can follow; the hands then lag fast targets)");
-  imitate->add_flag("--json", o->json, "print one JSON object");
-  imitate->callback([o, &context] {
+      ->check(CLI::PositiveNumber);
+  c->add_flag("--no-keep-leg-height", o->no_keep_leg_height, "without the leg levelling");
+  c->add_flag("--no-retry", o->no_retry, "hold failing frames instead of retrying them");
+  c->add_flag("--arm-branch-seeds", o->arm_branch_seeds,
+              "arms whose IK stops > 5 mm short also try the 3 nearest grid seeds (a branch "
+              "switch; with the joint speed limit it takes several frames)");
+  c->add_flag("--limit-arm-joint-speed", o->limit_arm_joint_speed,
+              "with --no-joint-speed-limit: limit the arms' joint speeds only");
+  c->add_flag("--no-joint-speed-limit", o->no_joint_speed_limit,
+              "let joints exceed their URDF velocity limits (the output before issue 18)");
+  c->add_flag("--json", o->json, "print one JSON object");
+  c->callback([o, &context] {
     if (o->file.empty() == o->listen.empty())
       throw InputError("imitate: give either a FILE or --listen HOST:PORT");
     const core::Model model = core::buildModelFromUrdfFile(o->robot);
     const core::SemanticDescription semantic = core::loadSemanticDescriptionFor(o->robot);
-    const std::string config_path = o->config.empty() ? defaultConfigFor(o->robot) : o->config;
-    const im::RobotImitationConfig config = im::loadRobotImitationConfig(config_path);
-    im::ImitationParams params;
-    if (o->faithful && o->frame_by_frame)
-      throw InputError("imitate: --faithful and --frame-by-frame exclude each other");
-    if (o->faithful) params = im::ImitationParams::faithful();
-    if (o->frame_by_frame) params = im::ImitationParams::frameByFrame();
-    params.capture_point_rate = o->capture_point_rate;
-    params.postprocess = !o->no_postprocess;
-    if (o->no_keep_leg_height) params.keep_leg_height = false;
-    if (o->no_retry) params.retry_unstable = false;
-    params.arm_branch_seeds = o->arm_branch_seeds;
-    params.limit_arm_joint_speed = o->limit_arm_joint_speed;
-    im::ImitationPipeline pipeline(model, semantic, config, params);
-    Outputs outputs;
-    if (!o->out.empty()) outputs.writer = std::make_unique<im::TrajectoryWriter>(o->out, model);
-    if (!o->stream.empty())
-      outputs.streamer = std::make_unique<im::TrajectoryStreamer>(o->stream, model);
-    if (!o->file.empty())
-      runFile(*o, pipeline, outputs);
-    else
-      runLive(*o, pipeline, outputs);
+    const im::RobotImitationConfig config = im::loadRobotImitationConfig(
+        o->config.empty() ? im::defaultImitationConfigFor(o->robot) : o->config);
+    im::ImitationPipeline pipeline(model, semantic, config, paramsOf(*o));
+    run(*o, model, semantic, config, pipeline);
     context.exit_code = 0;
   });
 }

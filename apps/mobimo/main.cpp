@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
 #endif
 #ifdef MOBIMO_HAS_IMITATION
   mobimo::cli::addMocapCommand(app, context);
+  mobimo::cli::addMxtpCommand(app, context);
+  mobimo::cli::addReplayCommand(app, context);
 #endif
 #if defined(MOBIMO_HAS_IMITATION) && defined(MOBIMO_HAS_IMITATE_COMMAND)
   mobimo::cli::addImitateCommand(app, context);

@@ -1,12 +1,11 @@
-// mobimo mocap info / mxtp send / mxtp listen: motion-capture files and the MXTP live stream.
+// mobimo mxtp send / mxtp listen: the Xsens MXTP live stream (mocap info: mocap_command.cpp).
 #include "cli.hpp"
 
 #ifdef MOBIMO_HAS_IMITATION
 
-#include <mobimo/imitation/bvh_reader.hpp>
 #include <mobimo/imitation/mocap_frame.hpp>
-#include <mobimo/imitation/mvnx_reader.hpp>
 #include <mobimo/imitation/mxtp_udp.hpp>
+#include <mobimo/imitation/recording_info.hpp>
 
 #include <chrono>
 #include <memory>
@@ -16,67 +15,6 @@ namespace {
 
 namespace im = mobimo::imitation;
 
-std::unique_ptr<im::MocapReader> openRecording(const std::string& path, const std::string& mapping,
-                                               double unit) {
-  try {
-    if (!mapping.empty() || unit > 0.0) {
-      im::BvhOptions options;
-      if (!mapping.empty()) options.mapping = im::loadBvhMapping(mapping);
-      if (unit > 0.0) options.meters_per_unit = unit;
-      return std::make_unique<im::BvhReader>(path, options);
-    }
-    return im::openMocapFile(path);
-  } catch (const im::MocapError& e) {
-    throw InputError(e.what());
-  }
-}
-
-nlohmann::json mocapInfo(const std::string& path, const std::string& mapping, double unit) {
-  const std::unique_ptr<im::MocapReader> reader = openRecording(path, mapping, unit);
-  im::MocapFrame frame;
-  std::int64_t frames = 0;
-  double first_time = 0.0;
-  double last_time = 0.0;
-  try {
-    while (reader->next(frame)) {
-      if (frames == 0) first_time = frame.time;
-      last_time = frame.time;
-      ++frames;
-    }
-  } catch (const im::MocapError& e) {
-    throw InputError(e.what());
-  }
-  const im::MocapMetadata& meta = reader->metadata();
-  const double rate = meta.frame_rate;
-  const double duration =
-      frames == 0 ? 0.0
-                  : (rate > 0.0 ? static_cast<double>(frames) / rate : last_time - first_time);
-  nlohmann::json info = {
-      {"format", std::string(im::formatName(meta.format))},
-      {"frames", frames},
-      {"rate_hz", rate},
-      {"segments", meta.segment_names.size()},
-      {"configuration",
-       meta.configuration.empty() ? nlohmann::json(nullptr) : nlohmann::json(meta.configuration)},
-      {"has_tpose", meta.reference() != nullptr},
-      {"duration_s", duration}};
-  if (meta.format == im::MocapFormat::Mvnx) info["version"] = meta.version;
-  nlohmann::json parts = nlohmann::json::object();
-  for (std::size_t p = 0; p < im::kBodyPartCount; ++p) {
-    const int s = meta.body_parts[p];
-    parts[std::string(im::bodyPartName(static_cast<im::BodyPart>(p)))] =
-        s < 0 ? nlohmann::json(nullptr)
-              : nlohmann::json(meta.segment_names[static_cast<std::size_t>(s)]);
-  }
-  info["body_parts"] = parts;
-  if (const auto* bvh = dynamic_cast<const im::BvhReader*>(reader.get())) {
-    info["mapping"] = bvh->mapping() ? nlohmann::json(bvh->mapping()->name) : nullptr;
-    info["meters_per_unit"] = bvh->metersPerUnit();
-    info["rest_height_m"] = bvh->restHeight();
-  }
-  return info;
-}
-
 nlohmann::json statsJson(const im::mxtp::MxtpStats& s) {
   return {{"packets", s.packets},     {"frames", s.frames},         {"lost", s.lost},
           {"reordered", s.reordered}, {"duplicated", s.duplicated}, {"malformed", s.malformed},
@@ -85,36 +23,7 @@ nlohmann::json statsJson(const im::mxtp::MxtpStats& s) {
 
 }  // namespace
 
-void addMocapCommand(CLI::App& app, Context& context) {
-  // mocap info
-  CLI::App* mocap = app.add_subcommand("mocap", "Motion-capture recordings (MVNX, BVH)");
-  mocap->require_subcommand(1);
-  CLI::App* info = mocap->add_subcommand(
-      "info",
-      "Format, frame count, rate, segments, configuration and T-pose of a recording.\n"
-      "MVNX (v3/v4) is streamed; BVH units and joint mapping are detected unless given.\n"
-      "Example: mobimo mocap info walk.bvh --json");
-  auto file = std::make_shared<std::string>();
-  auto mapping = std::make_shared<std::string>();
-  auto unit = std::make_shared<double>(0.0);
-  auto json = std::make_shared<bool>(false);
-  info->add_option("FILE", *file, "recording (.mvnx or .bvh)")->required();
-  info->add_option("--mapping", *mapping, "BVH joint mapping file (config/mocap/*.yaml format)");
-  info->add_option("--unit", *unit, "BVH length unit in metres (e.g. 0.01 for cm)");
-  info->add_flag("--json", *json, "print one JSON object");
-  info->callback([file, mapping, unit, json, &context] {
-    const nlohmann::json result = mocapInfo(*file, *mapping, *unit);
-    if (*json) {
-      printJson(result);
-    } else {
-      std::cout << *file << ": " << result["format"].get<std::string>() << ", " << result["frames"]
-                << " frames at " << result["rate_hz"] << " Hz (" << result["duration_s"] << " s), "
-                << result["segments"] << " segments"
-                << (result["has_tpose"].get<bool>() ? ", reference pose" : "") << "\n";
-    }
-    context.exit_code = 0;
-  });
-
+void addMxtpCommand(CLI::App& app, Context& context) {
   // mxtp send / listen
   CLI::App* mxtp = app.add_subcommand("mxtp", "Xsens MXTP network stream over UDP");
   mxtp->require_subcommand(1);
@@ -148,7 +57,7 @@ void addMocapCommand(CLI::App& app, Context& context) {
   send->callback([send_file, to, rate, faults, max_frames, send_json, &context] {
     try {
       const auto [host, port] = im::mxtp::parseEndpoint(*to);
-      const std::unique_ptr<im::MocapReader> reader = openRecording(*send_file, "", 0.0);
+      const std::unique_ptr<im::MocapReader> reader = im::openRecording(*send_file);
       im::mxtp::SenderOptions options;
       options.host = host;
       options.port = port;

@@ -4,6 +4,8 @@
 # no installed data files.
 file(GLOB MOBIMO_MOCAP_MAPPINGS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/config/mocap/*.yaml)
 list(SORT MOBIMO_MOCAP_MAPPINGS)
+# their text is embedded at configure time: an edited mapping reconfigures
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MOBIMO_MOCAP_MAPPINGS})
 set(MOBIMO_MOCAP_MAPPING_ENTRIES "")
 foreach(mapping_file IN LISTS MOBIMO_MOCAP_MAPPINGS)
   file(READ ${mapping_file} mapping_text)
@@ -34,3 +36,13 @@ mobimo_add_module(imitation EXTRA_SOURCES ${MOBIMO_MOCAP_MAPPINGS_CPP})
 find_package(yaml-cpp REQUIRED)
 target_link_libraries(mobimo_imitation PUBLIC mobimo::core nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE yaml-cpp)
+# The physics replay (physics_replay.hpp) uses MuJoCo when it is installed (libmujoco-dev).
+find_library(MUJOCO_LIBRARY mujoco)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+if(MUJOCO_LIBRARY AND MUJOCO_INCLUDE_DIR)
+  target_include_directories(mobimo_imitation SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(mobimo_imitation PRIVATE ${MUJOCO_LIBRARY})
+  target_compile_definitions(mobimo_imitation PRIVATE MOBIMO_HAS_MUJOCO=1)
+else()
+  message(STATUS "MuJoCo not found: mobimo replay reports that it is unavailable")
+endif()

@@ -86,4 +86,19 @@ RobotImitationConfig loadRobotImitationConfig(const std::string& path) {
   return parseRobotImitationConfig(buffer.str(), path);
 }
 
+std::string defaultImitationConfigFor(const std::string& urdf_path) {
+  const std::filesystem::path path(urdf_path);
+  return (path.parent_path() / ".." / "config" / "robots" /
+          (path.stem().string() + "_imitation.yaml"))
+      .lexically_normal()
+      .string();
+}
+
+std::vector<std::string> lockedJoints(const RobotImitationConfig& config) {
+  std::vector<std::string> locked;
+  for (const LimbConfig& limb : config.limbs)
+    locked.insert(locked.end(), limb.locked.begin(), limb.locked.end());
+  return locked;
+}
+
 }  // namespace mobimo::imitation

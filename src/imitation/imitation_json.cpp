@@ -113,7 +113,8 @@ nlohmann::json toJson(const ImitationBenchmark& benchmark) {
       "improved: ImitationParams{} (capture-point stepping with planted feet, LM finish for "
       "arms, LM foot IK, workspace clamp, leg levelling, the foot that missed sets the support "
       "plane, retry from the last stable legs, gentle touch-down, hand speed limit in single "
-      "support only); frame_by_frame: ImitationParams::frameByFrame() (the same with the seed's "
+      "support only, every joint within its URDF velocity limit); frame_by_frame: "
+      "ImitationParams::frameByFrame() (the same with the seed's "
       "frame-by-frame offset control and Eq. 2.12 lean, early single-support entry); seed: "
       "ImitationParams::faithful()";
   out["error_definitions"]["hand_floor_cm"] =

@@ -54,6 +54,7 @@ ImitationPipeline::ImitationPipeline(const core::Model& model,
   limbs_.q() = q_reference_;
   last_stable_.q = limbs_.q();
   q_previous_ = limbs_.q();
+  leg_step_ = limbs_.q();
 }
 
 void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* fallback_reference) {
@@ -156,6 +157,8 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
   const StabilizationState before = state_;
   iterations += stabilize(input, result);
   iterations += verifyAndHold(input, before, result);
+  // 7. joint speed limit of the legs (the arms' is part of stage 4)
+  if (params_.limit_joint_speed && continues_output) limitLegJointSpeed(dt, before, result);
 
   recordOutput(continues_output, dt, result);
   result.ik_iterations = iterations;
@@ -229,6 +232,52 @@ int ImitationPipeline::retryFromStableLegs(const StabilizerInput& input,
     }
   }
   return iterations;
+}
+
+// The legs' step from the last output scaled by one factor so that no leg joint exceeds its URDF
+// velocity limit (one factor for both legs keeps the feet's relation), then the independent
+// check; halved while it fails; the legs of the last output as the last resort (that pose passed
+// with its arms, these arms moved at most at their limits). Frames whose step is within the
+// limits are untouched.
+void ImitationPipeline::limitLegJointSpeed(double dt, const StabilizationState& before,
+                                           FrameResult& result) {
+  if (!(dt > 0.0)) return;
+  const Eigen::VectorXd& limits = limbs_.model().velocity_limits;
+  Eigen::VectorXd& q = limbs_.q();
+  double scale = 1.0;
+  for (const Limb leg : {Limb::LeftLeg, Limb::RightLeg})
+    scale =
+        std::min(scale, jointSpeedScale(q_previous_, q, limits,
+                                        limbs_.chain(static_cast<size_t>(leg)).variables(), dt));
+  if (scale >= 1.0) return;
+  leg_step_ = q;  // the verified legs of this frame
+  result.speed_limited = true;
+  for (int attempt = 0; attempt < 4; ++attempt, scale *= 0.5) {
+    const double s = attempt == 3 ? 0.0 : scale;
+    for (const Limb leg : {Limb::LeftLeg, Limb::RightLeg})
+      for (const int v : limbs_.chain(static_cast<size_t>(leg)).variables())
+        q[v] = q_previous_[v] + s * (leg_step_[v] - q_previous_[v]);
+    limbs_.forward();
+    result.stability = checkSupportStability(limbs_.model(), limbs_.data(), limbs_.soles(),
+                                             state_.robot_support, params_.verification());
+    if (result.stability.stable) {
+      last_stable_.set(q, state_.robot_support, state_.robot_offset);
+      return;
+    }
+  }
+  // the arms too: the last output exactly, which passed its check in its support mode
+  q = q_previous_;
+  state_.robot_support = before.robot_support;
+  state_.robot_offset = before.robot_offset;
+  result.robot_support = state_.robot_support;
+  result.robot_offset = state_.robot_offset;
+  stabilizer_->onHold(state_);
+  state_.swing_down = state_.robot_support == SupportMode::Double;
+  last_stable_.set(q, state_.robot_support, state_.robot_offset);
+  limbs_.forward();
+  result.held = true;
+  result.stability = checkSupportStability(limbs_.model(), limbs_.data(), limbs_.soles(),
+                                           state_.robot_support, params_.verification());
 }
 
 void ImitationPipeline::recordOutput(bool continues_output, double dt, FrameResult& result) {

@@ -25,7 +25,7 @@ int LimbIk::solve(RobotLimbs& limbs, const std::array<Eigen::Vector3d, kLimbCoun
     const bool arm = !isLeg(static_cast<Limb>(l));
     iterations += solveLimb(limbs, l, targets[l], arm ? params_.arm_ik : params_.leg_ik);
     if (arm && params_.arm_branch_seeds) iterations += trySeededBranches(limbs, l, targets[l]);
-    if (arm && params_.limit_arm_joint_speed && !first_frame)
+    if (arm && (params_.limit_arm_joint_speed || params_.limit_joint_speed) && !first_frame)
       limitArmJointSpeed(limbs, l, q_previous, dt);
   }
   return iterations;
@@ -78,6 +78,18 @@ int LimbIk::trySeededBranches(RobotLimbs& limbs, std::size_t limb, const Eigen::
   }
   if (found) limbs.scatterLimb(limb, best_seed_q_);
   return iterations;
+}
+
+double jointSpeedScale(const Eigen::VectorXd& q_previous, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& velocity_limits, std::span<const int> variables,
+                       double dt, double scale) {
+  double s = 1.0;
+  for (const int v : variables) {
+    const double limit = velocity_limits[v] * scale * dt;
+    const double step = std::abs(q[v] - q_previous[v]);
+    if (limit > 0.0 && step > limit) s = std::min(s, limit / step);
+  }
+  return s;
 }
 
 void LimbIk::limitArmJointSpeed(RobotLimbs& limbs, std::size_t limb,

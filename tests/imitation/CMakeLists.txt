@@ -13,3 +13,9 @@ if(TARGET imitation_test_physics_replay)
   target_include_directories(imitation_test_physics_replay SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
   target_link_libraries(imitation_test_physics_replay PRIVATE ${MUJOCO_LIBRARY})
 endif()
+
+# The CLI of the imitation commands (mocap info, imitate --naoqi/--replay, replay).
+add_test(NAME imitation_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_imitation_cli.sh $<TARGET_FILE:mobimo> ${CMAKE_SOURCE_DIR})
+set_tests_properties(imitation_cli PROPERTIES LABELS imitation
+  ENVIRONMENT "MOBIMO_SHARED_DIR=${MOBIMO_SHARED_DIR}")

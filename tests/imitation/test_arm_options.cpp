@@ -75,15 +75,16 @@ void print(const std::string& name, const ArmRun& r) {
 
 }  // namespace
 
-// Default: the right arm's joints step up to several times their URDF limits per frame near
-// the workspace boundary; with the limit every step is within it (1e-9: rounding).
+// Without the joint speed limit (`--no-joint-speed-limit`, the default before issue 18) the
+// right arm's joints step up to several times their URDF limits per frame near the workspace
+// boundary; with the arms' limit alone every arm step is within it (1e-9: rounding).
 TEST(ArmOptions, JointSpeedLimitHoldsOnTheCmuWalk) {
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
   if (!walk) GTEST_SKIP() << "shared recording not available";
   const Robot& robot = im::test::naoTestRobot();
-  im::ImitationParams limited;
+  im::ImitationParams limited = im::ImitationParams::withoutJointSpeedLimit();
   limited.limit_arm_joint_speed = true;
-  const ArmRun free_run = run(robot, *walk, im::ImitationParams{});
+  const ArmRun free_run = run(robot, *walk, im::ImitationParams::withoutJointSpeedLimit());
   const ArmRun limited_run = run(robot, *walk, limited);
   print("default", free_run);
   print("limit_arm_joint_speed", limited_run);
@@ -100,13 +101,14 @@ TEST(ArmOptions, JointSpeedLimitHoldsOnTheCmuWalk) {
 
 // The seeds find the better branch: the hands' mean error falls by more than 0.02 cm (the
 // certified floor is 1.44 cm, tests/imitation/test_hand_floor.cpp), still 0 unstable frames.
+// Without the joint speed limit: with it a branch switch takes many frames and the hands lag.
 TEST(ArmOptions, BranchSeedsBringTheHandsCloserOnTheCmuWalk) {
   const std::optional<im::MocapRecording> walk = shared("cmu_131_01_walk.bvh");
   if (!walk) GTEST_SKIP() << "shared recording not available";
   const Robot& robot = im::test::naoTestRobot();
-  im::ImitationParams seeded;
+  im::ImitationParams seeded = im::ImitationParams::withoutJointSpeedLimit();
   seeded.arm_branch_seeds = true;
-  const ArmRun local = run(robot, *walk, im::ImitationParams{});
+  const ArmRun local = run(robot, *walk, im::ImitationParams::withoutJointSpeedLimit());
   const ArmRun seeded_run = run(robot, *walk, seeded);
   print("default", local);
   print("arm_branch_seeds", seeded_run);

@@ -73,14 +73,19 @@ std::string reportLine(const im::FrameResult& f) {
 /// parameters).
 std::vector<std::pair<std::string, im::ImitationParams>> variants() {
   std::vector<std::pair<std::string, im::ImitationParams>> out;
-  out.emplace_back("default", im::ImitationParams{});
-  out.emplace_back("frame-by-frame", im::ImitationParams::frameByFrame());
+  // the output before the joint speed limit became the default (issue 18): every variant
+  // "+no-joint-speed-limit" is today's `--no-joint-speed-limit`, and its line is the one written
+  // before that change, unchanged (only renamed)
+  const std::string off = "+no-joint-speed-limit";
+  out.emplace_back("default" + off, im::ImitationParams::withoutJointSpeedLimit());
+  out.emplace_back("frame-by-frame" + off, im::ImitationParams::withoutJointSpeedLimit(
+                                               im::ImitationParams::frameByFrame()));
   out.emplace_back("faithful", im::ImitationParams::faithful());
   const auto with = [&](const std::string& name,
                         const std::function<void(im::ImitationParams&)>& f) {
-    im::ImitationParams p;
+    im::ImitationParams p = im::ImitationParams::withoutJointSpeedLimit();
     f(p);
-    out.emplace_back(name, p);
+    out.emplace_back(name + off, p);
   };
   with("arm-branch-seeds", [](im::ImitationParams& p) { p.arm_branch_seeds = true; });
   with("limit-arm-joint-speed", [](im::ImitationParams& p) { p.limit_arm_joint_speed = true; });
@@ -101,6 +106,12 @@ std::vector<std::pair<std::string, im::ImitationParams>> variants() {
     p.dynamic_stepping = false;
     p.limit_offset_acceleration = true;
   });
+  // the defaults with the joint speed limit (written when it became the default)
+  out.emplace_back("default", im::ImitationParams{});
+  out.emplace_back("frame-by-frame", im::ImitationParams::frameByFrame());
+  im::ImitationParams seeds;
+  seeds.arm_branch_seeds = true;
+  out.emplace_back("arm-branch-seeds", seeds);
   return out;
 }
 

@@ -84,7 +84,9 @@ void print(const std::string& name, const HandFloor& improved, const HandFloor& 
 
 // test_mocap (arms only; the legs keep the stance): the certified floor is below every frame's
 // error in both variants, and the improved variant's arm IK ends within 0.03 cm (mean) of the
-// nearest reachable points (the seed variant's DLS stops 0.14-0.31 cm short).
+// nearest reachable points (the seed variant's DLS stops 0.14-0.31 cm short). The IK's accuracy
+// is measured without the joint speed limit (with it the hands lag fast targets by design:
+// docs/imitation.md, "Executable output").
 TEST(HandFloor, TestMocapHandsEndAtTheJointLimitFloor) {
   const Robot& robot = im::test::naoTestRobot();
   int recordings = 0;
@@ -92,7 +94,8 @@ TEST(HandFloor, TestMocapHandsEndAtTheJointLimitFloor) {
     const std::optional<im::MocapRecording> recording = shared(name);
     if (!recording) continue;
     ++recordings;
-    const HandFloor improved = handFloor(robot, *recording, im::ImitationParams{});
+    const HandFloor improved =
+        handFloor(robot, *recording, im::ImitationParams::withoutJointSpeedLimit());
     const HandFloor seed = handFloor(robot, *recording, im::ImitationParams::faithful());
     print(name, improved, seed);
     EXPECT_LT(improved.gap_cm, 0.03) << name;
@@ -106,7 +109,8 @@ TEST(HandFloor, CmuWalkHandsStayAboveTheJointLimitFloor) {
   const Robot& robot = im::test::naoTestRobot();
   const std::optional<im::MocapRecording> recording = shared("cmu_131_01_walk.bvh");
   if (!recording) GTEST_SKIP() << "shared recording not available";
-  const HandFloor improved = handFloor(robot, *recording, im::ImitationParams{}, 3);
+  const HandFloor improved =
+      handFloor(robot, *recording, im::ImitationParams::withoutJointSpeedLimit(), 3);
   const HandFloor seed = handFloor(robot, *recording, im::ImitationParams::faithful(), 3);
   print("cmu_131_01_walk.bvh", improved, seed);
   EXPECT_LT(improved.gap_cm, 0.1);

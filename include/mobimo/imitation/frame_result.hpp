@@ -39,6 +39,7 @@ struct FrameResult {
   bool held = false;           ///< the frame failed the check; the last stable pose was emitted
   int retries = 0;             ///< stabilizations repeated from the last stable legs
   bool legs_held = false;      ///< passed only with the last stable feet (arms of this frame)
+  bool speed_limited = false;  ///< limit_joint_speed slowed the legs' step of this frame
   /// max over joints of |q - previous output| / (URDF velocity limit * dt): above 1 a servo
   /// cannot follow the step within the frame; 0 on the first frame after start()
   double joint_speed_ratio = 0.0;

@@ -62,5 +62,9 @@ struct RobotImitationConfig {
 RobotImitationConfig loadRobotImitationConfig(const std::string& path);
 /// Parses config text; `source` names it in errors.
 RobotImitationConfig parseRobotImitationConfig(const std::string& text, const std::string& source);
+/// The config beside a robot's URDF: <urdf dir>/../config/robots/<urdf stem>_imitation.yaml.
+std::string defaultImitationConfigFor(const std::string& urdf_path);
+/// Every joint the config's chains lock (grippers, shared mimic joints).
+std::vector<std::string> lockedJoints(const RobotImitationConfig& config);
 
 }  // namespace mobimo::imitation

@@ -13,6 +13,9 @@
 //   6. verification and hold verification.hpp          independent static-stability check; a
 //                                                       failing frame is stabilized again from
 //                                                       the last stable legs, else held
+//   7. joint speed limit     limb_ik.hpp                the legs' step scaled to the URDF
+//                            (limit_joint_speed)        velocity limits, re-checked (the arms'
+//                                                       limit is part of stage 4)
 //
 // Robot frames: all four chains start at the same trunk frame; the ground is the plane of the
 // support sole(s), so the trunk's tilt in the world follows from the feet (robot_limbs.hpp).
@@ -77,6 +80,12 @@ struct ImitationParams : PostureParams,
     p.upright_trunk = false;
     p.limit_offset_acceleration = false;
     p.dynamic_stepping = false;
+    p.limit_joint_speed = false;
+    return p;
+  }
+  /// Today's output before the joint speed limit (issue 18): the default without it.
+  static ImitationParams withoutJointSpeedLimit(ImitationParams p = {}) {
+    p.limit_joint_speed = false;
     return p;
   }
 };
@@ -143,6 +152,8 @@ class ImitationPipeline {
                     FrameResult& result);
   int retryFromStableLegs(const StabilizerInput& input, const StabilizationState& before,
                           FrameResult& result);
+  /// Stage 7 (limit_joint_speed): the legs' step scaled to the URDF velocity limits, re-checked.
+  void limitLegJointSpeed(double dt, const StabilizationState& before, FrameResult& result);
   /// The emitted frame's tips, errors and joint speed; the planted feet of the next frame.
   void recordOutput(bool continues_output, double dt, FrameResult& result);
   /// start() / resumeFrom(): the stabilization restarts in double support at the pose in q.
@@ -158,6 +169,7 @@ class ImitationPipeline {
 
   Eigen::VectorXd q_reference_;  ///< robot reference (T-pose) after calibration
   Eigen::VectorXd q_previous_;   ///< the previous output (joint speed limit and ratio)
+  Eigen::VectorXd leg_step_;     ///< limitLegJointSpeed: the verified configuration
   StablePose last_stable_;
   HumanPosture posture_;
   MappedTargets mapped_;

@@ -9,6 +9,7 @@
 #include <mobimo/imitation/robot_limbs.hpp>
 
 #include <array>
+#include <span>
 #include <vector>
 
 namespace mobimo::imitation {
@@ -52,7 +53,21 @@ struct LimbIkParams {
   /// stabilization, which balances the arms as they are.
   bool limit_arm_joint_speed = false;
   double arm_joint_speed_scale = 1.0;
+  /// Improvement (default on since issue 18; `--no-joint-speed-limit` and faithful() turn it
+  /// off): an output a NAO can execute. The arms as with `limit_arm_joint_speed`; the legs after
+  /// the verification: when a leg joint would move faster than its URDF velocity limit, both
+  /// legs' step from the last output is scaled by one factor (so the feet keep their relation)
+  /// to the limit, re-checked, halved until the check passes, else the legs keep the last
+  /// output (ImitationPipeline::limitLegJointSpeed). No joint of an emitted frame then exceeds
+  /// its limit.
+  bool limit_joint_speed = true;
 };
+
+/// The largest s in [0, 1] such that q_previous + s (q - q_previous) moves none of `variables`
+/// faster than its velocity limit (times `scale`) over dt; joints without a limit are ignored.
+double jointSpeedScale(const Eigen::VectorXd& q_previous, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& velocity_limits, std::span<const int> variables,
+                       double dt, double scale = 1.0);
 
 class LimbIk {
  public:

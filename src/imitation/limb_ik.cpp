@@ -25,8 +25,10 @@ int LimbIk::solve(RobotLimbs& limbs, const std::array<Eigen::Vector3d, kLimbCoun
     const bool arm = !isLeg(static_cast<Limb>(l));
     iterations += solveLimb(limbs, l, targets[l], arm ? params_.arm_ik : params_.leg_ik);
     if (arm && params_.arm_branch_seeds) iterations += trySeededBranches(limbs, l, targets[l]);
-    if (arm && (params_.limit_arm_joint_speed || params_.limit_joint_speed) && !first_frame)
+    if (arm && params_.limit_arm_joint_speed && !first_frame)
       limitArmJointSpeed(limbs, l, q_previous, dt);
+    else if (arm && params_.limit_joint_speed && !first_frame)
+      scaleArmStep(limbs, l, q_previous, dt);
   }
   return iterations;
 }
@@ -90,6 +92,19 @@ double jointSpeedScale(const Eigen::VectorXd& q_previous, const Eigen::VectorXd&
     if (limit > 0.0 && step > limit) s = std::min(s, limit / step);
   }
   return s;
+}
+
+// One factor for the arm's whole step: clamping joint by joint would change the step's direction,
+// and a step whose joints partly cancel at the hand (a branch change, a null-space motion) would
+// then move the hand further than the unclamped step.
+void LimbIk::scaleArmStep(RobotLimbs& limbs, std::size_t limb, const Eigen::VectorXd& q_previous,
+                          double dt) const {
+  Eigen::VectorXd& q = limbs.q();
+  const std::span<const int> variables = limbs.chain(limb).variables();
+  const double s = jointSpeedScale(q_previous, q, limbs.model().velocity_limits, variables, dt,
+                                   params_.arm_joint_speed_scale);
+  if (s >= 1.0) return;
+  for (const int v : variables) q[v] = q_previous[v] + s * (q[v] - q_previous[v]);
 }
 
 void LimbIk::limitArmJointSpeed(RobotLimbs& limbs, std::size_t limb,

@@ -13,8 +13,9 @@ check() {  # check NAME CONDITION-COMMAND...
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 data=tests/imitation/data/bvh_conventions
 
-for file in "$data"/*.bvh; do
-  name="$(basename "$file" .bvh)"
+# a few conventions (every one is checked in test_conventions.cpp; a mobimo start costs ~0.5 s)
+for name in mixamo optitrack_motive structure_facing_back; do
+  file="$data/$name.bvh"
   expected="$name"; [ "$name" = structure_facing_back ] && expected=structure
   "$mobimo" mocap info "$file" --json >"$tmp/info.json" 2>"$tmp/err"; rc=$?
   check "mocap info $name exit 0" test "$rc" -eq 0

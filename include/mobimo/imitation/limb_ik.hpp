@@ -54,7 +54,9 @@ struct LimbIkParams {
   bool limit_arm_joint_speed = false;
   double arm_joint_speed_scale = 1.0;
   /// Improvement (default on since issue 18; `--no-joint-speed-limit` and faithful() turn it
-  /// off): an output a NAO can execute. The arms as with `limit_arm_joint_speed`; the legs after
+  /// off): an output a NAO can execute. Each arm's step from the last output scaled by one
+  /// factor to the limits before the stabilization (`limit_arm_joint_speed` clamps joint by
+  /// joint instead, which can turn the step and move the hand further); the legs after
   /// the verification: when a leg joint would move faster than its URDF velocity limit, both
   /// legs' step from the last output is scaled by one factor (so the feet keep their relation)
   /// to the limit, re-checked, halved until the check passes, else the legs keep the last
@@ -88,6 +90,9 @@ class LimbIk {
  private:
   /// arm_branch_seeds: LM from the seeds nearest to the arm's target; returns iterations.
   int trySeededBranches(RobotLimbs& limbs, std::size_t limb, const Eigen::Vector3d& target);
+  /// limit_joint_speed: the arm's step from q_previous scaled by one factor to the limits.
+  void scaleArmStep(RobotLimbs& limbs, std::size_t limb, const Eigen::VectorXd& q_previous,
+                    double dt) const;
   /// limit_arm_joint_speed: the arm's joints step from q_previous at most at their limits.
   void limitArmJointSpeed(RobotLimbs& limbs, std::size_t limb, const Eigen::VectorXd& q_previous,
                           double dt) const;

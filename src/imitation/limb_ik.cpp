@@ -27,6 +27,8 @@ int LimbIk::solve(RobotLimbs& limbs, const std::array<Eigen::Vector3d, kLimbCoun
     if (arm && params_.arm_branch_seeds) iterations += trySeededBranches(limbs, l, targets[l]);
     if (arm && params_.limit_arm_joint_speed && !first_frame)
       limitArmJointSpeed(limbs, l, q_previous, dt);
+    else if (arm && params_.limit_joint_speed && !first_frame)
+      scaleArmStep(limbs, l, q_previous, dt);
   }
   return iterations;
 }
@@ -78,6 +80,31 @@ int LimbIk::trySeededBranches(RobotLimbs& limbs, std::size_t limb, const Eigen::
   }
   if (found) limbs.scatterLimb(limb, best_seed_q_);
   return iterations;
+}
+
+double jointSpeedScale(const Eigen::VectorXd& q_previous, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& velocity_limits, std::span<const int> variables,
+                       double dt, double scale) {
+  double s = 1.0;
+  for (const int v : variables) {
+    const double limit = velocity_limits[v] * scale * dt;
+    const double step = std::abs(q[v] - q_previous[v]);
+    if (limit > 0.0 && step > limit) s = std::min(s, limit / step);
+  }
+  return s;
+}
+
+// One factor for the arm's whole step: clamping joint by joint would change the step's direction,
+// and a step whose joints partly cancel at the hand (a branch change, a null-space motion) would
+// then move the hand further than the unclamped step.
+void LimbIk::scaleArmStep(RobotLimbs& limbs, std::size_t limb, const Eigen::VectorXd& q_previous,
+                          double dt) const {
+  Eigen::VectorXd& q = limbs.q();
+  const std::span<const int> variables = limbs.chain(limb).variables();
+  const double s = jointSpeedScale(q_previous, q, limbs.model().velocity_limits, variables, dt,
+                                   params_.arm_joint_speed_scale);
+  if (s >= 1.0) return;
+  for (const int v : variables) q[v] = q_previous[v] + s * (q[v] - q_previous[v]);
 }
 
 void LimbIk::limitArmJointSpeed(RobotLimbs& limbs, std::size_t limb,

@@ -24,7 +24,7 @@ if [ "${1:-}" = "--self-test" ]; then
 fi
 root="${1:?usage: check_command_length.sh REPOSITORY_ROOT [MAX]}"
 max="${2:-250}"
-ALLOWED=(pddl_command.cpp kb_command.cpp imitate_command.cpp)
+ALLOWED=(kb_command.cpp)
 cd "$root/apps/mobimo"
 status=0
 checked=0

@@ -5,6 +5,7 @@
 #include <mobimo/imitation/imitation_config.hpp>
 #include <mobimo/imitation/imitation_json.hpp>
 #include <mobimo/imitation/imitation_pipeline.hpp>
+#include <mobimo/imitation/imitation_run.hpp>
 #include <mobimo/imitation/live_imitation.hpp>
 #include <mobimo/imitation/mocap_frame.hpp>
 #include <mobimo/imitation/mxtp_udp.hpp>
@@ -105,39 +106,19 @@ Eigen::MatrixXd stack(const std::vector<Eigen::VectorXd>& rows, int nq) {
 
 // As `mobimo imitate FILE`: calibrated on the T-pose (or the first frame when there is none).
 ImitationRun imitateFile(Pipeline& p, const std::string& path, long max_frames) {
-  std::vector<im::FrameResult> results;
-  std::vector<Eigen::VectorXd> qs;
-  std::vector<double> times;
-  double rate = 0.0;
+  im::RecordingRun recording;
   {
     py::gil_scoped_release release;
     const std::unique_ptr<im::MocapReader> reader = im::openMocapFile(path);
-    const im::MocapMetadata& metadata = reader->metadata();
-    im::MocapFrame frame;
-    std::optional<im::MocapFrame> first;
-    if (!metadata.reference()) {
-      if (!reader->next(frame)) throw std::invalid_argument(path + ": no frames");
-      first = frame;
-    }
-    p.pipeline.start(metadata, first ? &*first : nullptr);
-    const auto step = [&](const im::MocapFrame& f) {
-      results.push_back(p.pipeline.process(f));
-      qs.push_back(p.pipeline.configuration());
-      times.push_back(f.time);
-    };
-    if (first) step(*first);
-    while ((max_frames < 0 || static_cast<long>(results.size()) < max_frames) &&
-           reader->next(frame))
-      step(frame);
-    if (results.empty()) throw std::invalid_argument(path + ": no frames");
-    rate = metadata.frame_rate;
+    recording = im::imitateRecording(p.pipeline, *reader, max_frames);
   }
+  const std::vector<double>& times = recording.trajectory.times;
   ImitationRun run;
-  run.summary = toPython(im::toJson(im::summarize(results, rate)));
+  run.summary = toPython(im::toJson(im::summarize(recording.frames, recording.rate_hz)));
   run.time =
       Eigen::Map<const Eigen::VectorXd>(times.data(), static_cast<Eigen::Index>(times.size()));
-  run.q = stack(qs, p.model.nq);
-  run.frames = std::move(results);
+  run.q = stack(recording.trajectory.q, p.model.nq);
+  run.frames = std::move(recording.frames);
   return run;
 }
 

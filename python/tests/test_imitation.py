@@ -13,9 +13,14 @@ from conftest import CLI, NAO, SOURCE, cli_json, shared_file
 FRAMES = 250
 
 
+# What the CLI adds from a second run of the same file (the cost of the joint speed limit) and
+# the flag saying whether the limit was on: not part of one pipeline's summary.
+CLI_EXTRAS = {"joint_speed_limit", "without_joint_speed_limit"}
+
+
 def deterministic(summary):
     """The summary without wall/CPU timings (the only fields that differ between runs)."""
-    return {k: v for k, v in summary.items() if not k.endswith("_ms")}
+    return {k: v for k, v in summary.items() if not k.endswith("_ms") and k not in CLI_EXTRAS}
 
 
 @pytest.mark.parametrize("name", ["mocap/test_mocap.mvnx", "mocap/test_mocap.bvh"])

@@ -6,12 +6,13 @@
 # Usage: check_command_length.sh REPOSITORY_ROOT [MAX]
 #        check_command_length.sh --self-test   (plants a long file and checks that it fails)
 set -euo pipefail
+ALLOWED=(kb_command.cpp)
 if [ "${1:-}" = "--self-test" ]; then
   tmp=$(mktemp -d)
   trap 'rm -rf "$tmp"' EXIT
   mkdir -p "$tmp/apps/mobimo"
   seq 1 250 >"$tmp/apps/mobimo/short_command.cpp"
-  seq 1 300 >"$tmp/apps/mobimo/pddl_command.cpp"  # allowed
+  if [ "${#ALLOWED[@]}" -gt 0 ]; then seq 1 300 >"$tmp/apps/mobimo/${ALLOWED[0]}"; fi  # allowed
   "$0" "$tmp" >/dev/null 2>&1 || { echo "self-test: a clean tree failed" >&2; exit 1; }
   seq 1 251 >"$tmp/apps/mobimo/long_command.cpp"
   if "$0" "$tmp" >/dev/null 2>"$tmp/err"; then
@@ -24,7 +25,6 @@ if [ "${1:-}" = "--self-test" ]; then
 fi
 root="${1:?usage: check_command_length.sh REPOSITORY_ROOT [MAX]}"
 max="${2:-250}"
-ALLOWED=(kb_command.cpp)
 cd "$root/apps/mobimo"
 status=0
 checked=0

@@ -1,5 +1,5 @@
 // `mobimo assist experiment fetch-and-carry|drinking`: the seed's experiments (Tables 6.2, 6.3)
-// with the plan executor in the simulated household.
+// with the plan executor on the robot skills or in the simulated household.
 #ifdef MOBIMO_HAS_ASSIST
 
 #include <filesystem>
@@ -25,6 +25,10 @@ struct ExperimentArgs {
   std::string domain = "scenes/assist/domestic.pddl";
   std::string problem = "scenes/assist/lab.pddl";
   std::string layout = "scenes/assist/lab.layout.json";
+  std::string skills = "robot";
+  std::string world = "worlds/lab.yaml";
+  std::string maps;
+  int ptrm_nodes = 5000;
   std::vector<std::string> failure_rates;  // ACTION=RATE
   double moved_object_rate = 0.2;
   double closed_door_rate = 0.1;
@@ -57,10 +61,22 @@ void runExperimentCommand(const ExperimentArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }
-  for (const std::string* file : {&a.domain, &a.problem, &a.layout}) {
+  try {
+    o.skills = assist::parseExperimentSkills(a.skills);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("--skills: ") + e.what());
+  }
+  const bool robot = o.skills == assist::ExperimentSkills::kRobot;
+  for (const std::string* file :
+       robot ? std::vector<const std::string*>{&a.domain, &a.world}
+             : std::vector<const std::string*>{&a.domain, &a.problem, &a.layout}) {
     if (!std::filesystem::is_regular_file(*file))
       throw InputError("cannot open file '" + *file + "'");
   }
+  if (a.ptrm_nodes < 100) throw InputError("--ptrm-nodes must be at least 100");
+  o.world_file = a.world;
+  o.map_dir = a.maps;
+  o.ptrm_nodes = a.ptrm_nodes;
   if (a.runs < 1) throw InputError("--runs must be at least 1, got " + std::to_string(a.runs));
   if (a.max_failures < 1) throw InputError("--max-failures must be at least 1");
   if (!(a.plan_time > 0.0)) throw InputError("--plan-time must be positive");
@@ -100,15 +116,19 @@ void runExperimentCommand(const ExperimentArgs& a) {
     if (o.household.actions.count(action) == 0) {
       throw InputError("--failure-rate: unknown action '" + action + "'");
     }
-    o.household.actions[action].failure_rate = parseRate(item.substr(eq + 1), "--failure-rate");
+    const double rate = parseRate(item.substr(eq + 1), "--failure-rate");
+    o.household.actions[action].failure_rate = rate;
+    o.robot.failure_rates[action] = rate;
   }
   if (a.no_faults) {
     for (auto& [name, model] : o.household.actions) model.failure_rate = 0.0;
+    o.robot.failure_rates.clear();
     o.moved_object_rate = 0.0;
     o.closed_door_rate = 0.0;
   }
   std::cerr << "mobimo assist experiment " << a.task << ": " << a.runs << " runs, seed " << a.seed
-            << " (simulated household)" << std::endl;
+            << (robot ? " (robot skills in " + a.world + ")" : " (simulated household)")
+            << std::endl;
   const assist::ExperimentResult r = assist::runExperiment(o);
   if (!a.report.empty()) {
     std::ofstream out(a.report, std::ios::binary);
@@ -117,7 +137,10 @@ void runExperimentCommand(const ExperimentArgs& a) {
     std::cerr << "report: " << a.report << std::endl;
   }
   if (a.json) {
-    printJson(assist::toJson(r));
+    nlohmann::json j = assist::toJson(r);  // deterministic for a seed; wall times beside it
+    j["wall_s"] = r.wall_s;
+    if (robot) j["setup_wall_s"] = r.setup_wall_s;
+    printJson(j);
     return;
   }
   std::cout << a.task << ": task success " << 100.0 * r.task_success << " % over " << r.runs
@@ -139,10 +162,14 @@ void addExecutorCommand(CLI::App& app, Context& context) {
       "experiment",
       "Repeat the seed's real-robot experiments in simulation (docs/executor.md): the plan\n"
       "executor on a knowledge base of the lab world (two shelves, a table, the user), the\n"
-      "simulated household with faults at the seed's failure rates, someone moving an object\n"
-      "the task needs or closing a door, a user who confirms every action. Per run the knowledge\n"
-      "base is compared with the world fact by fact. Examples:\n"
+      "robot's skills (--skills robot: BI2RRT* navigation on the grid map, the tracked mecanum\n"
+      "base, PTRM manipulation) or the discrete-event simulated household (--skills simulated),\n"
+      "faults at the seed's failure rates, someone moving an object the task needs or closing a\n"
+      "door, a user who confirms every action. Per run the knowledge base is compared with the\n"
+      "world fact by fact. Examples:\n"
       "  mobimo assist experiment fetch-and-carry --runs 10 --seed 1 --json\n"
+      "  mobimo assist experiment drinking --runs 100 --maps maps --json   # road-map cached\n"
+      "  mobimo assist experiment drinking --skills simulated --runs 100\n"
       "  mobimo assist experiment drinking --runs 100 --report drinking.html\n"
       "  mobimo assist experiment drinking --failure-rate drink=0.5 --max-failures 3");
   exp->add_option("task", a->task, "fetch-and-carry (Table 6.2) or drinking (Table 6.3)")
@@ -150,10 +177,21 @@ void addExecutorCommand(CLI::App& app, Context& context) {
   exp->add_option("--runs", a->runs, "number of runs")->capture_default_str();
   exp->add_option("--seed", a->seed, "seed of run 1 (run k uses seed + k - 1)")
       ->capture_default_str();
-  exp->add_option("--domain", a->domain, "PDDL domain")->capture_default_str();
-  exp->add_option("--problem", a->problem, "the lab's PDDL problem (its goal is the drinking task)")
+  exp->add_option("--skills", a->skills,
+                  "robot (the nav and manip skills in --world) or simulated (the household of\n"
+                  "--problem and --layout)")
       ->capture_default_str();
-  exp->add_option("--layout", a->layout, "approach poses and rooms of the lab (JSON)")
+  exp->add_option("--world", a->world, "robot skills: the lab's world file")->capture_default_str();
+  exp->add_option("--maps", a->maps,
+                  "robot skills: folder of the PTRM road-map (upright.h5; built and saved there\n"
+                  "when missing; default: built in memory)");
+  exp->add_option("--ptrm-nodes", a->ptrm_nodes, "robot skills: nodes of a road-map built here")
+      ->capture_default_str();
+  exp->add_option("--domain", a->domain, "PDDL domain")->capture_default_str();
+  exp->add_option("--problem", a->problem,
+                  "simulated: the lab's PDDL problem (its goal is the drinking task)")
+      ->capture_default_str();
+  exp->add_option("--layout", a->layout, "simulated: approach poses and rooms of the lab (JSON)")
       ->capture_default_str();
   exp->add_option("--failure-rate", a->failure_rates,
                   "ACTION=RATE, repeatable (defaults: grasp=0.1 drop=0.11 drink=0.23, others 0)");
@@ -179,7 +217,7 @@ void addExecutorCommand(CLI::App& app, Context& context) {
                   " a timeline and the base path per run");
   exp->add_flag(
       "--json", a->json,
-      "one JSON object {task, runs, task_success, time_per_task_s_mean,"
+      "one JSON object {task, skills, runs, task_success, time_per_task_s_mean,"
       " kb_world_mismatches,\n unconfirmed_actions, actions: [{type, executed, scheduled,"
       " success_rate, runtime_s_mean}],\n replans, retries, fill_error_mm_mean (drinking),"
       " assumptions, seed_figures}");

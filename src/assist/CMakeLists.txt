@@ -18,3 +18,5 @@ target_link_libraries(mobimo_assist
           $<BUILD_INTERFACE:Threads::Threads>
   INTERFACE $<INSTALL_INTERFACE:sqlite3> $<INSTALL_INTERFACE:cpp-httplib>
             $<INSTALL_INTERFACE:pthread>)
+# The executor's robot skills (robot_skills.cpp) drive the navigation and manipulation skills.
+target_link_libraries(mobimo_assist PUBLIC mobimo::nav mobimo::manip)

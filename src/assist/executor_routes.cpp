@@ -100,7 +100,8 @@ class HttpUser final : public ExecutorUser {
 struct ExecutorService::Impl {
   KnowledgeBase& kb;
   ExecutorServiceOptions options;
-  std::unique_ptr<SimulatedHousehold> household;
+  std::unique_ptr<SimulatedHousehold> household;  // one of the two
+  std::unique_ptr<RobotSkills> robot;
   HttpUser user;
   std::unique_ptr<Executor> executor;
 
@@ -130,8 +131,22 @@ struct ExecutorService::Impl {
     household = std::make_unique<SimulatedHousehold>(kb.domain(), kb.toProblem("world"),
                                                      std::move(layout), options.household);
     pose = household->basePose();
-    executor = std::make_unique<Executor>(kb, *household, user, options.executor);
-    executor->setObserver(household.get());
+    start(*household, *household);
+  }
+
+  Impl(KnowledgeBase& knowledge_base, std::unique_ptr<RobotSkills> skills, ExecutorServiceOptions o)
+      : kb(knowledge_base),
+        options(std::move(o)),
+        robot(std::move(skills)),
+        user(options.auto_confirm) {
+    if (!robot) throw std::invalid_argument("ExecutorService: no robot skills");
+    pose = robot->state().base_pose;
+    start(*robot, *robot);
+  }
+
+  void start(ActionSkills& skills, const WorldObserver& observer) {
+    executor = std::make_unique<Executor>(kb, skills, user, options.executor);
+    executor->setObserver(&observer);
     executor->setEventSink([this](const ExecutorEvent& e) { onEvent(e); });
     if (options.pose_rate_hz > 0.0) publisher = std::thread([this] { publishPoses(); });
   }
@@ -192,7 +207,8 @@ struct ExecutorService::Impl {
       if (running && std::this_thread::get_id() == task_thread) return;  // the executor's own
     }
     // someone else: what perception reported happens in the simulated world too
-    household->applyFacts(c.added, c.removed);
+    if (household) household->applyFacts(c.added, c.removed);
+    if (robot) robot->applyFacts(c.added, c.removed);
     executor->notifyChange(c);
   }
 };
@@ -201,9 +217,14 @@ ExecutorService::ExecutorService(KnowledgeBase& kb, HouseholdLayout layout,
                                  ExecutorServiceOptions options)
     : impl_(std::make_unique<Impl>(kb, std::move(layout), std::move(options))) {}
 
+ExecutorService::ExecutorService(KnowledgeBase& kb, std::unique_ptr<RobotSkills> robot,
+                                 ExecutorServiceOptions options)
+    : impl_(std::make_unique<Impl>(kb, std::move(robot), std::move(options))) {}
+
 ExecutorService::~ExecutorService() = default;
 
 const SimulatedHousehold& ExecutorService::household() const {
+  if (!impl_->household) throw std::logic_error("the executor service runs the robot skills");
   return *impl_->household;
 }
 

@@ -4,16 +4,20 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <memory>
 #include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "mobimo/assist/plan_validator.hpp"
+#include "mobimo/world/world.hpp"
 
 namespace mobimo::assist {
 namespace {
@@ -60,6 +64,77 @@ class ConfirmingUser final : public ExecutorUser {
   AuditedSkills& audit_;
   int confirmations_ = 0;
   std::string told_;
+};
+
+// The lab one run happens in: who carries out the actions and how someone else disturbs it.
+class LabWorld {
+ public:
+  virtual ~LabWorld() = default;
+  virtual ActionSkills& skills() = 0;
+  virtual const WorldObserver& observer() const = 0;
+  virtual std::string robot() const = 0;
+  /// false: the object could not be put there (no free placement)
+  virtual bool moveObject(const std::string& object, const std::string& furniture) = 0;
+  virtual void closeDoor(const std::string& a, const std::string& b) = 0;
+  virtual void setStepCallback(std::function<void(double)> callback) = 0;
+  virtual std::vector<Eigen::Vector2d> trace() const = 0;
+  virtual std::vector<PourRecord> pours() const = 0;
+};
+
+class HouseholdLab final : public LabWorld {
+ public:
+  HouseholdLab(const Domain& domain, const Problem& problem, const HouseholdLayout& layout,
+               const HouseholdOptions& options)
+      : household_(domain, problem, layout, options) {}
+  ActionSkills& skills() override { return household_; }
+  const WorldObserver& observer() const override { return household_; }
+  std::string robot() const override { return household_.robot(); }
+  bool moveObject(const std::string& object, const std::string& furniture) override {
+    household_.moveObject(object, furniture);
+    return true;
+  }
+  void closeDoor(const std::string& a, const std::string& b) override {
+    household_.setDoor(a, b, false);
+  }
+  void setStepCallback(std::function<void(double)> callback) override {
+    household_.setStepCallback(std::move(callback));
+  }
+  std::vector<Eigen::Vector2d> trace() const override { return household_.trace(); }
+  std::vector<PourRecord> pours() const override { return household_.pours(); }
+
+ private:
+  SimulatedHousehold household_;
+};
+
+class RobotLab final : public LabWorld {
+ public:
+  RobotLab(const Domain& domain, std::shared_ptr<manip::ManipSetup> setup, world::WorldState state,
+           const RobotSkillsOptions& options)
+      : skills_(domain, std::move(setup), std::move(state), options) {}
+  ActionSkills& skills() override { return skills_; }
+  const WorldObserver& observer() const override { return skills_; }
+  std::string robot() const override { return skills_.robot(); }
+  bool moveObject(const std::string& object, const std::string& furniture) override {
+    try {
+      skills_.moveObject(object, furniture);
+      return true;
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
+  }
+  void closeDoor(const std::string& a, const std::string& b) override {
+    skills_.setDoor(a, b, false);
+  }
+  void setStepCallback(std::function<void(double)> callback) override {
+    skills_.setStepCallback(std::move(callback));
+  }
+  std::vector<Eigen::Vector2d> trace() const override { return skills_.trace(); }
+  std::vector<PourRecord> pours() const override { return {}; }  // manip::pour fills by volume
+  std::string problemText() const { return skills_.problemText("world"); }
+  const std::vector<RobotActionRecord>& records() const { return skills_.records(); }
+
+ private:
+  RobotSkills skills_;
 };
 
 std::set<KbFact> kbFacts(const KnowledgeBase& kb) {
@@ -148,6 +223,16 @@ json seedFigures(ExperimentTask task) {
 
 }  // namespace
 
+const char* toString(ExperimentSkills skills) {
+  return skills == ExperimentSkills::kRobot ? "robot" : "simulated";
+}
+
+ExperimentSkills parseExperimentSkills(const std::string& name) {
+  if (name == "robot") return ExperimentSkills::kRobot;
+  if (name == "simulated") return ExperimentSkills::kSimulated;
+  throw std::invalid_argument("unknown skills '" + name + "' (simulated or robot)");
+}
+
 const char* toString(ExperimentTask task) {
   return task == ExperimentTask::kFetchAndCarry ? "fetch-and-carry" : "drinking";
 }
@@ -185,16 +270,46 @@ std::string readGoalText(const std::filesystem::path& problem_file) {
 
 ExperimentResult runExperiment(const ExperimentOptions& options) {
   if (options.runs < 1) throw std::invalid_argument("--runs must be at least 1");
+  const auto wall_start = std::chrono::steady_clock::now();
+  const bool robot_skills = options.skills == ExperimentSkills::kRobot;
   const Domain domain = loadDomain(options.domain_file);
-  const Problem base = loadProblem(options.problem_file, domain);
-  const HouseholdLayout layout = loadHouseholdLayout(options.layout_file);
   std::filesystem::path dir = options.work_dir;
   if (dir.empty()) {
     dir = std::filesystem::temp_directory_path() /
           ("mobimo-experiment-" + std::to_string(::getpid()));
   }
   std::filesystem::create_directories(dir);
-  const std::string drinking_goal = readGoalText(options.problem_file);
+
+  // the lab: its problem (simulated household) or its world (robot skills)
+  std::shared_ptr<const world::WorldDescription> description;
+  std::shared_ptr<manip::ManipSetup> setup;
+  HouseholdLayout layout;
+  Problem base;
+  std::string drinking_goal;
+  std::vector<std::pair<std::string, std::string>> doors;
+  ExperimentResult result;
+  if (robot_skills) {
+    description =
+        std::make_shared<const world::WorldDescription>(world::loadWorld(options.world_file));
+    manip::ManipParams params;
+    params.map_nodes = options.ptrm_nodes;
+    setup = options.manip_setup ? options.manip_setup
+                                : std::make_shared<manip::ManipSetup>(
+                                      description, options.map_dir.string(), params);
+    const auto t0 = std::chrono::steady_clock::now();
+    result.ptrm_nodes = static_cast<int>(setup->map("upright").positions.size());
+    result.setup_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const RobotSkills initial(domain, setup, world::WorldState(description), options.robot);
+    base = parseProblem(initial.problemText("world"), domain, options.world_file.string());
+    drinking_goal = options.robot_drinking_goal;
+    doors = description->connectedRooms();
+  } else {
+    base = loadProblem(options.problem_file, domain);
+    layout = loadHouseholdLayout(options.layout_file);
+    drinking_goal = readGoalText(options.problem_file);
+    for (const auto& [rooms, at] : layout.doors) doors.push_back(rooms);
+  }
 
   // furniture and transportables of the lab, from the problem
   const auto furniture_type = domain.findType("furniture");
@@ -210,15 +325,17 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
       transportables.push_back(base.objects[o].name);
   }
   if (furniture.size() < 2 || transportables.empty())
-    throw std::invalid_argument(options.problem_file.string() +
-                                ": needs two pieces of furniture and a transportable");
+    throw std::invalid_argument(
+        (robot_skills ? options.world_file : options.problem_file).string() +
+        ": needs two pieces of furniture and a transportable");
 
-  ExperimentResult result;
   result.task = options.task;
   result.options = options;
   result.runs = options.runs;
   std::vector<double> task_times;
   std::vector<double> fill_errors;
+  std::map<std::string, std::vector<double>> plan_ms;  // robot skills: wall planning per call
+  std::map<std::string, int> faults;                   // robot skills: injected faults
   int successes = 0;
   for (int k = 0; k < options.runs; ++k) {
     ExperimentRun run;
@@ -235,18 +352,46 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
     KnowledgeBaseOptions kb_options;
     kb_options.synchronous_full = false;
     KnowledgeBase kb(domain, db, kb_options);
-    kb.importProblem(base);
 
-    // the task of this run
-    std::string needed;  // the object a disturbance moves
-    if (options.task == ExperimentTask::kFetchAndCarry) {
-      // random initial placement of the objects (as the seed did), a random object to carry to
-      // another place
+    // the world of this run; random initial placement for fetch-and-carry (as the seed did)
+    std::unique_ptr<LabWorld> lab;
+    const bool place_at_random = options.task == ExperimentTask::kFetchAndCarry;
+    if (robot_skills) {
+      RobotSkillsOptions robot_options = options.robot;
+      robot_options.seed = run.seed;
+      auto robot =
+          std::make_unique<RobotLab>(domain, setup, world::WorldState(description), robot_options);
+      for (const auto& [object, where] : options.robot_drinking_placements) {
+        if (place_at_random) break;
+        if (!robot->moveObject(object, where))
+          throw std::invalid_argument("no free placement for " + object + " on " + where);
+      }
       for (const std::string& t : transportables) {
+        if (!place_at_random) break;
+        // a free placement within reach; another piece of furniture when this one is full
+        for (int attempt = 0; attempt < 8 && !robot->moveObject(t, pick(furniture)); ++attempt) {
+        }
+      }
+      kb.importProblem(parseProblem(robot->problemText(), domain, "<world>"));
+      lab = std::move(robot);
+    } else {
+      kb.importProblem(base);
+      for (const std::string& t : transportables) {
+        if (!place_at_random) break;
         KbPatch p;
         p.add.push_back(KbFact{"position", {t, pick(furniture)}});
         kb.patch(t, p);
       }
+      HouseholdOptions household_options = options.household;
+      household_options.seed = run.seed;
+      lab =
+          std::make_unique<HouseholdLab>(domain, kb.toProblem("world"), layout, household_options);
+    }
+
+    // the task of this run
+    std::string needed;  // the object a disturbance moves
+    if (options.task == ExperimentTask::kFetchAndCarry) {
+      // a random object to carry to another place
       needed = pick(transportables);
       const std::string from = valueOf(kbFacts(kb), "position", needed);
       std::vector<std::string> targets;
@@ -258,13 +403,10 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
       needed = pick(transportables);
     }
 
-    HouseholdOptions household_options = options.household;
-    household_options.seed = run.seed;
-    SimulatedHousehold household(domain, kb.toProblem("world"), layout, household_options);
-    AuditedSkills audit(household);
+    AuditedSkills audit(lab->skills());
     ConfirmingUser user(audit);
     Executor executor(kb, audit, user, options.executor);
-    executor.setObserver(&household);
+    executor.setObserver(&lab->observer());
     kb.setChangeListener([&executor](const KbChange& c) { executor.notifyChange(c); });
     if (options.keep_timeline) {
       executor.setEventSink([&run](const ExecutorEvent& e) {
@@ -278,23 +420,25 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
     const bool move_object = u(rng) < options.moved_object_rate;
     const double move_at = u(rng) * options.disturbance_window_s;
     const std::string move_to = pick(furniture);
-    const bool close_door = !layout.doors.empty() && u(rng) < options.closed_door_rate;
+    const bool close_door = !doors.empty() && u(rng) < options.closed_door_rate;
     const double close_at = u(rng) * options.disturbance_window_s;
-    auto door = layout.doors.begin();
-    std::advance(door, static_cast<long>(u(rng) * static_cast<double>(layout.doors.size())) %
-                           static_cast<long>(std::max<std::size_t>(1, layout.doors.size())));
+    const std::pair<std::string, std::string> door =
+        doors.empty() ? std::pair<std::string, std::string>{}
+                      : doors[static_cast<std::size_t>(u(rng) * static_cast<double>(doors.size())) %
+                              doors.size()];
     bool moved = false;
     bool closed = false;
-    household.setStepCallback([&](double t) {
+    lab->setStepCallback([&](double t) {
       if (move_object && !moved && t >= move_at) {
         moved = true;
-        const auto world = household.observedFacts();
+        const auto world = lab->observer().observedFacts();
         const std::string where = valueOf({world.begin(), world.end()}, "position", needed);
-        if (where == household.robot() || where == move_to || where.empty()) {
+        if (where == lab->robot() || where == move_to || where.empty() ||
+            !lab->moveObject(needed, move_to)) {
           run.disturbances.push_back("t=" + std::to_string(t) + " s: " + needed +
-                                     " was not moved (held or already at " + move_to + ")");
+                                     " was not moved (held, already at " + move_to +
+                                     " or no free place there)");
         } else {
-          household.moveObject(needed, move_to);
           KbPatch p;
           p.add.push_back(KbFact{"position", {needed, move_to}});
           kb.patch(needed, p);
@@ -304,8 +448,8 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
       }
       if (close_door && !closed && t >= close_at) {
         closed = true;
-        const auto& [a, b] = door->first;
-        household.setDoor(a, b, false);
+        const auto& [a, b] = door;
+        lab->closeDoor(a, b);
         for (const auto& [from, to] : {std::make_pair(a, b), std::make_pair(b, a)}) {
           KbPatch p;
           p.remove.push_back(KbFact{"connected", {from, to}});
@@ -321,15 +465,21 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
 
     // independent checks: the world's facts against the knowledge base's, the goal in both
     const std::set<KbFact> kb_now = kbFacts(kb);
-    const std::vector<KbFact> world_now = household.observedFacts();
+    const std::vector<KbFact> world_now = lab->observer().observedFacts();
     run.kb_world_match = kb_now == std::set<KbFact>(world_now.begin(), world_now.end());
     const bool goal_holds = validatePlan(domain, kb.toProblem("check", run.goal), {}).valid;
     run.task_success =
         run.report.status == ExecutionStatus::kSucceeded && goal_holds && run.kb_world_match;
     run.unconfirmed_actions = audit.unconfirmed();
     run.confirmations = user.confirmations();
-    run.pours = household.pours();
-    if (options.keep_timeline) run.base_path = household.trace();
+    run.pours = lab->pours();
+    if (const auto* robot = dynamic_cast<const RobotLab*>(lab.get())) {
+      for (const RobotActionRecord& a : robot->records()) {
+        plan_ms[a.action.name].push_back(a.plan_ms);
+        faults[a.action.name] += a.fault_injected ? 1 : 0;
+      }
+    }
+    if (options.keep_timeline) run.base_path = lab->trace();
 
     successes += run.task_success ? 1 : 0;
     result.kb_world_mismatches += run.kb_world_match ? 0 : 1;
@@ -384,6 +534,9 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
     s.success_rate = v.empty() ? 0.0 : static_cast<double>(ok[t]) / static_cast<double>(v.size());
     s.runtime_s_mean = meanOf(v);
     s.runtime_s_std = stdOf(v);
+    s.plan_ms_mean = meanOf(plan_ms[t]);
+    s.faults_injected = faults[t];
+    total.faults_injected += s.faults_injected;
     total.executed += s.executed;
     total.scheduled += s.scheduled;
     all.insert(all.end(), v.begin(), v.end());
@@ -394,7 +547,12 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
       all.empty() ? 0.0 : static_cast<double>(all_ok) / static_cast<double>(all.size());
   total.runtime_s_mean = meanOf(all);
   total.runtime_s_std = stdOf(all);
+  std::vector<double> all_plan_ms;
+  for (const auto& [t, v] : plan_ms) all_plan_ms.insert(all_plan_ms.end(), v.begin(), v.end());
+  total.plan_ms_mean = meanOf(all_plan_ms);
   result.actions.push_back(total);
+  result.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
 
@@ -407,39 +565,63 @@ json toJson(const ExperimentResult& r) {
                        {"success_rate", s.success_rate},
                        {"runtime_s_mean", s.runtime_s_mean},
                        {"runtime_s_std", s.runtime_s_std}});
+    if (r.options.skills == ExperimentSkills::kRobot) {
+      actions.back()["plan_ms_mean"] = s.plan_ms_mean;
+      actions.back()["faults_injected"] = s.faults_injected;
+    }
   }
+  const bool robot = r.options.skills == ExperimentSkills::kRobot;
   json failure_rates = json::object();
-  for (const auto& [name, model] : r.options.household.actions)
-    failure_rates[name] = model.failure_rate;
-  json j = {{"task", toString(r.task)},
-            {"skills", "simulated household (discrete-event simulation, injected faults)"},
-            {"runs", r.runs},
-            {"seed", r.options.seed},
-            {"task_success", r.task_success},
-            {"time_per_task_s_mean", r.time_per_task_s_mean},
-            {"time_per_task_s_std", r.time_per_task_s_std},
-            {"kb_world_mismatches", r.kb_world_mismatches},
-            {"unconfirmed_actions", r.unconfirmed_actions},
-            {"replans", r.replans},
-            {"retries", r.retries},
-            {"interruptions", r.interruptions},
-            {"first_plans_optimal", r.first_plans_optimal},
-            {"first_plan_ms_max", r.first_plan_ms_max},
-            {"max_stop_latency_ms", 1000.0 * r.max_stop_latency_s},
-            {"max_replan_latency_ms", r.max_replan_latency_ms},
-            {"actions", actions},
-            {"assumptions",
-             {{"failure_rates", failure_rates},
-              {"moved_object_rate", r.options.moved_object_rate},
-              {"closed_door_rate", r.options.closed_door_rate},
-              {"max_failures_per_action", r.options.executor.max_failures},
-              {"base_speed_m_s", r.options.household.base_speed},
-              {"tcp_speed_m_s", r.options.household.tcp_speed},
-              {"time",
-               "simulated seconds; manipulation durations calibrated to the seed's mean "
-               "runtimes, navigation from path lengths"}}},
-            {"seed_figures", seedFigures(r.task)}};
-  if (r.task == ExperimentTask::kDrinking) {
+  if (robot) {
+    for (const auto& [name, rate] : r.options.robot.failure_rates) failure_rates[name] = rate;
+  } else {
+    for (const auto& [name, model] : r.options.household.actions)
+      failure_rates[name] = model.failure_rate;
+  }
+  json j = {
+      {"task", toString(r.task)},
+      {"skills", toString(r.options.skills)},
+      {"skills_detail",
+       robot ? "robot skills: nav (BI2RRT* on the world's grid map, waypoint tracker on the "
+               "simulated mecanum base with noise) and manip (PTRM, task-space controller, "
+               "attach/detach) in " +
+                   r.options.world_file.string() + ", injected faults"
+             : "simulated household (discrete-event simulation, injected faults)"},
+      {"runs", r.runs},
+      {"seed", r.options.seed},
+      {"task_success", r.task_success},
+      {"time_per_task_s_mean", r.time_per_task_s_mean},
+      {"time_per_task_s_std", r.time_per_task_s_std},
+      {"kb_world_mismatches", r.kb_world_mismatches},
+      {"unconfirmed_actions", r.unconfirmed_actions},
+      {"replans", r.replans},
+      {"retries", r.retries},
+      {"interruptions", r.interruptions},
+      {"first_plans_optimal", r.first_plans_optimal},
+      {"first_plan_ms_max", r.first_plan_ms_max},
+      {"max_stop_latency_ms", 1000.0 * r.max_stop_latency_s},
+      {"max_replan_latency_ms", r.max_replan_latency_ms},
+      {"actions", actions},
+      {"assumptions",
+       {{"failure_rates", failure_rates},
+        {"moved_object_rate", r.options.moved_object_rate},
+        {"closed_door_rate", r.options.closed_door_rate},
+        {"max_failures_per_action", r.options.executor.max_failures},
+        {"time", robot ? "simulated seconds of the skills' control loops (tracker 20 Hz, arm "
+                         "controller 100 Hz); planning wall time not added (plan_ms_mean)"
+                       : "simulated seconds; manipulation durations calibrated to the seed's mean "
+                         "runtimes, navigation from path lengths"}}},
+      {"seed_figures", seedFigures(r.task)}};
+  if (robot) {
+    j["assumptions"]["faults"] =
+        "an injected fault stops the skill's main arm motion at a uniform point of it "
+        "(before the object changes hands)";
+    j["ptrm_nodes"] = r.ptrm_nodes;
+  } else {
+    j["assumptions"]["base_speed_m_s"] = r.options.household.base_speed;
+    j["assumptions"]["tcp_speed_m_s"] = r.options.household.tcp_speed;
+  }
+  if (r.task == ExperimentTask::kDrinking && !robot) {
     j["fill_error_mm_mean"] = r.fill_error_mm_mean;
     j["fill_error_mm_std"] = r.fill_error_mm_std;
     j["pours"] = r.pours;
@@ -459,15 +641,14 @@ std::string experimentReportHtml(const ExperimentResult& r) {
        "text-align:right}td:first-child{text-align:left}.fail{color:#b00}.plan{color:#06c}"
        "details{margin:.5em 0}</style></head><body>";
   h << "<h1>" << toString(r.task) << ": " << r.runs << " runs, seed " << r.options.seed
-    << "</h1><p>Skills: the simulated household (discrete-event simulation with injected "
-       "faults), not the real robot. Task success "
+    << "</h1><p>Skills: " << escape(ours["skills_detail"].get<std::string>()) << ". Task success "
     << 100.0 * r.task_success << " % (seed " << 100.0 * seed["task_success"].get<double>()
     << " %), time per task " << r.time_per_task_s_mean << " &plusmn; " << r.time_per_task_s_std
     << " s (seed " << seed["time_per_task_s_mean"].get<double>() << " &plusmn; "
     << seed["time_per_task_s_std"].get<double>() << " s), knowledge base / world mismatches "
     << r.kb_world_mismatches << ", unconfirmed actions " << r.unconfirmed_actions << ", replans "
     << r.replans << ", retries " << r.retries << ".</p>";
-  if (r.task == ExperimentTask::kDrinking) {
+  if (r.task == ExperimentTask::kDrinking && r.options.skills == ExperimentSkills::kSimulated) {
     h << "<p>Pour fill-level error " << r.fill_error_mm_mean << " &plusmn; " << r.fill_error_mm_std
       << " mm over " << r.pours << " pours (seed 6.9 &plusmn; 8.9 mm).</p>";
   }

@@ -22,6 +22,7 @@
 
 #include "mobimo/assist/executor.hpp"
 #include "mobimo/assist/kb_server.hpp"
+#include "mobimo/assist/robot_skills.hpp"
 #include "mobimo/assist/simulated_household.hpp"
 
 namespace mobimo::assist {
@@ -44,6 +45,10 @@ class ExecutorService {
   /// The simulated world starts as the knowledge base's current state. `kb` must outlive the
   /// service; throws std::invalid_argument when the layout does not fit the state.
   ExecutorService(KnowledgeBase& kb, HouseholdLayout layout, ExecutorServiceOptions options = {});
+  /// The robot's real skills instead (`kb serve --skills robot`): `robot` must start where the
+  /// knowledge base says (both seeded from the same world file); its real_time_factor paces it.
+  ExecutorService(KnowledgeBase& kb, std::unique_ptr<RobotSkills> robot,
+                  ExecutorServiceOptions options = {});
   /// Cancels a running task and joins its thread.
   ~ExecutorService();
   ExecutorService(const ExecutorService&) = delete;
@@ -63,7 +68,8 @@ class ExecutorService {
   bool waitIdle(std::chrono::milliseconds timeout) const;
   /// The last finished task's report (none before the first).
   std::optional<ExecutionReport> lastReport() const;
-  /// The simulated world (its facts are safe to read from any thread).
+  /// The simulated world (its facts are safe to read from any thread); throws std::logic_error
+  /// when the service runs the robot skills.
   const SimulatedHousehold& household() const;
 
  private:

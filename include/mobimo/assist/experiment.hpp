@@ -15,11 +15,18 @@
 #include <nlohmann/json.hpp>
 
 #include "mobimo/assist/executor.hpp"
+#include "mobimo/assist/robot_skills.hpp"
 #include "mobimo/assist/simulated_household.hpp"
 
 namespace mobimo::assist {
 
 enum class ExperimentTask { kFetchAndCarry, kDrinking };
+/// Who carries out the actions: the discrete-event simulated household, or the robot's real
+/// navigation and manipulation skills in the lab world (robot_skills.hpp).
+enum class ExperimentSkills { kSimulated, kRobot };
+const char* toString(ExperimentSkills skills);
+/// "simulated" or "robot"; throws std::invalid_argument otherwise.
+ExperimentSkills parseExperimentSkills(const std::string& name);
 const char* toString(ExperimentTask task);
 /// "fetch-and-carry" or "drinking"; throws std::invalid_argument otherwise.
 ExperimentTask parseExperimentTask(const std::string& name);
@@ -33,6 +40,25 @@ struct ExperimentOptions {
   std::filesystem::path layout_file = "scenes/assist/lab.layout.json";
   /// Folder for the runs' knowledge-base files (created; empty: a temporary folder).
   std::filesystem::path work_dir;
+  /// kSimulated: problem_file + layout_file; kRobot: world_file (the knowledge base is seeded
+  /// from the world, the drinking goal is `robot_drinking_goal`). The CLI defaults to kRobot.
+  ExperimentSkills skills = ExperimentSkills::kSimulated;
+  std::filesystem::path world_file = "worlds/lab.yaml";
+  /// The drinking task in the lab world's names (its table is `table`, the bottle stands on
+  /// shelf-left beside the cup).
+  std::string robot_drinking_goal =
+      "(and (drank me water c1) (= (position c1) table) (= (position b1) shelf-left))";
+  /// Robot drinking runs start with these objects moved to free placements on this furniture:
+  /// the domain lets the planner pour into a cup standing on a shelf board, which the arm cannot
+  /// do under the board above (pour: unreachable), while the seed poured at the table.
+  std::vector<std::pair<std::string, std::string>> robot_drinking_placements = {{"c1", "table"}};
+  /// PTRM road-maps: read from / built into this folder (empty: built in memory per process).
+  std::filesystem::path map_dir;
+  int ptrm_nodes = 5000;  ///< nodes of a road-map built here
+  /// A robot setup (with its road-maps) to reuse instead of building one; it must describe
+  /// `world_file`'s world.
+  std::shared_ptr<manip::ManipSetup> manip_setup;
+  RobotSkillsOptions robot;    ///< fault rates of the robot skills (its seed is set per run)
   HouseholdOptions household;  ///< fault rates and timing (its seed is set per run)
   ExecutorOptions executor;
   /// Probability per run that someone moves an object the task needs to another place (once,
@@ -69,10 +95,15 @@ struct ActionTypeStats {
   double success_rate = 0.0;  ///< of the executed calls
   double runtime_s_mean = 0.0;
   double runtime_s_std = 0.0;
+  double plan_ms_mean = 0.0;  ///< robot skills: wall time of base and arm planning per call
+  int faults_injected = 0;    ///< robot skills: calls stopped by an injected fault
 };
 
 struct ExperimentResult {
   ExperimentTask task = ExperimentTask::kFetchAndCarry;
+  int ptrm_nodes = 0;         ///< robot skills: nodes of the upright road-map used
+  double setup_wall_s = 0.0;  ///< robot skills: road-map load or build [s] (not in toJson)
+  double wall_s = 0.0;        ///< whole experiment [s] (not in toJson: runs are deterministic)
   ExperimentOptions options;
   int runs = 0;
   double task_success = 0.0;  ///< fraction of runs

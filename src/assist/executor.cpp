@@ -318,19 +318,7 @@ double Executor::applyEffects(const PlanAction& a) {
       patches[f.args.front()].add.push_back(std::move(f));
     }
   }
-  {
-    std::lock_guard lock(mutex_);
-    writer_ = std::this_thread::get_id();
-  }
-  try {
-    for (const auto& [subject, patch] : patches) kb_.patch(subject, patch);
-  } catch (...) {
-    std::lock_guard lock(mutex_);
-    writer_ = {};
-    throw;
-  }
-  std::lock_guard lock(mutex_);
-  writer_ = {};
+  writePatches(patches);
   return model.cost(*action, args);
 }
 
@@ -352,7 +340,12 @@ void Executor::writeRobotFacts() {
   for (const KbFact& f : want) {
     if (have.count(f) == 0) patches[f.args.front()].add.push_back(f);
   }
-  if (patches.empty()) return;
+  if (!patches.empty()) writePatches(patches);
+}
+
+// The executor's own writes: marked by its thread, so that monitoring does not take them for
+// someone else's.
+void Executor::writePatches(const std::map<std::string, KbPatch>& patches) {
   {
     std::lock_guard lock(mutex_);
     writer_ = std::this_thread::get_id();

@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "mobimo/assist/plan_validator.hpp"
+#include "mobimo/core/xml_escape.hpp"
 #include "mobimo/world/world.hpp"
 
 namespace mobimo::assist {
@@ -167,26 +168,7 @@ double stdOf(const std::vector<double>& v) {
 }
 
 std::string escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
+  return core::escapeXml(s);
 }
 
 // The seed's figures (Tables 6.2 and 6.3, Sections 6.6.2 and 6.6.3).

@@ -276,23 +276,43 @@ TEST(ExecutorTest, PauseFinishesTheRunningActionThenHolds) {
   EXPECT_EQ(kbFacts(*lab.kb), worldFacts(*lab.household));
 }
 
-TEST(ExecutorTest, AnObjectMovedBySomeoneElseInterruptsTheMotionAndReplans) {
-  ScratchDir dir("executor");
-  Lab lab(dir.path());
+// The lab of the monitoring tests: the executor hears every knowledge-base change, and someone
+// else can move an object (in the world, and perception tells the knowledge base).
+struct MonitoredLab {
+  explicit MonitoredLab(const std::string& problem = "lab.pddl",
+                        const std::string& layout = "lab.layout.json")
+      : dir("executor"),
+        lab(dir.path(), problem, layout),
+        skills(*lab.household),
+        executor(*lab.kb, skills, user) {
+    executor.setObserver(lab.household.get());
+    lab.kb->setChangeListener([this](const KbChange& c) { executor.notifyChange(c); });
+  }
+  ~MonitoredLab() { lab.kb->setChangeListener(nullptr); }
+  MonitoredLab(const MonitoredLab&) = delete;
+  MonitoredLab& operator=(const MonitoredLab&) = delete;
+  void moveBySomeoneElse(const std::string& object, const std::string& holder) {
+    lab.household->moveObject(object, holder);
+    KbPatch p;
+    p.add.push_back(KbFact{"position", {object, holder}});
+    lab.kb->patch(object, p);
+  }
+  ScratchDir dir;
+  Lab lab;
   ScriptedUser user;
-  RecordingSkills skills(*lab.household);
-  Executor executor(*lab.kb, skills, user);
-  executor.setObserver(lab.household.get());
-  lab.kb->setChangeListener([&](const KbChange& c) { executor.notifyChange(c); });
+  RecordingSkills skills;
+  Executor executor;
+};
+
+TEST(ExecutorTest, AnObjectMovedBySomeoneElseInterruptsTheMotionAndReplans) {
+  MonitoredLab m;
+  auto& [dir, lab, user, skills, executor] = m;
   // while the robot drives to shelf-left for c1, someone puts c1 on shelf-right
   bool moved = false;
   lab.household->setStepCallback([&](double t) {
     if (!moved && t > 8.0 && skills.calls.size() == 1) {
       moved = true;
-      lab.household->moveObject("c1", "shelf-right");
-      KbPatch p;
-      p.add.push_back(KbFact{"position", {"c1", "shelf-right"}});
-      lab.kb->patch("c1", p);
+      m.moveBySomeoneElse("c1", "shelf-right");
     }
   });
   std::vector<ExecutorEvent> events;
@@ -300,7 +320,6 @@ TEST(ExecutorTest, AnObjectMovedBySomeoneElseInterruptsTheMotionAndReplans) {
     if (e.kind == K::kInterrupted || e.kind == K::kReplanned) events.push_back(e);
   });
   const ExecutionReport r = executor.run("(= (position c1) lab-table)");
-  lab.kb->setChangeListener(nullptr);
   ASSERT_TRUE(moved);
   EXPECT_EQ(r.status, ExecutionStatus::kSucceeded) << r.message;
   ASSERT_EQ(events.size(), 2u);
@@ -320,25 +339,16 @@ TEST(ExecutorTest, AnObjectMovedBySomeoneElseInterruptsTheMotionAndReplans) {
 }
 
 TEST(ExecutorTest, AChangeThatKeepsThePlanValidChangesNothing) {
-  ScratchDir dir("executor");
-  Lab lab(dir.path());
-  ScriptedUser user;
-  RecordingSkills skills(*lab.household);
-  Executor executor(*lab.kb, skills, user);
-  executor.setObserver(lab.household.get());
-  lab.kb->setChangeListener([&](const KbChange& c) { executor.notifyChange(c); });
+  MonitoredLab m;
+  auto& [dir, lab, user, skills, executor] = m;
   bool moved = false;
   lab.household->setStepCallback([&](double t) {
     if (!moved && t > 8.0) {
       moved = true;
-      lab.household->moveObject("c2", "shelf-right");  // not needed by the plan
-      KbPatch p;
-      p.add.push_back(KbFact{"position", {"c2", "shelf-right"}});
-      lab.kb->patch("c2", p);
+      m.moveBySomeoneElse("c2", "shelf-right");  // not needed by the plan
     }
   });
   const ExecutionReport r = executor.run("(= (position c1) lab-table)");
-  lab.kb->setChangeListener(nullptr);
   ASSERT_TRUE(moved);
   EXPECT_EQ(r.status, ExecutionStatus::kSucceeded);
   EXPECT_EQ(r.replans, 0);
@@ -348,13 +358,8 @@ TEST(ExecutorTest, AChangeThatKeepsThePlanValidChangesNothing) {
 }
 
 TEST(ExecutorTest, AClosedDoorMakesTheRobotTakeAnotherWay) {
-  ScratchDir dir("executor");
-  Lab lab(dir.path(), "domestic-s1.pddl", "domestic.layout.json");
-  ScriptedUser user;
-  RecordingSkills skills(*lab.household);
-  Executor executor(*lab.kb, skills, user);
-  executor.setObserver(lab.household.get());
-  lab.kb->setChangeListener([&](const KbChange& c) { executor.notifyChange(c); });
+  MonitoredLab m("domestic-s1.pddl", "domestic.layout.json");
+  auto& [dir, lab, user, skills, executor] = m;
   bool closed = false;
   lab.household->setStepCallback([&](double t) {
     if (!closed && t > 1.0) {  // while the move plans its path

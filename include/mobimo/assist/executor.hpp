@@ -205,6 +205,7 @@ class Executor {
   bool remainingPlanValid(const std::vector<PlanAction>& plan, std::size_t from) const;
   double applyEffects(const PlanAction& action);  ///< returns the action's cost
   void writeRobotFacts();
+  void writePatches(const std::map<std::string, KbPatch>& patches);
   int verify(double sim_time_s);
   std::string explainFailure(const PlanAction& action, const std::string& reason) const;
   void emit(ExecutorEvent event) const;

@@ -25,7 +25,7 @@ struct ExperimentArgs {
   std::string domain = "scenes/assist/domestic.pddl";
   std::string problem = "scenes/assist/lab.pddl";
   std::string layout = "scenes/assist/lab.layout.json";
-  std::string skills = "robot";
+  std::string skills = "simulated";
   std::string world = "worlds/lab.yaml";
   std::string maps;
   int ptrm_nodes = 5000;
@@ -39,20 +39,6 @@ struct ExperimentArgs {
   std::string report;
   bool json = false;
 };
-
-double parseRate(const std::string& text, const std::string& option) {
-  std::size_t used = 0;
-  double value = -1.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !(value >= 0.0 && value <= 1.0)) {
-    throw InputError(option + ": '" + text + "' is not a rate in [0, 1]");
-  }
-  return value;
-}
 
 void runExperimentCommand(const ExperimentArgs& a) {
   assist::ExperimentOptions o;
@@ -96,36 +82,10 @@ void runExperimentCommand(const ExperimentArgs& a) {
   o.closed_door_rate = a.closed_door_rate;
   o.executor.max_failures = a.max_failures;
   o.executor.plan_time_s = a.plan_time;
-  if (a.planner == "anytime") {
-    o.executor.planner = assist::ExecutorPlanner::kAnytime;
-  } else if (a.planner == "gbfs-astar") {
-    o.executor.planner = assist::ExecutorPlanner::kGbfsThenAStar;
-  } else if (a.planner == "astar") {
-    o.executor.planner = assist::ExecutorPlanner::kAStar;
-  } else {
-    throw InputError("--planner must be anytime, gbfs-astar or astar, got '" + a.planner + "'");
-  }
+  o.executor.planner = assist::parseExecutorPlanner(a.planner);
   o.keep_timeline = !a.report.empty();
-  for (const std::string& item : a.failure_rates) {
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) {
-      throw InputError("--failure-rate: expected ACTION=RATE such as grasp=0.1, got '" + item +
-                       "'");
-    }
-    const std::string action = item.substr(0, eq);
-    if (o.household.actions.count(action) == 0) {
-      throw InputError("--failure-rate: unknown action '" + action + "'");
-    }
-    const double rate = parseRate(item.substr(eq + 1), "--failure-rate");
-    o.household.actions[action].failure_rate = rate;
-    o.robot.failure_rates[action] = rate;
-  }
-  if (a.no_faults) {
-    for (auto& [name, model] : o.household.actions) model.failure_rate = 0.0;
-    o.robot.failure_rates.clear();
-    o.moved_object_rate = 0.0;
-    o.closed_door_rate = 0.0;
-  }
+  for (const std::string& item : a.failure_rates) assist::setFailureRate(o, item);
+  if (a.no_faults) assist::disableFaults(o);
   std::cerr << "mobimo assist experiment " << a.task << ": " << a.runs << " runs, seed " << a.seed
             << (robot ? " (robot skills in " + a.world + ")" : " (simulated household)")
             << std::endl;

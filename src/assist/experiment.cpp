@@ -205,6 +205,41 @@ json seedFigures(ExperimentTask task) {
 
 }  // namespace
 
+ExecutorPlanner parseExecutorPlanner(const std::string& name) {
+  if (name == "anytime") return ExecutorPlanner::kAnytime;
+  if (name == "gbfs-astar") return ExecutorPlanner::kGbfsThenAStar;
+  if (name == "astar") return ExecutorPlanner::kAStar;
+  throw std::invalid_argument("--planner must be anytime, gbfs-astar or astar, got '" + name + "'");
+}
+
+void setFailureRate(ExperimentOptions& options, const std::string& item) {
+  const std::size_t eq = item.find('=');
+  if (eq == std::string::npos)
+    throw std::invalid_argument("--failure-rate: expected ACTION=RATE such as grasp=0.1, got '" +
+                                item + "'");
+  const std::string action = item.substr(0, eq), text = item.substr(eq + 1);
+  if (options.household.actions.count(action) == 0)
+    throw std::invalid_argument("--failure-rate: unknown action '" + action + "'");
+  std::size_t used = 0;
+  double rate = -1.0;
+  try {
+    rate = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !(rate >= 0.0 && rate <= 1.0))
+    throw std::invalid_argument("--failure-rate: '" + text + "' is not a rate in [0, 1]");
+  options.household.actions[action].failure_rate = rate;
+  options.robot.failure_rates[action] = rate;
+}
+
+void disableFaults(ExperimentOptions& options) {
+  for (auto& [name, model] : options.household.actions) model.failure_rate = 0.0;
+  options.robot.failure_rates.clear();
+  options.moved_object_rate = 0.0;
+  options.closed_door_rate = 0.0;
+}
+
 const char* toString(ExperimentSkills skills) {
   return skills == ExperimentSkills::kRobot ? "robot" : "simulated";
 }

@@ -130,6 +130,14 @@ struct ExperimentResult {
 /// file when it has no goal.
 std::string readGoalText(const std::filesystem::path& problem_file);
 
+/// "anytime", "gbfs-astar" or "astar"; throws std::invalid_argument naming the choices.
+ExecutorPlanner parseExecutorPlanner(const std::string& name);
+/// "ACTION=RATE" (e.g. "grasp=0.1") for both the simulated household and the robot skills;
+/// throws std::invalid_argument for an unknown action or a rate outside [0, 1].
+void setFailureRate(ExperimentOptions& options, const std::string& item);
+/// No injected faults and no disturbances.
+void disableFaults(ExperimentOptions& options);
+
 /// Runs the experiment. Throws std::invalid_argument / PddlError for bad files or options.
 ExperimentResult runExperiment(const ExperimentOptions& options);
 

@@ -73,22 +73,8 @@ void runServe(const KbArgs& args, Context& context) {
   assist::KnowledgeBase kb(std::move(domain), args.db, kbOptions(args));
   assist::importSeed(kb, seed);
 
-  assist::KbServerOptions options;
-  options.bind_address = args.bind;
-  options.port = args.port;
-  options.ws_port = args.ws_port == -2 ? (args.port == 0 ? 0 : args.port + 1) : args.ws_port;
-  options.token = token;
-  options.domain_text = domain_text;
-  options.menu = args.menu;
-  if (!args.web.empty()) {
-    if (std::filesystem::is_regular_file(std::filesystem::path(args.web) / "index.html"))
-      options.web_root = args.web;
-    else
-      std::cerr << "mobimo kb: no browser front end in '" << args.web
-                << "' (build it with ./mobimo.sh build); serving the API only" << std::endl;
-  }
-  if (!args.models.empty() && std::filesystem::is_directory(args.models))
-    options.models_root = args.models;
+  assist::KbServerOptions options = assist::kbServerOptions(
+      args.bind, args.port, args.ws_port, token, domain_text, args.menu, args.web, args.models);
   // the executor (issue 15) is built before the server, which calls into it until destroyed
   std::unique_ptr<assist::ExecutorService> executor;
   if (!args.executor.file.empty()) {

@@ -4,6 +4,7 @@
 #include <pthread.h>
 
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -91,6 +92,27 @@ std::unique_ptr<ExecutorService> makeHostedExecutor(KnowledgeBase& kb,
   return std::make_unique<ExecutorService>(
       kb, std::make_unique<RobotSkills>(kb.domain(), setup, world::WorldState(description), ro),
       eo);
+}
+
+KbServerOptions kbServerOptions(const std::string& bind, int port, int ws_port,
+                                const std::string& token, const std::string& domain_text, bool menu,
+                                const std::string& web, const std::string& models) {
+  KbServerOptions options;
+  options.bind_address = bind;
+  options.port = port;
+  options.ws_port = ws_port == -2 ? (port == 0 ? 0 : port + 1) : ws_port;
+  options.token = token;
+  options.domain_text = domain_text;
+  options.menu = menu;
+  if (!web.empty()) {
+    if (std::filesystem::is_regular_file(std::filesystem::path(web) / "index.html"))
+      options.web_root = web;
+    else
+      std::cerr << "mobimo kb: no browser front end in '" << web
+                << "' (build it with ./mobimo.sh build); serving the API only" << std::endl;
+  }
+  if (!models.empty() && std::filesystem::is_directory(models)) options.models_root = models;
+  return options;
 }
 
 nlohmann::json kbServeReady(const KnowledgeBase& kb, KbServer& server, const std::string& db,

@@ -55,6 +55,13 @@ struct HostedExecutorOptions {
 std::unique_ptr<ExecutorService> makeHostedExecutor(KnowledgeBase& kb,
                                                     const HostedExecutorOptions& options);
 
+/// The server's options: `ws_port` -2 means `port` + 1 (0 when `port` is 0); `web` is served
+/// when it holds index.html (else a line on stderr says the API alone is served), `models` when
+/// it is a folder.
+KbServerOptions kbServerOptions(const std::string& bind, int port, int ws_port,
+                                const std::string& token, const std::string& domain_text, bool menu,
+                                const std::string& web, const std::string& models);
+
 /// {db, domain, bind, port, ws_port, revision, objects, menu, executor}: printed once serving.
 nlohmann::json kbServeReady(const KnowledgeBase& kb, KbServer& server, const std::string& db,
                             const std::string& bind, bool executor);

@@ -166,10 +166,12 @@ void addExecutorCommand(CLI::App& app, Context& context) {
       ->capture_default_str();
   exp->add_option("--plan-time", a->plan_time, "planning budget per plan [s]")
       ->capture_default_str();
-  exp->add_option("--planner", a->planner,
-                  "gbfs-astar (eager GBFS, then A* + LM-cut in the rest of the budget), anytime\n"
-                  "(lazy GBFS, weighted A* restarts, A* + LM-cut proof), astar (A* + LM-cut\n"
-                  "only, as the seed)")
+  exp->add_option(
+         "--planner", a->planner,
+         "gbfs-astar (eager GBFS, then A* + LM-cut in the rest of the budget), portfolio\n"
+         "(pddl plan's default: lazy GBFS, then A* + LM-cut bounded by its cost), anytime\n"
+         "(lazy GBFS, weighted A* restarts, A* + LM-cut proof), astar (A* + LM-cut\n"
+         "only, as the seed)")
       ->capture_default_str();
   exp->add_flag("--no-faults", a->no_faults, "no injected failures and no disturbances");
   exp->add_option("--report", a->report,

@@ -235,9 +235,13 @@ PlannedSteps Executor::plan(const std::string& goal) const {
     out.steps.clear();
     for (const std::string& s : r.plan) out.steps.push_back(parsePlanAction(s));
   };
-  if (options_.planner == ExecutorPlanner::kAnytime) {
+  if (options_.planner == ExecutorPlanner::kAnytime ||
+      options_.planner == ExecutorPlanner::kPortfolio) {
     PlannerOptions o;
-    o.algorithm = options_.improve_plans ? SearchAlgorithm::Anytime : SearchAlgorithm::LazyGbfs;
+    const SearchAlgorithm improving = options_.planner == ExecutorPlanner::kAnytime
+                                          ? SearchAlgorithm::Anytime
+                                          : SearchAlgorithm::Portfolio;
+    o.algorithm = options_.improve_plans ? improving : SearchAlgorithm::LazyGbfs;
     o.time_limit_s = options_.plan_time_s;
     const PlanResult r = planProblem(kb_.domain(), problem, o);
     if (r.status == SearchStatus::Solved || !r.plan.empty()) {

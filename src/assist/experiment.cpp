@@ -208,8 +208,10 @@ json seedFigures(ExperimentTask task) {
 ExecutorPlanner parseExecutorPlanner(const std::string& name) {
   if (name == "anytime") return ExecutorPlanner::kAnytime;
   if (name == "gbfs-astar") return ExecutorPlanner::kGbfsThenAStar;
+  if (name == "portfolio") return ExecutorPlanner::kPortfolio;
   if (name == "astar") return ExecutorPlanner::kAStar;
-  throw std::invalid_argument("--planner must be anytime, gbfs-astar or astar, got '" + name + "'");
+  throw std::invalid_argument("--planner must be gbfs-astar, portfolio, anytime or astar, got '" +
+                              name + "'");
 }
 
 void setFailureRate(ExperimentOptions& options, const std::string& item) {

@@ -57,6 +57,8 @@ enum class ExecutorPlanner {
   kAnytime,  ///< LAMA-style anytime search (lazy GBFS, weighted A* restarts, A* + LM-cut proof)
   kGbfsThenAStar,  ///< eager GBFS for the first plan, then A* with LM-cut in the rest of the budget
   kAStar,          ///< A* with LM-cut only (the seed: Fast Downward's A*, Section 6.5)
+  /// `pddl plan`'s default: lazy GBFS's first plan, then A* with LM-cut bounded by its cost
+  kPortfolio,
 };
 
 struct ExecutorOptions {

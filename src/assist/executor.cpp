@@ -235,9 +235,13 @@ PlannedSteps Executor::plan(const std::string& goal) const {
     out.steps.clear();
     for (const std::string& s : r.plan) out.steps.push_back(parsePlanAction(s));
   };
-  if (options_.planner == ExecutorPlanner::kAnytime) {
+  if (options_.planner == ExecutorPlanner::kAnytime ||
+      options_.planner == ExecutorPlanner::kPortfolio) {
     PlannerOptions o;
-    o.algorithm = options_.improve_plans ? SearchAlgorithm::Anytime : SearchAlgorithm::LazyGbfs;
+    const SearchAlgorithm improving = options_.planner == ExecutorPlanner::kAnytime
+                                          ? SearchAlgorithm::Anytime
+                                          : SearchAlgorithm::Portfolio;
+    o.algorithm = options_.improve_plans ? improving : SearchAlgorithm::LazyGbfs;
     o.time_limit_s = options_.plan_time_s;
     const PlanResult r = planProblem(kb_.domain(), problem, o);
     if (r.status == SearchStatus::Solved || !r.plan.empty()) {
@@ -318,19 +322,7 @@ double Executor::applyEffects(const PlanAction& a) {
       patches[f.args.front()].add.push_back(std::move(f));
     }
   }
-  {
-    std::lock_guard lock(mutex_);
-    writer_ = std::this_thread::get_id();
-  }
-  try {
-    for (const auto& [subject, patch] : patches) kb_.patch(subject, patch);
-  } catch (...) {
-    std::lock_guard lock(mutex_);
-    writer_ = {};
-    throw;
-  }
-  std::lock_guard lock(mutex_);
-  writer_ = {};
+  writePatches(patches);
   return model.cost(*action, args);
 }
 
@@ -352,7 +344,12 @@ void Executor::writeRobotFacts() {
   for (const KbFact& f : want) {
     if (have.count(f) == 0) patches[f.args.front()].add.push_back(f);
   }
-  if (patches.empty()) return;
+  if (!patches.empty()) writePatches(patches);
+}
+
+// The executor's own writes: marked by its thread, so that monitoring does not take them for
+// someone else's.
+void Executor::writePatches(const std::map<std::string, KbPatch>& patches) {
   {
     std::lock_guard lock(mutex_);
     writer_ = std::this_thread::get_id();

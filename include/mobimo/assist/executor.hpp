@@ -57,6 +57,8 @@ enum class ExecutorPlanner {
   kAnytime,  ///< LAMA-style anytime search (lazy GBFS, weighted A* restarts, A* + LM-cut proof)
   kGbfsThenAStar,  ///< eager GBFS for the first plan, then A* with LM-cut in the rest of the budget
   kAStar,          ///< A* with LM-cut only (the seed: Fast Downward's A*, Section 6.5)
+  /// `pddl plan`'s default: lazy GBFS's first plan, then A* with LM-cut bounded by its cost
+  kPortfolio,
 };
 
 struct ExecutorOptions {
@@ -205,6 +207,7 @@ class Executor {
   bool remainingPlanValid(const std::vector<PlanAction>& plan, std::size_t from) const;
   double applyEffects(const PlanAction& action);  ///< returns the action's cost
   void writeRobotFacts();
+  void writePatches(const std::map<std::string, KbPatch>& patches);
   int verify(double sim_time_s);
   std::string explainFailure(const PlanAction& action, const std::string& reason) const;
   void emit(ExecutorEvent event) const;

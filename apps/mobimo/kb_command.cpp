@@ -1,16 +1,14 @@
 // `mobimo kb ...`: the knowledge base server (serve) and an offline export of its database.
 #ifdef MOBIMO_HAS_ASSIST
 
-#include <unistd.h>
-
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
+#include "cli_options.hpp"
 #include "mobimo/assist/kb_serve.hpp"
 
 namespace mobimo::cli {
@@ -107,15 +105,11 @@ void runBench(const KbArgs& args, int writes) {
   options.menu_objects = args.menu_objects;
   const assist::KbBenchmark result =
       assist::benchmarkKnowledgeBase(assist::loadDomain(args.domain), options);
-  nlohmann::json stream;
-  if (args.executor_clients > 0) {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("mobimo-kb-executor-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    stream = assist::benchmarkExecutorStream(assist::loadDomain(args.domain), dir,
-                                             args.executor_clients, args.executor.real_time_factor);
-    std::filesystem::remove_all(dir);
-  }
+  const nlohmann::json stream =
+      args.executor_clients > 0 ? assist::benchmarkExecutorStream(assist::loadDomain(args.domain),
+                                                                  /*dir=*/{}, args.executor_clients,
+                                                                  args.executor.real_time_factor)
+                                : nlohmann::json();
   nlohmann::json j = assist::toJson(result);
   if (!stream.is_null()) j["executor_stream"] = stream;
   if (args.json) return printJson(j);
@@ -240,11 +234,9 @@ void addKbCommand(CLI::App& app, Context& context) {
         assist::exportKnowledgeBase(args->domain, args->db, args->goal, kbOptions(*args));
     if (args->out.empty()) {
       std::cout << text;
-      return;
+    } else {
+      writeTextFile(args->out, text, "the PDDL problem");
     }
-    std::ofstream out(args->out, std::ios::binary);
-    if (!out) throw InputError("cannot write '" + args->out + "'");
-    out << text;
   });
 }
 

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <thread>
 
@@ -203,8 +204,31 @@ static double processCpuSeconds() {
 // executor replans): events lost or out of order per client, the CPU the server side used
 // (process CPU minus the clients' threads) as a share of one core, and the wall time from the
 // change to the start of the replan.
+namespace {
+nlohmann::json benchmarkExecutorStreamIn(Domain domain, const std::filesystem::path& dir,
+                                         int clients, double speed);
+}  // namespace
+
 nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::path& dir, int clients,
                                        double speed) {
+  if (!dir.empty()) return benchmarkExecutorStreamIn(std::move(domain), dir, clients, speed);
+  // a folder of its own under the system's temporary folder, removed afterwards
+  const auto own = std::filesystem::temp_directory_path() /
+                   ("mobimo-kb-executor-" + std::to_string(std::random_device{}()));
+  std::filesystem::create_directories(own);
+  struct Remove {
+    std::filesystem::path path;
+    ~Remove() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  } remove{own};
+  return benchmarkExecutorStreamIn(std::move(domain), own, clients, speed);
+}
+
+namespace {
+nlohmann::json benchmarkExecutorStreamIn(Domain domain, const std::filesystem::path& dir,
+                                         int clients, double speed) {
   const Problem problem = loadProblem("scenes/assist/lab.pddl", domain);
   const std::filesystem::path db = dir / "executor.sqlite";
   std::filesystem::remove(db);
@@ -302,5 +326,6 @@ nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::pat
            report ? nlohmann::json(report->replan_latency_ms) : nlohmann::json::array()},
           {"clients_cpu_percent_of_one_core", 100.0 * client_cpu_s / wall_s}};
 }
+}  // namespace
 
 }  // namespace mobimo::assist

@@ -63,7 +63,7 @@ nlohmann::json toJson(const KbBenchmark& benchmark);
 /// 20 Hz, every action confirmed automatically, the cup moved by someone else on the way so that
 /// the executor replans) at `speed` simulated seconds per second: {clients, events,
 /// events_lost, out_of_order, pose_rate_hz_min_client, server_cpu_percent_of_one_core, replans,
-/// replan_latency_ms, ...}. Databases go to `dir`.
+/// replan_latency_ms, ...}. Databases go to `dir` (empty: a temporary folder of its own).
 nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::path& dir, int clients,
                                        double speed);
 

@@ -6,7 +6,7 @@
 # Usage: check_command_length.sh REPOSITORY_ROOT [MAX]
 #        check_command_length.sh --self-test   (plants a long file and checks that it fails)
 set -euo pipefail
-ALLOWED=(kb_command.cpp)
+ALLOWED=()
 if [ "${1:-}" = "--self-test" ]; then
   tmp=$(mktemp -d)
   trap 'rm -rf "$tmp"' EXIT

@@ -144,19 +144,7 @@ ImitationRun imitateLive(Pipeline& p, im::mxtp::Receiver& receiver, long max_fra
   }
   if (result.frames.empty()) throw std::runtime_error("no frames imitated");
   nlohmann::json summary = im::toJson(im::summarize(result.frames, result.rate_hz));
-  const im::mxtp::MxtpStats& stats = result.stats;
-  summary.update({{"packets", stats.packets},
-                  {"lost", stats.lost},
-                  {"reordered", stats.reordered},
-                  {"duplicated", stats.duplicated},
-                  {"malformed", stats.malformed},
-                  {"stalls", result.stalls},
-                  {"held_outputs", result.held_outputs},
-                  {"blended_outputs", result.blended_outputs},
-                  {"dropped_frames", result.dropped_frames},
-                  {"calibration_frames", result.calibration_frames},
-                  {"resumes", result.resumes},
-                  {"resuming_outputs", result.resuming_outputs}});
+  summary.update(im::liveCountersJson(result));  // as `mobimo imitate --listen` prints them
   ImitationRun run;
   run.summary = toPython(summary);
   run.time =

@@ -14,8 +14,8 @@ find_package(Python3 COMPONENTS Interpreter Development.Module)
 if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
-set(python_tests core collision scene_plan world imitation motor reach assist stubs leak
-    examples install)
+set(python_tests core collision scene_plan world imitation motor reach assist control nav manip
+    stubs leak examples install)
 
 if(NOT pybind11_FOUND)
   message(STATUS "mobimo: pybind11 not found (Debian: pybind11-dev): Python bindings skipped")
@@ -35,9 +35,11 @@ set(package_dir ${CMAKE_BINARY_DIR}/python/mobimo)
 # one translation unit per library module keeps a rebuild after a header change short
 pybind11_add_module(_mobimo MODULE
   src/module.cpp src/core.cpp src/collision.cpp src/scene.cpp src/plan.cpp src/imitation.cpp
-  src/motor.cpp src/reach.cpp src/assist.cpp src/world.cpp)
+  src/motor.cpp src/reach.cpp src/assist.cpp src/world.cpp src/control.cpp src/nav.cpp
+  src/manip.cpp)
 target_link_libraries(_mobimo PRIVATE mobimo::core mobimo::collision mobimo::scene
-  mobimo::plan mobimo::imitation mobimo::motor mobimo::reach mobimo::assist mobimo::world)
+  mobimo::plan mobimo::imitation mobimo::motor mobimo::reach mobimo::assist mobimo::world
+  mobimo::control mobimo::nav mobimo::manip)
 mobimo_set_warnings(_mobimo)
 # -O2 as the library (pybind11 asks for -Os), symbols hidden (pybind11's default)
 target_compile_options(_mobimo PRIVATE -O2)
@@ -45,7 +47,7 @@ set_target_properties(_mobimo PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir}
 
 set(MOBIMO_VERSION ${PROJECT_VERSION})
 configure_file(mobimo/__init__.py ${package_dir}/__init__.py @ONLY)
-set(stub_modules core collision scene world plan imitation motor reach assist)
+set(stub_modules core collision scene world plan imitation motor reach assist control nav manip)
 set(stubs "")
 foreach(name IN LISTS stub_modules)
   list(APPEND stubs ${package_dir}/${name}.pyi)

@@ -11,6 +11,9 @@ Python bindings of the C++20 library (docs/python.md). Submodules, one per libra
     motor       joint-weight learning of arm motions
     reach       reachability maps, inverse maps, stance selection
     assist      PDDL planning and validation, the goal menu
+    control     mecanum kinematics (Eq. A.1), the simulated base, the waypoint tracker
+    nav         grid-map base navigation: BI²RRT* in SE(2), tracking, benchmark, approach
+    manip       PTRM task-space road-maps, their benchmark, the manipulation skills
 
     >>> import mobimo
     >>> m = mobimo.core.Model("models/omnirob.urdf")
@@ -24,16 +27,18 @@ import sys as _sys
 
 from . import _mobimo
 from ._mobimo import (GeometryError, MapFileError, MocapError, ModelError, PddlError,
-                      ProblemError, SceneError, WorldError)
-from ._mobimo import assist, collision, core, imitation, motor, plan, reach, scene, world
+                      ProblemError, PtrmFileError, SceneError, WorldError)
+from ._mobimo import (assist, collision, control, core, imitation, manip, motor, nav, plan, reach,
+                      scene, world)
 
 __all__ = ["core", "collision", "scene", "world", "plan", "imitation", "motor", "reach",
-           "assist", "ModelError", "GeometryError", "SceneError", "ProblemError", "MocapError",
-           "MapFileError", "PddlError", "WorldError"]
+           "assist", "control", "nav", "manip", "ModelError", "GeometryError", "SceneError",
+           "ProblemError", "MocapError", "MapFileError", "PddlError", "WorldError",
+           "PtrmFileError"]
 __version__ = "@MOBIMO_VERSION@"
 
 # `import mobimo.core` and `from mobimo.plan import Planner` find the extension's submodules
 for _name in ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach",
-              "assist"):
+              "assist", "control", "nav", "manip"):
     _sys.modules[__name__ + "." + _name] = getattr(_mobimo, _name)
 del _name

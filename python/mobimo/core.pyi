@@ -14,6 +14,9 @@ import mobimo.imitation
 import mobimo.motor
 import mobimo.reach
 import mobimo.assist
+import mobimo.control
+import mobimo.nav
+import mobimo.manip
 
 
 class Chain:

@@ -53,6 +53,12 @@ py::dict jointPositions(const core::Model& model, const Eigen::Ref<const Eigen::
 /// Throws std::invalid_argument naming `what` when q does not have `size` entries.
 void checkSize(const Eigen::Ref<const Eigen::VectorXd>& q, int size, const char* what);
 
+/// (n, 3) array of base poses (x, y, theta), one a row.
+Eigen::MatrixXd posesToArray(const std::vector<Eigen::Vector3d>& poses);
+/// Base poses from an (n, 3) array; std::invalid_argument naming `what` on another shape.
+std::vector<Eigen::Vector3d> posesFromArray(const Eigen::Ref<const Eigen::MatrixXd>& poses,
+                                            const char* what);
+
 /// Add a scene file's obstacles, OctoMap and attached objects to a world (as `reach stance
 /// --scene` does); std::invalid_argument naming the scene and the object on a clash.
 void addSceneObjects(const scene::Scene& scene, collision::CollisionWorld& world);
@@ -66,5 +72,8 @@ void bindImitation(py::module_& m);
 void bindMotor(py::module_& m);
 void bindReach(py::module_& m);
 void bindAssist(py::module_& m);
+void bindControl(py::module_& m);
+void bindNav(py::module_& m);
+void bindManip(py::module_& m);
 
 }  // namespace mobimo::python

@@ -7,6 +7,7 @@
 #include <mobimo/assist/pddl.hpp>
 #include <mobimo/collision/shapes.hpp>
 #include <mobimo/imitation/mocap_frame.hpp>
+#include <mobimo/manip/ptrm_io.hpp>
 #include <mobimo/plan/robot_problem.hpp>
 #include <mobimo/reach/map_io.hpp>
 #include <mobimo/scene/scene.hpp>
@@ -24,6 +25,7 @@ PYBIND11_MODULE(_mobimo, m) {
   py::register_exception<mobimo::reach::MapFileError>(m, "MapFileError", PyExc_RuntimeError);
   py::register_exception<mobimo::assist::PddlError>(m, "PddlError", PyExc_RuntimeError);
   py::register_exception<mobimo::world::WorldError>(m, "WorldError", PyExc_RuntimeError);
+  py::register_exception<mobimo::manip::PtrmFileError>(m, "PtrmFileError", PyExc_RuntimeError);
 
   // lower modules first: later ones use their types in signatures
   py::module_ core = m.def_submodule("core");
@@ -44,4 +46,10 @@ PYBIND11_MODULE(_mobimo, m) {
   mp::bindPlan(plan);
   py::module_ assist = m.def_submodule("assist");
   mp::bindAssist(assist);
+  py::module_ control = m.def_submodule("control");
+  mp::bindControl(control);
+  py::module_ nav = m.def_submodule("nav");
+  mp::bindNav(nav);
+  py::module_ manip = m.def_submodule("manip");
+  mp::bindManip(manip);
 }

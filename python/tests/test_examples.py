@@ -21,7 +21,8 @@ def run(name):
 
 def test_every_example_is_tested():
     assert sorted(p.name for p in EXAMPLES.glob("*.py")) == [
-        "01_forward_kinematics.py", "02_plan_scene.py", "03_stance.py", "04_imitate.py", "05_pddl.py"]
+        "01_forward_kinematics.py", "02_plan_scene.py", "03_stance.py", "04_imitate.py", "05_pddl.py",
+        "06_navigate.py"]
 
 
 def test_forward_kinematics_example():
@@ -53,3 +54,11 @@ def test_imitation_example():
 def test_pddl_example():
     out = run("05_pddl.py")
     assert out["valid"] and out["plan_steps"] > 0 and out["goal"]
+
+
+def test_navigate_example():
+    out = run("06_navigate.py")
+    assert out["solved"] and out["arrived"] and out["path_valid"]
+    assert out["path_length_m"] >= out["straight_line_m"] and out["final_error_m"] < 0.02
+    # Eq. A.1 for a pure forward twist: every wheel turns at v / r
+    assert out["wheel_speeds_at_half_a_metre_per_second"] == pytest.approx([0.5 / 0.0925] * 4)

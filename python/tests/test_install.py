@@ -19,7 +19,8 @@ def test_installed_package_imports_and_computes(tmp_path):
     site = init.parent.parent
     assert site.name in ("site-packages", "dist-packages")
     assert {p.name for p in init.parent.glob("*.pyi")} == {
-        f"{n}.pyi" for n in ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach", "assist")}
+        f"{n}.pyi" for n in ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach", "assist",
+                         "control", "nav", "manip")}
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["PYTHONPATH"] = str(site)
     models = pathlib.Path(os.environ["MOBIMO_SOURCE_DIR"]) / "models" / "omnirob.urdf"

@@ -11,7 +11,8 @@ import pytest
 import mobimo
 from conftest import SOURCE
 
-SUBMODULES = ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach", "assist")
+SUBMODULES = ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach", "assist",
+              "control", "nav", "manip")
 BUILT = pathlib.Path(mobimo.__file__).parent
 
 

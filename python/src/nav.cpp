@@ -14,7 +14,7 @@ namespace nv = mobimo::nav;
 
 // The session with the map file it came from (errors about poses outside the map name it).
 struct Session {
-  Session(const nv::NavSessionOptions& options)
+  explicit Session(const nv::NavSessionOptions& options)
       : map_file(options.map), session(nv::NavSession::fromFiles(options)) {}
   std::string map_file;
   nv::NavSession session;

@@ -116,3 +116,22 @@ def test_bench_equals_the_cli_json(small_map):
 def test_unknown_action_raises():
     with pytest.raises(ValueError, match="fly"):
         manip.run(str(SOURCE / "worlds" / "apartment.yaml"), "fly omnirob g4 couch-table")
+
+
+def test_run_equals_the_cli_json(tmp_path):
+    apartment = str(SOURCE / "worlds" / "apartment.yaml")
+    action = "grasp omnirob g4 couch-table"
+    (tmp_path / "ours").mkdir()
+    (tmp_path / "cli").mkdir()
+    run = manip.run(apartment, action, map_dir=str(tmp_path / "ours"))
+    assert run.ok and run.status == "succeeded" and run.changes == {"g4.on": "omnirob"}
+    ours = run.to_json()
+    cli = cli_json("manip", "run", "--world", "worlds/apartment.yaml", "--action", action,
+                   "--maps", str(tmp_path / "cli"))
+    assert set(ours) == set(cli)
+    for key in set(cli) - {"plan_ms"}:
+        assert ours[key] == cli[key], key
+    path = run.path
+    assert path.solved
+    corners = np.array([w[:3, 3] for w in path.waypoints])
+    assert path.length_m == pytest.approx(np.linalg.norm(np.diff(corners, axis=0), axis=1).sum())

@@ -7,7 +7,7 @@ import pytest
 
 import mobimo
 from mobimo import nav, world
-from conftest import SOURCE, cli_json
+from conftest import OMNIROB, SOURCE, UrdfKinematics, cli_json
 
 APARTMENT = str(SOURCE / "worlds" / "apartment.yaml")
 START, GOAL = np.array([5.5, 12.6, 0.0]), np.array([12.0, 6.0, 1.57])
@@ -137,3 +137,24 @@ def test_bad_input(session, map_file, tmp_path):
         nav.Session(str(bad))
     with pytest.raises(ValueError, match="path"):
         nav.validate_path(session.grid, session.footprint, np.zeros((2, 2)))
+
+
+def test_approach_equals_the_cli_json_and_reaches_the_grasp(tmp_path, omnirob):
+    # a coarse omniRob arm map (0.6 rad steps, 5 cm voxels), enough for a stance
+    arm_map = mobimo.reach.build(OMNIROB, "lwr_link_0", "tcp", steps="0.6", voxel=0.05)
+    irm = str(tmp_path / "irm.h5")
+    mobimo.reach.save_inverse(mobimo.reach.invert(arm_map), irm)
+    run = nav.approach(APARTMENT, irm, "couch-table", object="g4")
+    assert run.ok and run.status == "succeeded" and run.purpose == "grasp"
+    ours = run.to_json()
+    cli = cli_json("nav", "approach", "--world", "worlds/apartment.yaml", "--irm", irm,
+                   "--target", "couch-table", "--object", "g4")
+    assert set(ours) == set(cli)
+    for key in set(cli) - {"plan_ms"}:
+        assert ours[key] == cli[key], key
+    # the stance's arm configuration with the base at the stance puts the tcp on the grasp
+    q = run.arm.copy()
+    q[:3] = run.stance
+    tcp = UrdfKinematics(OMNIROB).link_pose("tcp", dict(zip(omnirob.variable_names, q)))
+    assert np.linalg.norm(tcp[:3, 3] - run.tcp_goal[:3, 3]) < 0.01
+    np.testing.assert_allclose(run.tcp_goal[:3, 3], ours["tcp_goal"], atol=1e-12)

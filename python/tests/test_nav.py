@@ -2,6 +2,9 @@
 sampling the footprint polygon on the grid in NumPy, the tracked run ending at the goal, the
 validator agreeing with that sampling on a path through a wall, and `nav plan --json` of the CLI
 on the same map and query equal to the binding's (deterministic fields)."""
+import threading
+import time
+
 import numpy as np
 import pytest
 
@@ -126,6 +129,21 @@ def test_bench_pairs_start_free(session):
     for pose in np.vstack([result.starts, result.goals]):
         assert blocked_cells(session.grid, polygon, np.array([pose, pose])) == []
     assert session.bench_to_json(result)["pairs"] == 2
+
+
+def test_bench_releases_the_gil(session):
+    results = []
+    thread = threading.Thread(target=lambda: results.append(session.bench(pairs=3, seed=5)))
+    ticks = 0
+    t0 = time.monotonic()
+    thread.start()
+    while thread.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    thread.join()
+    # with the GIL held through the call this loop could not run while the thread works
+    assert results and results[0].pairs == 3
+    assert time.monotonic() - t0 > 0.02 and ticks >= 10
 
 
 def test_bad_input(session, map_file, tmp_path):

@@ -15,7 +15,7 @@ if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
 set(python_tests core collision scene_plan world imitation motor reach assist control nav manip
-    stubs leak examples install)
+    bci stubs leak examples install)
 
 if(NOT pybind11_FOUND)
   message(STATUS "mobimo: pybind11 not found (Debian: pybind11-dev): Python bindings skipped")
@@ -45,9 +45,19 @@ mobimo_set_warnings(_mobimo)
 target_compile_options(_mobimo PRIVATE -O2)
 set_target_properties(_mobimo PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 
+# the BCI apart: its library links libtorch (~0.9 s to load), mobimo.bci imports it on first use
+pybind11_add_module(_mobimo_bci MODULE src/bci_module.cpp src/bci.cpp)
+target_link_libraries(_mobimo_bci PRIVATE mobimo::core mobimo::bci)
+mobimo_set_warnings(_mobimo_bci)
+target_compile_options(_mobimo_bci PRIVATE -O2)
+set_target_properties(_mobimo_bci PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+configure_file(mobimo/bci.py ${package_dir}/bci.py COPYONLY)
+# the stubs of _mobimo (below) import both extensions
+add_dependencies(_mobimo _mobimo_bci)
+
 set(MOBIMO_VERSION ${PROJECT_VERSION})
 configure_file(mobimo/__init__.py ${package_dir}/__init__.py @ONLY)
-set(stub_modules core collision scene world plan imitation motor reach assist control nav manip)
+set(stub_modules core collision scene world plan imitation motor reach assist control nav manip bci)
 set(stubs "")
 foreach(name IN LISTS stub_modules)
   list(APPEND stubs ${package_dir}/${name}.pyi)
@@ -56,6 +66,12 @@ endforeach()
 add_custom_command(TARGET _mobimo POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
           ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/generate_stubs.py ${package_dir}
+  COMMENT "mobimo: Python stubs (.pyi)" VERBATIM)
+# a rebuild of the BCI extension alone regenerates them too (skipped before _mobimo exists)
+add_custom_command(TARGET _mobimo_bci POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
+          ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/generate_stubs.py --if-built
+          ${package_dir}
   COMMENT "mobimo: Python stubs (.pyi)" VERBATIM)
 
 # install: the package under the interpreter's site-packages (relative to the prefix)
@@ -73,8 +89,8 @@ else:
   OUTPUT_VARIABLE python_site OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(MOBIMO_PYTHON_INSTALL_DIR "${python_site}" CACHE STRING
   "where `cmake --install` puts the mobimo package, relative to the prefix")
-install(TARGETS _mobimo LIBRARY DESTINATION ${MOBIMO_PYTHON_INSTALL_DIR}/mobimo COMPONENT python)
-install(FILES ${package_dir}/__init__.py ${stubs}
+install(TARGETS _mobimo _mobimo_bci LIBRARY DESTINATION ${MOBIMO_PYTHON_INSTALL_DIR}/mobimo COMPONENT python)
+install(FILES ${package_dir}/__init__.py ${package_dir}/bci.py ${stubs}
   DESTINATION ${MOBIMO_PYTHON_INSTALL_DIR}/mobimo COMPONENT python)
 
 if(MOBIMO_BUILD_TESTS)

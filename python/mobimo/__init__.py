@@ -14,6 +14,8 @@ Python bindings of the C++20 library (docs/python.md). Submodules, one per libra
     control     mecanum kinematics (Eq. A.1), the simulated base, the waypoint tracker
     nav         grid-map base navigation: BI²RRT* in SE(2), tracking, benchmark, approach
     manip       PTRM task-space road-maps, their benchmark, the manipulation skills
+    bci         EEG files, synthetic EEG of the five mental tasks, FBCSP, decoder training
+                (its own extension, loaded on first use: it links libtorch)
 
     >>> import mobimo
     >>> m = mobimo.core.Model("models/omnirob.urdf")
@@ -28,13 +30,13 @@ import sys as _sys
 from . import _mobimo
 from ._mobimo import (GeometryError, MapFileError, MocapError, ModelError, PddlError,
                       ProblemError, PtrmFileError, SceneError, WorldError)
-from ._mobimo import (assist, collision, control, core, imitation, manip, motor, nav, plan, reach,
-                      scene, world)
+from ._mobimo import (assist, collision, control, core, imitation, manip, motor, nav, plan,
+                      reach, scene, world)
 
 __all__ = ["core", "collision", "scene", "world", "plan", "imitation", "motor", "reach",
-           "assist", "control", "nav", "manip", "ModelError", "GeometryError", "SceneError",
+           "assist", "control", "nav", "manip", "bci", "ModelError", "GeometryError", "SceneError",
            "ProblemError", "MocapError", "MapFileError", "PddlError", "WorldError",
-           "PtrmFileError"]
+           "PtrmFileError", "SignalError"]
 __version__ = "@MOBIMO_VERSION@"
 
 # `import mobimo.core` and `from mobimo.plan import Planner` find the extension's submodules
@@ -42,3 +44,12 @@ for _name in ("core", "collision", "scene", "world", "plan", "imitation", "motor
               "assist", "control", "nav", "manip"):
     _sys.modules[__name__ + "." + _name] = getattr(_mobimo, _name)
 del _name
+
+
+def __getattr__(name):
+    """mobimo.bci and mobimo.SignalError load the BCI extension (libtorch) on first use."""
+    if name in ("bci", "SignalError"):
+        import importlib
+        bci = importlib.import_module(".bci", __name__)
+        return bci if name == "bci" else bci.SignalError
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

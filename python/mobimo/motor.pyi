@@ -17,6 +17,7 @@ import mobimo.assist
 import mobimo.control
 import mobimo.nav
 import mobimo.manip
+import mobimo.bci
 
 
 class TrialWeights:

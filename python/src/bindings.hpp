@@ -75,5 +75,6 @@ void bindAssist(py::module_& m);
 void bindControl(py::module_& m);
 void bindNav(py::module_& m);
 void bindManip(py::module_& m);
+void bindBci(py::module_& m);
 
 }  // namespace mobimo::python

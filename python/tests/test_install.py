@@ -20,7 +20,9 @@ def test_installed_package_imports_and_computes(tmp_path):
     assert site.name in ("site-packages", "dist-packages")
     assert {p.name for p in init.parent.glob("*.pyi")} == {
         f"{n}.pyi" for n in ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach", "assist",
-                         "control", "nav", "manip")}
+                         "control", "nav", "manip", "bci")}
+    # the BCI extension (it links libtorch) beside the main one, imported by mobimo/bci.py
+    assert (init.parent / "bci.py").is_file() and list(init.parent.glob("_mobimo_bci*.so"))
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["PYTHONPATH"] = str(site)
     models = pathlib.Path(os.environ["MOBIMO_SOURCE_DIR"]) / "models" / "omnirob.urdf"

@@ -12,7 +12,7 @@ import mobimo
 from conftest import SOURCE
 
 SUBMODULES = ("core", "collision", "scene", "world", "plan", "imitation", "motor", "reach", "assist",
-              "control", "nav", "manip")
+              "control", "nav", "manip", "bci")
 BUILT = pathlib.Path(mobimo.__file__).parent
 
 

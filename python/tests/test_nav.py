@@ -98,11 +98,15 @@ def test_validator_agrees_with_sampling_through_a_wall(session):
     assert nav.footprint_collision(session.grid, polygon, START) is None
 
 
-def test_plan_equals_the_cli_json(session, map_file):
+@pytest.mark.parametrize("faithful", [False, True])
+def test_plan_equals_the_cli_json(session, map_file, faithful):
+    if faithful:  # the seed's planner settings (step 0.4, no shortcutting)
+        session = nav.Session(map_file, faithful=True)
     query = session.plan(START, GOAL, seed=4)
     ours = session.to_json(query)
     cli = cli_json("nav", "plan", "--map", map_file, "--from", "5.5,12.6,0", "--to", "12,6,1.57",
-                   "--seed", "4")
+                   "--seed", "4", *(["--faithful"] if faithful else []))
+    assert ours["planner"] == ("faithful" if faithful else "improved")
     timing = {"plan_ms", "plan_cpu_ms"}
     assert set(ours) == set(cli)
     for key in set(cli) - timing - {"path", "path_length_m"}:

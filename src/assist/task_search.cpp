@@ -863,6 +863,32 @@ void adopt(PlanResult& total, const PlanResult& r) {
   total.plans += r.plans;
 }
 
+// Calls `attempt(sub, kept)` on the problems restricted to growing object neighbourhoods
+// ((fanout, depth) below), smallest first, skipping repeats, until it returns true (then true)
+// or a neighbourhood holds every object (then false: the caller plans the full problem).
+bool forEachReducedProblem(const Domain& domain, const Problem& problem,
+                           const std::function<bool(const Problem&, std::size_t)>& attempt) {
+  static constexpr std::pair<int, int> kSteps[] = {{1, 2}, {2, 3}, {4, 3}, {8, 4}};
+  std::size_t last = 0;
+  for (const auto& [fanout, depth] : kSteps) {
+    const std::vector<char> keep = importantObjects(domain, problem, fanout, depth);
+    const auto kept = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
+    if (kept >= problem.objects.size()) return false;
+    if (kept == last) continue;
+    last = kept;
+    if (attempt(restrictProblem(domain, problem, keep), kept)) return true;
+  }
+  return false;
+}
+
+// True when `plan` (steps as the planner prints them) solves the full `problem`.
+bool solvesFullProblem(const Domain& domain, const Problem& problem,
+                       const std::vector<std::string>& plan) {
+  std::string text;
+  for (const auto& step : plan) text += step + "\n";
+  return validatePlan(domain, problem, parsePlan(text)).valid;
+}
+
 PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
                               const PlannerOptions& options) {
   PlanResult total;
@@ -874,42 +900,33 @@ PlanResult planProblemAnytime(const Domain& domain, const Problem& problem,
   call.portfolio = options.algorithm == SearchAlgorithm::Portfolio;
   if (options.object_reduction &&
       static_cast<int>(problem.objects.size()) >= options.reduction_min_objects) {
-    // (fanout, depth) of the object neighbourhoods tried before the full problem
-    static constexpr std::pair<int, int> kSteps[] = {{1, 2}, {2, 3}, {4, 3}, {8, 4}};
-    std::size_t last = 0;
-    for (const auto& [fanout, depth] : kSteps) {
-      const std::vector<char> keep = importantObjects(domain, problem, fanout, depth);
-      const auto kept = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
-      if (kept >= problem.objects.size()) break;
-      if (kept == last) continue;
-      last = kept;
-      const Problem sub = restrictProblem(domain, problem, keep);
-      AnytimeCall reduced = call;
-      reduced.first_only = true;
-      reduced.reduced = true;
-      reduced.max_expansions = options.reduced_max_expansions;
-      reduced.accept = [&](const std::vector<std::string>& plan) {
-        std::string text;
-        for (const auto& step : plan) text += step + "\n";
-        return validatePlan(domain, problem, parsePlan(text)).valid;
-      };
-      PlanResult r = planAnytime(domain, sub, options, reduced);
-      accumulate(total, r);
-      ++total.reductions;
-      if (r.status != SearchStatus::Solved) continue;
-      adopt(total, r);
-      total.objects = static_cast<int>(kept);
-      if (!call.first_only && secondsLeft(call.deadline, call.cpu) > 0) {
-        // improve on the same reduced problem (the full one may be far too large to ground)
-        reduced.first_only = false;
-        reduced.max_expansions = options.max_expansions;
-        reduced.bound = r.cost;
-        const PlanResult better = planAnytime(domain, sub, options, reduced);
-        accumulate(total, better);
-        if (better.status == SearchStatus::Solved) adopt(total, better);
-      }
-      return total;
-    }
+    const bool solved =
+        forEachReducedProblem(domain, problem, [&](const Problem& sub, std::size_t kept) {
+          AnytimeCall reduced = call;
+          reduced.first_only = true;
+          reduced.reduced = true;
+          reduced.max_expansions = options.reduced_max_expansions;
+          reduced.accept = [&](const std::vector<std::string>& plan) {
+            return solvesFullProblem(domain, problem, plan);
+          };
+          PlanResult r = planAnytime(domain, sub, options, reduced);
+          accumulate(total, r);
+          ++total.reductions;
+          if (r.status != SearchStatus::Solved) return false;
+          adopt(total, r);
+          total.objects = static_cast<int>(kept);
+          if (!call.first_only && secondsLeft(call.deadline, call.cpu) > 0) {
+            // improve on the same reduced problem (the full one may be far too large to ground)
+            reduced.first_only = false;
+            reduced.max_expansions = options.max_expansions;
+            reduced.bound = r.cost;
+            const PlanResult better = planAnytime(domain, sub, options, reduced);
+            accumulate(total, better);
+            if (better.status == SearchStatus::Solved) adopt(total, better);
+          }
+          return true;
+        });
+    if (solved) return total;
   }
   call.max_expansions = options.max_expansions;
   const PlanResult r = planAnytime(domain, problem, options, call);
@@ -933,34 +950,26 @@ PlanResult planProblem(const Domain& domain, const Problem& problem,
   const bool astar = options.algorithm == SearchAlgorithm::AStar;
   if (!astar && options.object_reduction &&
       static_cast<int>(problem.objects.size()) >= options.reduction_min_objects) {
-    // (fanout, depth) of the object neighbourhoods tried before the full problem
-    static constexpr std::pair<int, int> kSteps[] = {{1, 2}, {2, 3}, {4, 3}, {8, 4}};
-    std::size_t last = 0;
-    for (const auto& [fanout, depth] : kSteps) {
-      const std::vector<char> keep = importantObjects(domain, problem, fanout, depth);
-      const auto kept = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
-      if (kept >= problem.objects.size()) break;
-      if (kept == last) continue;
-      last = kept;
-      const Problem sub = restrictProblem(domain, problem, keep);
-      const PlanResult r = planOnce(domain, sub, options, options.reduced_max_expansions);
-      accumulate(total, r);
-      ++total.reductions;
-      if (r.status != SearchStatus::Solved) continue;
-      std::string text;
-      for (const auto& step : r.plan) text += step + "\n";
-      if (!validatePlan(domain, problem, parsePlan(text)).valid) continue;
-      total.status = r.status;
-      total.plan = r.plan;
-      total.cost = r.cost;
-      total.atoms = r.atoms;
-      total.actions = r.actions;
-      total.objects = static_cast<int>(kept);
-      total.plans = 1;
-      total.phase = "eager-gbfs";
-      total.first_plan_ms = total.ground_ms + total.search_ms;
-      return total;
-    }
+    const bool solved =
+        forEachReducedProblem(domain, problem, [&](const Problem& sub, std::size_t kept) {
+          const PlanResult r = planOnce(domain, sub, options, options.reduced_max_expansions);
+          accumulate(total, r);
+          ++total.reductions;
+          if (r.status != SearchStatus::Solved || !solvesFullProblem(domain, problem, r.plan)) {
+            return false;
+          }
+          total.status = r.status;
+          total.plan = r.plan;
+          total.cost = r.cost;
+          total.atoms = r.atoms;
+          total.actions = r.actions;
+          total.objects = static_cast<int>(kept);
+          total.plans = 1;
+          total.phase = "eager-gbfs";
+          total.first_plan_ms = total.ground_ms + total.search_ms;
+          return true;
+        });
+    if (solved) return total;
   }
   PlanResult r = planOnce(domain, problem, options, options.max_expansions);
   accumulate(total, r);

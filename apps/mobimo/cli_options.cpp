@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -12,7 +13,7 @@
 
 namespace mobimo::cli {
 
-std::vector<double> parseNumberList(const std::string& text, std::size_t count, const char* what) {
+std::vector<double> parseNumberList(const std::string& text, const char* what) {
   std::vector<double> v;
   std::stringstream in(text);
   std::string item;
@@ -24,7 +25,14 @@ std::vector<double> parseNumberList(const std::string& text, std::size_t count, 
     } catch (const std::exception&) {
       throw InputError(std::string(what) + ": '" + item + "' is not a number");
     }
+    if (!std::isfinite(v.back()))
+      throw InputError(std::string(what) + ": '" + item + "' is not finite");
   }
+  return v;
+}
+
+std::vector<double> parseNumberList(const std::string& text, std::size_t count, const char* what) {
+  std::vector<double> v = parseNumberList(text, what);
   if (v.size() != count)
     throw InputError(std::string(what) + ": expected " + std::to_string(count) +
                      " comma-separated numbers, got '" + text + "'");

@@ -11,6 +11,8 @@
 
 namespace mobimo::cli {
 
+/// "a,b,c,...": finite numbers, any count; throws InputError naming the option.
+std::vector<double> parseNumberList(const std::string& text, const char* what);
 /// Exactly `count` comma-separated numbers ("0.6,0.2,0.9"); `what` names the option.
 std::vector<double> parseNumberList(const std::string& text, std::size_t count, const char* what);
 

@@ -2,6 +2,7 @@
 // base, and the random-pairs benchmark (docs/navigation.md).
 #if defined(MOBIMO_HAS_NAV) && defined(MOBIMO_HAS_NAV_COMMAND)
 #include "cli.hpp"
+#include "cli_options.hpp"
 
 #include <mobimo/nav/nav_session.hpp>
 
@@ -26,7 +27,11 @@ nav::NavSession makeSession(const NavOptions& o) {
   s.map = o.map;
   s.world = o.world;
   s.robot = o.robot;
-  if (!o.travel_pose.empty()) s.travel_pose = nav::parseNumberList(o.travel_pose, "--travel-pose");
+  if (!o.travel_pose.empty()) {
+    const std::vector<double> v = parseNumberList(o.travel_pose, "--travel-pose");
+    s.travel_pose =
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
   s.clearance = o.clearance;
   s.time_limit_s = o.time_limit;
   s.refine_s = o.refine;
@@ -38,8 +43,8 @@ nav::NavSession makeSession(const NavOptions& o) {
 int runPlanOrRun(const NavOptions& o, bool execute) {
   const nav::NavSession session = makeSession(o);
   nav::NavQueryOptions q;
-  q.from = nav::parseBasePose(o.from, "--from");
-  q.to = nav::parseBasePose(o.to, "--to");
+  q.from = Eigen::Vector3d(parseNumberList(o.from, 3, "--from").data());
+  q.to = Eigen::Vector3d(parseNumberList(o.to, 3, "--to").data());
   nav::checkInsideMap(session, q.from, "--from", o.map);
   nav::checkInsideMap(session, q.to, "--to", o.map);
   q.seed = o.seed;

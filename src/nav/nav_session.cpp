@@ -5,42 +5,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <stdexcept>
 
 namespace mobimo::nav {
-
-Eigen::Vector3d parseBasePose(const std::string& text, const std::string& option) {
-  std::stringstream in(text);
-  std::vector<double> v;
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw std::invalid_argument(option + ": '" + text + "' is not x,y,theta (numbers)");
-    }
-  }
-  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
-    throw std::invalid_argument(option + ": '" + text + "' is not x,y,theta");
-  return {v[0], v[1], v[2]};
-}
-
-Eigen::VectorXd parseNumberList(const std::string& text, const std::string& option) {
-  std::stringstream in(text);
-  std::vector<double> v;
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      v.push_back(std::stod(item));
-    } catch (const std::exception&) {
-      throw std::invalid_argument(option + ": '" + text + "' is not a list of numbers");
-    }
-  }
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
 
 NavSession NavSession::fromFiles(const NavSessionOptions& o) {
   NavSession s;

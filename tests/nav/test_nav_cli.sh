@@ -39,6 +39,10 @@ assert d["pairs"]==5 and d["collisions"]==0' "$tmp/bench.json"
 check "pose outside the map exits 2" test "$rc" -eq 2
 check "one line naming the map" test "$(wc -l <"$tmp/err")" -eq 1 -a -n "$(grep map.yaml "$tmp/err")"
 check "nothing on stdout" test ! -s "$tmp/out"
+for bad in 1,x,0 inf,1,0 1,1; do
+  "$mobimo" nav plan --map "$tmp/map.yaml" --from "$bad" --to 12,6,0 --json >"$tmp/out" 2>"$tmp/err"; rc=$?
+  check "--from $bad exits 2 with one line naming --from" test "$rc" -eq 2 -a "$(wc -l <"$tmp/err")" -eq 1 -a -n "$(grep -- --from "$tmp/err")"
+done
 printf 'image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n' >"$tmp/bad.yaml"
 printf 'P5\n10 10\n255\nxx' >"$tmp/m.pgm"
 "$mobimo" nav plan --map "$tmp/bad.yaml" --from 1,1,0 --to 2,2,0 2>"$tmp/err" >/dev/null; rc=$?

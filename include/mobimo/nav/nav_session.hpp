@@ -60,11 +60,6 @@ struct NavQuery {
   bool ok() const { return solved && (!executed || track.arrived); }
 };
 
-/// "x,y,theta" [m, m, rad]; throws std::invalid_argument "OPTION: 'TEXT' is not x,y,theta".
-Eigen::Vector3d parseBasePose(const std::string& text, const std::string& option);
-/// "a,b,c,..." (e.g. joint values); throws std::invalid_argument naming the option.
-Eigen::VectorXd parseNumberList(const std::string& text, const std::string& option);
-
 /// Throws std::invalid_argument "OPTION: pose (x, y) lies outside the map FILE (...)".
 void checkInsideMap(const NavSession& session, const Eigen::Vector3d& pose, const char* option,
                     const std::string& map_file);

@@ -33,6 +33,7 @@ struct ImitateOptions {
   bool no_resume_blend = false, no_postprocess = false, faithful = false, frame_by_frame = false;
   bool no_keep_leg_height = false, no_retry = false, arm_branch_seeds = false;
   bool limit_arm_joint_speed = false, no_joint_speed_limit = false, replay = false, json = false;
+  bool swing_foot_relative = false;
 };
 
 volatile std::sig_atomic_t g_stop = 0;  // set by SIGINT / SIGTERM: the live loop ends
@@ -50,6 +51,7 @@ im::ImitationParams paramsOf(const ImitateOptions& o) {
   params.arm_branch_seeds = o.arm_branch_seeds;
   params.limit_arm_joint_speed = o.limit_arm_joint_speed;
   if (o.no_joint_speed_limit) params.limit_joint_speed = false;
+  if (o.swing_foot_relative) params.swing_foot_in_trunk_frame = false;
   return params;
 }
 
@@ -182,6 +184,9 @@ void addImitateCommand(CLI::App& app, Context& context) {
               "with --no-joint-speed-limit: limit the arms' joint speeds only");
   c->add_flag("--no-joint-speed-limit", o->no_joint_speed_limit,
               "let joints exceed their URDF velocity limits (the output before issue 18)");
+  c->add_flag("--swing-foot-relative", o->swing_foot_relative,
+              "default stepping: place the swing foot relative to the stance foot (moved with "
+              "the pelvis shift), as before the single-support accuracy of issue 18");
   c->add_flag("--json", o->json, "print one JSON object");
   c->callback([o, &context] {
     if (o->file.empty() == o->listen.empty())

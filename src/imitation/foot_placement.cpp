@@ -49,6 +49,7 @@ int FootPlacement::place(RobotLimbs& limbs, StabilizationState& state, const Sta
     const Eigen::Vector3d axis = last_normal.cross(wanted).normalized();
     return (Eigen::AngleAxisd(step, axis) * last_normal).normalized();
   };
+  Eigen::Vector3d free_swing_target = Eigen::Vector3d::Zero();  // swing_foot_in_trunk_frame
   for (int pass = 0; pass < passes; ++pass) {
     limbs.forward();
     const Eigen::Vector3d com = limbs.centerOfMass();
@@ -132,7 +133,31 @@ int FootPlacement::place(RobotLimbs& limbs, StabilizationState& state, const Sta
       Eigen::Vector3d swing = s == 0 ? right : left;
       Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
       bool shift_swing = false;
-      if (planted) {
+      // the capture-point stepping only: the experimental upright_trunk of the frame-by-frame
+      // controller keeps its placement (with a free swing its one-leg replay falls at frame 181)
+      const bool free_swing =
+          planted && params_.swing_foot_in_trunk_frame && params_.dynamic_stepping;
+      if (free_swing) {
+        if (pass == 0) {
+          // the swing foot towards its post-processed target in the trunk frame (the sole
+          // centre of the limb IK's result plus what its few DLS iterations left), from the last
+          // output at the foot speed limit; the stance foot stays where it stood
+          const size_t swing_limb = static_cast<size_t>(w == 0 ? Limb::LeftLeg : Limb::RightLeg);
+          const Eigen::Vector3d wanted =
+              swing + (targets[swing_limb] - limbs.tipPose(swing_limb).translation);
+          swing = limitStep(state.last_sole_centre[static_cast<size_t>(w)], wanted,
+                            params_.swing_foot_speed * dt);
+          support = state.last_sole_centre[static_cast<size_t>(s)];
+          free_swing_target = swing;
+        }
+        swing = free_swing_target;
+        const Eigen::Vector3d l = s == 0 ? support : swing, r = s == 0 ? swing : support;
+        normal = turned(supportNormal(com, l, r, target));
+        // the CoM over the target point by moving the stance foot alone: the trunk (and the
+        // swing leg with it) shifts over the stance sole
+        support += shiftUnder(com, l + target * (r - l), normal);
+        shift_swing = pass == 0;
+      } else if (planted) {
         if (pass == 0) {
           // the support foot stays where it stood (the mapping moved it); the swing foot moves
           // relative to it, at most at the foot speed limit towards the mapped relative position

@@ -23,13 +23,19 @@ struct Robot {
   const RobotImitationConfig& config;
 };
 
+// The certified joint-limit floors of one run (cm): per frame and limb the distance from the
+// mapped target to the nearest tip position over the limb's joint box
+// (core::nearestReachablePosition, ~10 ms per limb and frame); no pose does better.
+struct Floors {
+  double hand_cm = 0.0, foot_cm = 0.0, swing_foot_cm = 0.0;
+};
+
 // One pass over a recording; every emitted frame re-checked for stability from scratch. With
-// `hand_floor`, also the hands' certified joint-limit floor (~10 ms per hand and frame): the mean
-// over frames and both arms of the nearest reachable point's distance to the mapped target
-// (core::nearestReachablePosition); no pose does better.
+// `floors`, also the limbs' certified floors: means over frames and both hands / both feet, and
+// over the frames with the human on one leg for its lifted foot (as swing_foot_err_cm).
 std::vector<FrameResult> runOnce(const Robot& robot, const ImitationParams& params,
                                  const std::string& file, std::size_t& recheck_failures,
-                                 double& rate, std::optional<double>* hand_floor_cm) {
+                                 double& rate, std::optional<Floors>* floors) {
   std::unique_ptr<MocapReader> reader = openMocapFile(file);
   const MocapMetadata& metadata = reader->metadata();
   ImitationPipeline pipeline(robot.model, robot.semantic, robot.config, params);
@@ -42,22 +48,22 @@ std::vector<FrameResult> runOnce(const Robot& robot, const ImitationParams& para
   pipeline.start(metadata, first ? &*first : nullptr);
   core::Data check(robot.model);
   std::vector<FrameResult> results;
-  // the arms' chains for the floor search
-  std::vector<core::Chain> arms;
-  std::vector<core::ChainData> arm_data;
-  std::vector<core::NearestReachableWorkspace> arm_search;
-  if (hand_floor_cm != nullptr)
-    for (const Limb limb : {Limb::LeftArm, Limb::RightArm}) {
-      const LimbConfig& c = robot.config.limbs[static_cast<std::size_t>(limb)];
-      arms.emplace_back(robot.model, c.root, c.tip, c.locked);
-    }
-  for (const core::Chain& arm : arms) {
-    arm_data.emplace_back(arm);
-    arm_search.emplace_back(arm);
+  // the limbs' chains for the floor search
+  std::vector<core::Chain> limbs;
+  std::vector<core::ChainData> limb_data;
+  std::vector<core::NearestReachableWorkspace> limb_search;
+  if (floors != nullptr)
+    for (const LimbConfig& c : robot.config.limbs)
+      limbs.emplace_back(robot.model, c.root, c.tip, c.locked);
+  for (const core::Chain& limb : limbs) {
+    limb_data.emplace_back(limb);
+    limb_search.emplace_back(limb);
   }
   core::NearestReachableParams floor_search;
   floor_search.tolerance = 2e-4;
-  double floor_sum = 0.0;
+  std::array<double, kLimbCount> floor_sum{};
+  double swing_sum = 0.0;
+  std::size_t swing_frames = 0;
   const auto step = [&](const MocapFrame& f) {
     results.push_back(pipeline.process(f));
     const Eigen::VectorXd& q = pipeline.configuration();
@@ -66,16 +72,32 @@ std::vector<FrameResult> runOnce(const Robot& robot, const ImitationParams& para
                                params)
              .stable)
       ++recheck_failures;
-    for (std::size_t a = 0; a < arms.size(); ++a)
-      floor_sum += core::nearestReachablePosition(arms[a], arm_data[a], arm_search[a],
-                                                  pipeline.mappedTargets()[a], floor_search)
-                       .lower_m;
+    std::array<double, kLimbCount> floor{};
+    for (std::size_t l = 0; l < limbs.size(); ++l) {
+      floor[l] = core::nearestReachablePosition(limbs[l], limb_data[l], limb_search[l],
+                                                pipeline.mappedTargets()[l], floor_search)
+                     .lower_m;
+      floor_sum[l] += floor[l];
+    }
+    const SupportMode human = results.back().human_support;
+    if (!limbs.empty() && human != SupportMode::Double) {
+      swing_sum += floor[static_cast<std::size_t>(human == SupportMode::Left ? Limb::RightLeg
+                                                                             : Limb::LeftLeg)];
+      ++swing_frames;
+    }
   };
   if (first) step(*first);
   while (reader->next(frame)) step(frame);
   if (results.empty()) throw ImitationError(file + ": no frames");
-  if (hand_floor_cm != nullptr)
-    *hand_floor_cm = 100.0 * floor_sum / (2.0 * static_cast<double>(results.size()));
+  if (floors != nullptr) {
+    const double n = 2.0 * static_cast<double>(results.size());
+    Floors out;
+    out.hand_cm = 100.0 * (floor_sum[0] + floor_sum[1]) / n;
+    out.foot_cm = 100.0 * (floor_sum[2] + floor_sum[3]) / n;
+    out.swing_foot_cm =
+        swing_frames > 0 ? 100.0 * swing_sum / static_cast<double>(swing_frames) : 0.0;
+    *floors = out;
+  }
   rate = metadata.frame_rate;
   return results;
 }
@@ -87,9 +109,15 @@ VariantBenchmark benchRecording(const Robot& robot, const ImitationParams& param
   VariantBenchmark out;
   std::vector<std::vector<FrameResult>> runs;
   double rate = 0.0;
+  std::optional<Floors> floors;
   for (int r = 0; r < repeat; ++r)
     runs.push_back(runOnce(robot, params, file, out.recheck_unstable_frames, rate,
-                           r == 0 && hand_floor ? &out.hand_floor_cm : nullptr));
+                           r == 0 && hand_floor ? &floors : nullptr));
+  if (floors) {
+    out.hand_floor_cm = floors->hand_cm;
+    out.foot_floor_cm = floors->foot_cm;
+    out.swing_foot_floor_cm = floors->swing_foot_cm;
+  }
   std::vector<FrameResult> merged = runs.front();
   std::vector<double> wall(runs.size()), cpu(runs.size());
   for (std::size_t k = 0; k < merged.size(); ++k) {

@@ -24,6 +24,10 @@ nlohmann::json summaryFields(const ImitationSummary& s) {
           {"hand_unreachable_cm", s.hand_unreachable_cm},
           {"foot_unreachable_cm", s.foot_unreachable_cm},
           {"foot_crossing_cm", s.foot_crossing_cm},
+          {"swing_foot_err_cm", s.swing_foot_err_cm},
+          {"swing_foot_err_reachable_cm", s.swing_foot_err_reachable_cm},
+          {"swing_foot_unreachable_cm", s.swing_foot_unreachable_cm},
+          {"swing_foot_frames", s.swing_foot_frames},
           {"unstable_frames", s.unstable_frames},
           {"held_frames", s.held_frames},
           {"retried_frames", s.retried_frames},
@@ -49,6 +53,13 @@ nlohmann::json errorDefinitions() {
            "half the amount by which the mapped left sole is less than a sole width (SRDF "
            "rectangle) left of the right one: floor of foot_err_cm for soles that do not "
            "overlap side by side"},
+          {"swing_foot_err_cm",
+           "|generated - mapped target| of the lifted foot, mean over the frames in which the "
+           "human stands on one leg (swing_foot_frames), whatever the robot's support"},
+          {"swing_foot_err_reachable_cm",
+           "the same against the target clamped into the leg's reachable shell"},
+          {"swing_foot_unreachable_cm",
+           "|mapped - clamped target| of the lifted foot: floor of swing_foot_err_cm"},
           {"joint_speed_violation_frames",
            "frames in which a joint moves faster than its URDF velocity limit (|dq / dt| > "
            "limit, against the previous output)"},
@@ -59,6 +70,8 @@ nlohmann::json variantJson(const VariantBenchmark& v, const char* variant) {
   nlohmann::json out = summaryFields(v.summary);
   out["recheck_unstable_frames"] = v.recheck_unstable_frames;
   if (v.hand_floor_cm) out["hand_floor_cm"] = *v.hand_floor_cm;
+  if (v.foot_floor_cm) out["foot_floor_cm"] = *v.foot_floor_cm;
+  if (v.swing_foot_floor_cm) out["swing_foot_floor_cm"] = *v.swing_foot_floor_cm;
   out["variant"] = variant;
   return out;
 }

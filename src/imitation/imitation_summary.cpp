@@ -18,6 +18,7 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   double hand = 0.0, foot = 0.0, iters = 0.0;
   double hand_reachable = 0.0, foot_reachable = 0.0, hand_unreachable = 0.0, foot_unreachable = 0.0;
   double foot_crossing = 0.0;
+  double swing = 0.0, swing_reachable = 0.0, swing_unreachable = 0.0;
   s.min_stability_margin_cm = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameResult& f = frames[i];
@@ -32,6 +33,14 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
     hand_unreachable += 0.5 * (f.unreachable[0] + f.unreachable[1]);
     foot_unreachable += 0.5 * (f.unreachable[2] + f.unreachable[3]);
     foot_crossing += f.foot_crossing;
+    if (f.human_support != SupportMode::Double) {
+      const auto lifted = static_cast<size_t>(f.human_support == SupportMode::Left ? Limb::RightLeg
+                                                                                   : Limb::LeftLeg);
+      swing += f.error[lifted];
+      swing_reachable += f.reachable_error[lifted];
+      swing_unreachable += f.unreachable[lifted];
+      ++s.swing_foot_frames;
+    }
     iters += f.ik_iterations;
     s.ik_iters_max = std::max(s.ik_iters_max, f.ik_iterations);
     if (!f.stability.stable) ++s.unstable_frames;
@@ -55,6 +64,12 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   s.hand_unreachable_cm = 100.0 * hand_unreachable / n;
   s.foot_unreachable_cm = 100.0 * foot_unreachable / n;
   s.foot_crossing_cm = 100.0 * foot_crossing / n;
+  if (s.swing_foot_frames > 0) {
+    const double m = static_cast<double>(s.swing_foot_frames);
+    s.swing_foot_err_cm = 100.0 * swing / m;
+    s.swing_foot_err_reachable_cm = 100.0 * swing_reachable / m;
+    s.swing_foot_unreachable_cm = 100.0 * swing_unreachable / m;
+  }
   s.ik_iters_mean = iters / n;
   std::sort(total.begin(), total.end());
   const auto percentile = [&](double p) {

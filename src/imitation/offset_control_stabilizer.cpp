@@ -61,6 +61,9 @@ std::unique_ptr<Stabilizer> makeStabilizer(const StabilizationParams& params,
   if (params.limit_offset_acceleration && !(params.offset_acceleration > 0.0))
     throw ImitationError("imitation params: offset_acceleration must be > 0 (got " +
                          std::to_string(params.offset_acceleration) + ")");
+  if (params.swing_foot_in_trunk_frame && !(params.swing_foot_speed > 0.0))
+    throw ImitationError("imitation params: swing_foot_speed must be > 0 (got " +
+                         std::to_string(params.swing_foot_speed) + ")");
   if (!(params.trunk_tilt_speed >= 0.0))
     throw ImitationError("imitation params: trunk_tilt_speed must be >= 0 (got " +
                          std::to_string(params.trunk_tilt_speed) + ")");

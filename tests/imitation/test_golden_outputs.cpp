@@ -76,14 +76,20 @@ std::vector<std::pair<std::string, im::ImitationParams>> variants() {
   // the output before the joint speed limit became the default (issue 18): every variant
   // "+no-joint-speed-limit" is today's `--no-joint-speed-limit`, and its line is the one written
   // before that change, unchanged (only renamed)
-  const std::string off = "+no-joint-speed-limit";
-  out.emplace_back("default" + off, im::ImitationParams::withoutJointSpeedLimit());
-  out.emplace_back("frame-by-frame" + off, im::ImitationParams::withoutJointSpeedLimit(
-                                               im::ImitationParams::frameByFrame()));
+  // and before the swing foot followed its own target in single support (issue 18, single-support
+  // accuracy): "+swing-foot-relative" is `--swing-foot-relative`; both lines unchanged, renamed
+  const std::string off = "+no-joint-speed-limit+swing-foot-relative";
+  const auto before = [](im::ImitationParams p) {
+    p = im::ImitationParams::withoutJointSpeedLimit(p);
+    p.swing_foot_in_trunk_frame = false;
+    return p;
+  };
+  out.emplace_back("default" + off, before({}));
+  out.emplace_back("frame-by-frame" + off, before(im::ImitationParams::frameByFrame()));
   out.emplace_back("faithful", im::ImitationParams::faithful());
   const auto with = [&](const std::string& name,
                         const std::function<void(im::ImitationParams&)>& f) {
-    im::ImitationParams p = im::ImitationParams::withoutJointSpeedLimit();
+    im::ImitationParams p = before({});
     f(p);
     out.emplace_back(name + off, p);
   };
@@ -106,7 +112,12 @@ std::vector<std::pair<std::string, im::ImitationParams>> variants() {
     p.dynamic_stepping = false;
     p.limit_offset_acceleration = true;
   });
-  // the defaults with the joint speed limit (written when it became the default)
+  // the defaults with the joint speed limit (written when it became the default; the one-leg
+  // balance's "default" and "arm-branch-seeds" rewritten when the swing foot became free, the
+  // line before is "swing-foot-relative")
+  im::ImitationParams relative;
+  relative.swing_foot_in_trunk_frame = false;
+  out.emplace_back("swing-foot-relative", relative);
   out.emplace_back("default", im::ImitationParams{});
   out.emplace_back("frame-by-frame", im::ImitationParams::frameByFrame());
   im::ImitationParams seeds;

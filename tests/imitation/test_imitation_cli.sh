@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The CLI of issue 18: mocap info on every skeleton convention, a refusal, imitate with the
-# NAOqi export and the replay, mobimo replay on a written trajectory, and bad input (exit 2,
+# NAOqi export and the replay, the swing foot's errors on the side kick, mobimo replay on a written trajectory, and bad input (exit 2,
 # one stderr line naming the file).
 set -uo pipefail
 mobimo="$1"; root="$2"
@@ -75,6 +75,20 @@ head -c 200 "$tmp/traj.csv" >"$tmp/cut.csv"
 "$mobimo" replay "$tmp/cut.csv" >/dev/null 2>"$tmp/err"; rc=$?
 check "replay of a damaged file exits 2 naming file and line" bash -c \
   '[ "$(wc -l <"$1")" -eq 1 ] && grep -q "cut.csv:[0-9]" "$1"' _ "$tmp/err"
+
+kick=tests/imitation/data/single_support/side_kick.bvh
+"$mobimo" imitate "$kick" --json >"$tmp/kick.json" 2>"$tmp/err"; rc=$?
+"$mobimo" imitate "$kick" --swing-foot-relative --json >"$tmp/kick_relative.json" 2>"$tmp/err"
+check "imitate side_kick.bvh: the swing foot's errors, better than relative to the stance foot" \
+  python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1])); old=json.load(open(sys.argv[2]))
+assert d["swing_foot_frames"] > 80 and d["unstable_frames"] == 0
+assert 0 < d["swing_foot_err_reachable_cm"] <= d["swing_foot_err_cm"] + 1e-9
+assert d["swing_foot_err_cm"] < 2.2 and old["swing_foot_err_cm"] > d["swing_foot_err_cm"] + 1
+assert "swing_foot_err_cm" in d["error_definitions"]
+' "$tmp/kick.json" "$tmp/kick_relative.json"
+check "imitate side_kick.bvh exit 0" test "$rc" -eq 0
 
 bvh="${MOBIMO_SHARED_DIR:-../shared}/data/mocap/test_mocap.bvh"
 if [ -f "$bvh" ]; then

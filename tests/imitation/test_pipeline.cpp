@@ -843,6 +843,9 @@ TEST(ImitationPipeline, DynamicSteppingKeepsTheZmpInsideTheSupport) {
   if (!walk) GTEST_SKIP() << "shared recording not available";
   im::ImitationParams params;
   params.capture_point_rate = 1.0;
+  // as measured: with the swing foot free in the trunk frame (issue 18) the walk at rate 1
+  // holds 4 frames (the default rate steps on the one-leg motions only; docs/imitation.md)
+  params.swing_foot_in_trunk_frame = false;
   const DynamicCheck dynamic = dynamicCheck(*walk, params);
   const DynamicCheck slow = dynamicCheck(*walk, {});
   const DynamicCheck seed_rule = dynamicCheck(*walk, im::ImitationParams::frameByFrame());

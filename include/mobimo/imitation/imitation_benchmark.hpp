@@ -27,8 +27,8 @@ struct BenchmarkOptions {
   std::string data_dir;  ///< folder of recordings (every .mvnx and .bvh in it, sorted)
   int repeat = 3;        ///< passes per recording and variant; timings are per-frame medians
   bool live = true;      ///< the fault-injected live run
-  /// The hands' certified joint-limit floor of the improved variant (a branch-and-bound search
-  /// per hand and frame: ~20 s for 1000 frames).
+  /// The limbs' certified joint-limit floors of the improved variant (a branch-and-bound search
+  /// per limb and frame: ~40 s for 1000 frames).
   bool hand_floor = true;
   /// Called with each recording's path before it runs (progress on a terminal).
   std::function<void(const std::string& file)> on_recording;
@@ -43,6 +43,9 @@ struct VariantBenchmark {
   /// Mean over frames and both arms of the distance from the mapped target to the nearest tip
   /// position over the arm's joint limits [cm] (improved variant, when asked for).
   std::optional<double> hand_floor_cm;
+  /// The same for the feet (the leg chains), over both feet, and over the lifted foot in the
+  /// frames with the human on one leg (beside swing_foot_err_cm) [cm].
+  std::optional<double> foot_floor_cm, swing_foot_floor_cm;
 };
 
 struct RecordingBenchmark {

@@ -26,10 +26,17 @@ struct ImitationSummary {
   double hand_unreachable_cm = 0.0, foot_unreachable_cm = 0.0;
   /// mean FrameResult::foot_crossing: the floor of foot_err_cm for soles that do not overlap
   double foot_crossing_cm = 0.0;
-  std::size_t unstable_frames = 0;   ///< emitted frames failing the check
-  std::size_t held_frames = 0;       ///< frames replaced by the last stable pose
-  std::size_t retried_frames = 0;    ///< frames stabilized again from the last stable legs
-  std::size_t legs_held_frames = 0;  ///< of those, frames that kept the last stable feet
+  /// The lifted foot while the human stands on one leg (human_support not Double; the foot of
+  /// the other leg), whatever the robot does meanwhile: its mean error against the mapped target
+  /// (seed's definition), against the reachable target, and the shell floor of the first.
+  /// 0 when the human never stands on one leg.
+  double swing_foot_err_cm = 0.0, swing_foot_err_reachable_cm = 0.0,
+         swing_foot_unreachable_cm = 0.0;
+  std::size_t swing_foot_frames = 0;  ///< frames with the human in single support
+  std::size_t unstable_frames = 0;    ///< emitted frames failing the check
+  std::size_t held_frames = 0;        ///< frames replaced by the last stable pose
+  std::size_t retried_frames = 0;     ///< frames stabilized again from the last stable legs
+  std::size_t legs_held_frames = 0;   ///< of those, frames that kept the last stable feet
   double min_stability_margin_cm = 0.0;
   std::size_t support_changes = 0;               ///< robot support-mode changes
   std::size_t single_support_frames = 0;         ///< robot frames in single support

@@ -115,6 +115,20 @@ struct StabilizationParams {
   /// human's single support: the replays stay up for 0.15-0.35; at 0.5 and above the robot
   /// starts steps during the CMU walk and falls.
   double capture_point_rate = 0.25;
+  /// Improvement (default on, issue 18; false = the feet's relation as before): with
+  /// dynamic_stepping's planted feet in single support the swing foot follows its own target in the
+  /// trunk frame (from the last output at the foot speed limit), and only the stance foot moves to
+  /// put the CoM over its sole. Why: before, the swing foot was placed relative to the stance foot
+  /// and then shifted with it; the whole pelvis shift that balances the robot (3-4 cm on a one-leg
+  /// balance) went into the swing foot's error against its mapped target (6.7 cm while held
+  /// still). The trunk-frame target is what the seed measures, and the swing leg is free.
+  bool swing_foot_in_trunk_frame = true;
+  /// [m/s] the swing foot's speed in the trunk frame with swing_foot_in_trunk_frame. Lower than
+  /// the post-processing's foot_speed_limit (0.5): the stance leg moves the trunk under the
+  /// CoM statically, so a fast swing leg's momentum is not balanced; at 0.5 the side kick's
+  /// MuJoCo replay falls (frame 209, the raised leg swinging back), at 0.3 it stays up (chosen
+  /// on that recording; docs/imitation.md).
+  double swing_foot_speed = 0.3;
   int stabilization_passes = 3;     ///< retarget + foot IK rounds (the CoM moves with the legs)
   OffsetControlParams offset;       ///< Fig. 2.4's velocity limit
   double swing_clearance = 0.0;     ///< [m] lowest swing sole centre height above the ground

@@ -154,7 +154,9 @@ def pose(k):
     return (shift, 95.0 - drop, 0.0), rot
 
 
-def write(path, names, facing_back=False):
+def write(path, names, facing_back=False, motion=None, frames=90):
+    """motion(k) -> (root position, {role: (z, x, y) degrees}); default: pose() above."""
+    motion = motion or pose
     roles = [r for r, _, _ in TEMPLATE if r in names]
     parent = {r: p for r, p, _ in TEMPLATE}
     offset = {r: o for r, _, o in TEMPLATE}
@@ -186,9 +188,9 @@ def write(path, names, facing_back=False):
         lines.append(pad + "}")
 
     emit("hips", 0)
-    lines += ["MOTION", "Frames: 90", "Frame Time: 0.0333333"]
-    for k in range(90):
-        position, rot = pose(k)
+    lines += ["MOTION", "Frames: %d" % frames, "Frame Time: 0.0333333"]
+    for k in range(frames):
+        position, rot = motion(k)
         values = list(flip(position))
         for role in roles:
             z, x, y = rot.get(role, (0, 0, 0))

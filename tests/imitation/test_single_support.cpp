@@ -37,7 +37,8 @@ struct SupportRun {
   std::size_t floor_checks = 0, below_floor = 0;  ///< frames x limbs checked, errors below floor
 };
 
-SupportRun imitate(const MocapRecording& recording, const ImitationParams& params, bool check_floors) {
+SupportRun imitate(const MocapRecording& recording, const ImitationParams& params,
+                   bool check_floors) {
   const test::NaoTestRobot& robot = test::naoTestRobot();
   ImitationPipeline pipeline(robot.model, robot.semantic, robot.config, params);
   pipeline.start(recording.metadata, recording.frames.empty() ? nullptr : &recording.frames[0]);

@@ -98,6 +98,8 @@ def main():
     ap.add_argument("--search", default="lazy-gbfs", help="mobimo's --search")
     ap.add_argument("--out", required=True, help="folder for the plans")
     ap.add_argument("--filter", default="")
+    ap.add_argument("--cpu-time", action="store_true",
+                    help="mobimo's limit counts CPU time, as Fast Downward's does")
     ap.add_argument("--revalidate", help="a result.json of an earlier run: only run VAL on its plans")
     args = ap.parse_args()
     if args.revalidate:
@@ -114,7 +116,8 @@ def main():
         t0 = time.monotonic()
         r = subprocess.run([args.mobimo, "pddl", "bench", args.dir, "--filter", key, "--json",
                             "--time-limit", str(args.time_limit), "--search", args.search,
-                            "--plans", args.out], capture_output=True, text=True)
+                            "--plans", args.out] + (["--cpu-time"] if args.cpu_time else []),
+                           capture_output=True, text=True)
         wall = time.monotonic() - t0
         ours = json.loads(r.stdout)["per_problem"][0] if r.returncode == 0 else {}
         base = os.path.join(args.out, domain + "__" + name)

@@ -22,10 +22,12 @@ namespace fs = std::filesystem;
 struct BenchArgs {
   std::string domain, dir, filter, plans_dir;
   std::string search = "anytime";
+  std::string landmarks = "past-future";
   double time_limit = 10.0;
   double reference_time_limit = 60.0;
   std::vector<int> objects = {50, 100, 200};
   bool no_reduction = false, cpu_time = false, wall_time = false, json = false;
+  bool no_reasonable_orders = false, landmark_preferred = false;
 };
 
 int runIpcBench(const BenchArgs& a) {
@@ -39,6 +41,9 @@ int runIpcBench(const BenchArgs& a) {
   options.planner.time_limit_s = a.time_limit;
   options.planner.object_reduction = !a.no_reduction;
   options.planner.cpu_time = a.cpu_time;
+  options.planner.landmark_progression = assist::parseLandmarkProgression(a.landmarks);
+  options.planner.reasonable_orders = !a.no_reasonable_orders;
+  options.planner.landmark_preferred_operators = a.landmark_preferred;
   options.filter = a.filter;
   options.on_problem = [&](const assist::BenchProblemResult& r) {
     std::cerr << assist::progressLine(r) << "\n";
@@ -97,6 +102,15 @@ void addPddlBenchCommand(CLI::App& app, Context& context) {
   bench->add_option("--filter", b->filter, "only problems whose domain/problem contains this text");
   bench->add_option("--plans", b->plans_dir,
                     "write DOMAIN__PROBLEM.plan (returned) and .first.plan here (for VAL)");
+  bench
+      ->add_option("--landmarks", b->landmarks,
+                   "landmark heuristic: past-future (Fast Downward's progression, reasonable "
+                   "orders, dead ends) or accepted (the first version)")
+      ->capture_default_str();
+  bench->add_flag("--no-reasonable-orders", b->no_reasonable_orders,
+                  "landmarks without reasonable orders");
+  bench->add_flag("--landmark-preferred", b->landmark_preferred,
+                  "landmark achievers as preferred operators too (lama-first: h_FF's only)");
   bench->add_flag("--cpu-time", b->cpu_time,
                   "the limit counts CPU time, not wall-clock time (Fast Downward's limits are "
                   "CPU time)");

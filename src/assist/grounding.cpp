@@ -15,6 +15,13 @@ int GroundTask::numRealActions() const {
                                         [](const GroundAction& a) { return a.schema >= 0; }));
 }
 
+bool GroundTask::mutex(int p, int q) const {
+  if (mutex_rows.empty()) return false;
+  const auto words = (atoms.size() + 63) / 64;
+  const auto qu = static_cast<std::size_t>(q);
+  return ((mutex_rows[static_cast<std::size_t>(p) * words + (qu >> 6U)] >> (qu & 63U)) & 1U) != 0;
+}
+
 std::string GroundTask::atomName(int atom) const {
   const GroundAtom& a = atoms[static_cast<std::size_t>(atom)];
   if (a.predicate < 0) return "(goal-reached)";
@@ -1199,9 +1206,14 @@ void pruneByMutexes(GroundTask& task, int max_atoms) {
     }
   }
   int pairs = 0;
+  task.mutex_rows.assign(n * words, 0);
   for (std::size_t p = 0; p < n; ++p) {
-    for (std::size_t q = p + 1; q < n; ++q) {
-      if (!has(static_cast<int>(p), static_cast<int>(q))) ++pairs;
+    const bool p_reachable = has(static_cast<int>(p), static_cast<int>(p));
+    for (std::size_t q = 0; q < n; ++q) {
+      if (q == p || has(static_cast<int>(p), static_cast<int>(q))) continue;
+      if (q > p) ++pairs;
+      if (p_reachable && has(static_cast<int>(q), static_cast<int>(q)))
+        task.mutex_rows[p * words + (q >> 6U)] |= 1ULL << (q & 63U);
     }
   }
   const std::size_t before = task.actions.size();

@@ -78,10 +78,13 @@ double budgetNow(bool cpu) {
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
-// Flat pool of packed states with an open-addressing hash set over them.
+// Flat pool of packed states with an open-addressing hash set over them. A slot holds the id
+// and 32 bits of the hash, so a probe reads the state only when the tags agree (the lazy search
+// inserts every popped successor: most probes are duplicates or collisions, and each reading of
+// a stored state is a cache miss).
 class StatePool {
  public:
-  explicit StatePool(std::size_t words) : words_(words) { slots_.assign(1024, -1); }
+  explicit StatePool(std::size_t words) : words_(words) { slots_.assign(1024, kEmpty); }
 
   std::size_t size() const { return count_; }
   const std::uint64_t* get(int id) const {
@@ -91,18 +94,23 @@ class StatePool {
   // returns (id, inserted)
   std::pair<int, bool> insert(const std::uint64_t* s) {
     if ((count_ + 1) * 2 > slots_.size()) grow();
-    std::size_t i = hash(s) & (slots_.size() - 1);
-    while (slots_[i] >= 0) {
-      if (equal(get(slots_[i]), s)) return {slots_[i], false};
+    const std::uint64_t h = hash(s);
+    const std::uint64_t tag = h >> 32U;
+    std::size_t i = static_cast<std::size_t>(h) & (slots_.size() - 1);
+    while (slots_[i] != kEmpty) {
+      const auto id = static_cast<int>(slots_[i] & 0xFFFFFFFFULL);
+      if ((slots_[i] >> 32U) == tag && equal(get(id), s)) return {id, false};
       i = (i + 1) & (slots_.size() - 1);
     }
     const int id = static_cast<int>(count_++);
     data_.insert(data_.end(), s, s + words_);
-    slots_[i] = id;
+    slots_[i] = (tag << 32U) | static_cast<std::uint64_t>(id);
     return {id, true};
   }
 
  private:
+  static constexpr std::uint64_t kEmpty = ~0ULL;
+
   bool equal(const std::uint64_t* a, const std::uint64_t* b) const {
     for (std::size_t k = 0; k < words_; ++k) {
       if (a[k] != b[k]) return false;
@@ -110,28 +118,32 @@ class StatePool {
     return true;
   }
 
-  std::size_t hash(const std::uint64_t* s) const {
+  std::uint64_t hash(const std::uint64_t* s) const {
     std::uint64_t h = 0x9E3779B97F4A7C15ULL;
     for (std::size_t k = 0; k < words_; ++k) {
       h ^= s[k] + 0x9E3779B97F4A7C15ULL + (h << 6U) + (h >> 2U);
       h *= 0xFF51AFD7ED558CCDULL;
     }
-    return static_cast<std::size_t>(h ^ (h >> 33U));
+    h ^= h >> 33U;
+    h *= 0xC4CEB9FE1A85EC53ULL;
+    return h ^ (h >> 29U);
   }
 
   void grow() {
-    std::vector<int> old(slots_.size() * 2, -1);
+    std::vector<std::uint64_t> old(slots_.size() * 2, kEmpty);
     old.swap(slots_);
-    for (std::size_t id = 0; id < count_; ++id) {
-      std::size_t i = hash(get(static_cast<int>(id))) & (slots_.size() - 1);
-      while (slots_[i] >= 0) i = (i + 1) & (slots_.size() - 1);
-      slots_[i] = static_cast<int>(id);
+    for (const std::uint64_t slot : old) {
+      if (slot == kEmpty) continue;
+      const std::uint64_t h = hash(get(static_cast<int>(slot & 0xFFFFFFFFULL)));
+      std::size_t i = static_cast<std::size_t>(h) & (slots_.size() - 1);
+      while (slots_[i] != kEmpty) i = (i + 1) & (slots_.size() - 1);
+      slots_[i] = slot;
     }
   }
 
   std::size_t words_;
   std::vector<std::uint64_t> data_;
-  std::vector<int> slots_;
+  std::vector<std::uint64_t> slots_;
   std::size_t count_ = 0;
 };
 
@@ -408,10 +420,10 @@ class AnytimeSearch {
   AnytimeSearch(const GroundTask& task, const AnytimeOptions& options)
       : task_(task),
         options_(options),
-        words_((static_cast<std::size_t>(task.numAtoms()) + 63) / 64 + 1),
+        words_(std::max<std::size_t>(1, (static_cast<std::size_t>(task.numAtoms()) + 63) / 64)),
         ff_(task),
-        landmarks_(findLandmarks(task)),
-        lm_(task, landmarks_),
+        landmarks_(findLandmarks(task, {options.reasonable_orders})),
+        lm_(task, landmarks_, options.landmark_progression),
         successors_(task),
         axioms_(task),
         t0_(Clock::now()),
@@ -521,6 +533,8 @@ class AnytimeSearch {
   };
   // Open list: FIFO buckets when every key is a small non-negative integer (unit costs, integer
   // costs with integer weights: the usual case, O(1) per operation), a binary heap otherwise.
+  // A bucket holds only (parent, action), 8 bytes: the lazy search pushes every successor into
+  // up to four lists, and on floortile that is tens of millions of entries.
   class Queue {
    public:
     explicit Queue(bool integral) : integral_(integral) {}
@@ -533,7 +547,7 @@ class AnytimeSearch {
       }
       const auto k = static_cast<std::size_t>(e.key);
       if (k >= buckets_.size()) buckets_.resize(k + 1);
-      buckets_[k].items.push_back(e);
+      buckets_[k].items.push_back({e.parent, e.action});
       min_ = std::min(min_, k);
     }
     // lowest key, first in; heap entries only hold keys >= kMaxBucket (or all, non-integral)
@@ -542,12 +556,12 @@ class AnytimeSearch {
       while (min_ < buckets_.size()) {
         Bucket& b = buckets_[min_];
         if (b.head < b.items.size()) {
-          const Entry e = b.items[b.head++];
+          const Item item = b.items[b.head++];
           if (b.head == b.items.size()) {
             b.items.clear();
             b.head = 0;
           }
-          return e;
+          return {static_cast<double>(min_), 0, item.parent, item.action};
         }
         ++min_;
       }
@@ -559,8 +573,12 @@ class AnytimeSearch {
 
    private:
     static constexpr double kMaxBucket = 1 << 20;
+    struct Item {
+      int parent;
+      int action;
+    };
     struct Bucket {
-      std::vector<Entry> items;
+      std::vector<Item> items;
       std::size_t head = 0;
     };
     bool integral_;
@@ -579,7 +597,7 @@ class AnytimeSearch {
   bool lazy(const LazyPhase& phase) {
     const double* costs =
         phase.unit ? unit_costs_.data() : (task_.unit_cost ? nullptr : plusone_costs_.data());
-    const std::size_t lm_words = std::max<std::size_t>(1, landmarks_.words());
+    const std::size_t lm_words = lm_.statusWords();
     StatePool pool(words_);
     std::vector<double> g_real;
     std::vector<double> g_search;
@@ -616,6 +634,7 @@ class AnytimeSearch {
     lm_.initial(child.data(), accepted.data());
 
     std::int64_t expansions = 0;
+    std::uint64_t pops = 0;
     while (true) {
       // the current state was just generated: evaluate it
       const std::uint64_t* s = pool.get(current);
@@ -624,7 +643,8 @@ class AnytimeSearch {
       const double h_ff = ff_.hFf(s, &pref_ff, costs);
       const double h_lm =
           lm_.value(s, accepted.data() + cu * lm_words, phase.unit || task_.unit_cost);
-      if (h_ff != RelaxationHeuristic::kInfinity) {
+      // a relaxed dead end, or a dead end by a required landmark no action can achieve again
+      if (h_ff != RelaxationHeuristic::kInfinity && h_lm != RelaxationHeuristic::kInfinity) {
         if (isGoal(task_, s)) {
           std::vector<int> plan;
           for (int st = current; parent[static_cast<std::size_t>(st)] >= 0;
@@ -647,7 +667,8 @@ class AnytimeSearch {
         ++expansions;
         ++result_.expanded;
         successors_.generate(s, words_, applicable);
-        lm_.preferred(s, accepted.data() + cu * lm_words, applicable, pref_lm);
+        if (options_.landmark_preferred_operators)
+          lm_.preferred(s, accepted.data() + cu * lm_words, applicable, pref_lm);
         for (const int a : pref_ff) is_preferred[static_cast<std::size_t>(a)] = 1;
         for (const int a : pref_lm) is_preferred[static_cast<std::size_t>(a)] = 1;
         for (const int a : applicable) {
@@ -671,9 +692,10 @@ class AnytimeSearch {
       // fetch the next new state
       int next = -1;
       while (next < 0) {
-        if ((order & 31) == 0 || expansions % 32 == 0) {
-          if (outOfTime()) return false;
-        }
+        // the clock is a system call (CPU time): look at it every 256 pops; the stop flag at each
+        if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed))
+          return false;
+        if ((++pops & 255U) == 0 && outOfTime()) return false;
         if (expansions >= options_.max_expansions) return false;
         int list = -1;
         for (int i = 0; i < 4; ++i) {
@@ -699,12 +721,12 @@ class AnytimeSearch {
         parent.push_back(e.parent);
         via.push_back(e.action);
         accepted.resize(accepted.size() + lm_words);
-        lm_.progress(accepted.data() + pu * lm_words, child.data(),
+        lm_.progress(accepted.data() + pu * lm_words, pool.get(e.parent), child.data(),
                      accepted.data() + static_cast<std::size_t>(id) * lm_words);
         next = id;
       }
       current = next;
-      if (outOfTime() && (expansions & 31) == 0) return false;
+      if ((expansions & 255) == 0 && outOfTime()) return false;
     }
   }
 
@@ -818,6 +840,9 @@ PlanResult planAnytime(const Domain& domain, const Problem& problem, const Plann
     ao.max_expansions = call.max_expansions;
     ao.bound = call.bound;
     ao.stop = options.stop;
+    ao.landmark_progression = options.landmark_progression;
+    ao.reasonable_orders = options.reasonable_orders;
+    ao.landmark_preferred_operators = options.landmark_preferred_operators;
     ao.on_plan = [&](const AnytimePlan& p) {
       std::vector<std::string> names;
       for (const int a : p.plan) names.push_back(task.actions[static_cast<std::size_t>(a)].name);

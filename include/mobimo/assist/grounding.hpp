@@ -100,6 +100,10 @@ struct GroundTask {
   std::vector<int> goal_neg;        ///< atoms that must be false in a goal state
   bool goal_impossible = false;     ///< the goal simplified to false (unreachable atoms)
   bool unit_cost = true;            ///< all real actions cost 1
+  /// h^2 mutexes (when computed, see GroundingOptions::mutex_pruning): row p holds bit q when the
+  /// reachable atoms p and q are never true together. Empty when not computed. The landmark
+  /// graph's reasonable orders use it.
+  std::vector<std::uint64_t> mutex_rows;
   GroundingStats stats;
 
   int numAtoms() const { return static_cast<int>(atoms.size()); }
@@ -107,6 +111,8 @@ struct GroundTask {
   /// Number of actions excluding the artificial goal actions.
   int numRealActions() const;
   std::string atomName(int atom) const;
+  /// Atoms p and q are never true together in a reachable state (false when not computed).
+  bool mutex(int p, int q) const;
 };
 
 /// Evaluates the derived atoms of a packed state (bit i = atom i): clears them and computes the

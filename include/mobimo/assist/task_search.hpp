@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mobimo/assist/grounding.hpp"
+#include "mobimo/assist/landmarks.hpp"
 #include "mobimo/assist/pddl.hpp"
 
 namespace mobimo::assist {
@@ -99,6 +100,13 @@ struct AnytimeOptions {
   const std::atomic<bool>* stop = nullptr;
   /// Called (on the searching thread) for each plan cheaper than the previous one.
   std::function<void(const AnytimePlan&)> on_plan;
+  /// Landmark-count heuristic of the lazy phases: Fast Downward's past/future progression with
+  /// dead-end detection (the default) or the first version's acceptance (landmarks.hpp).
+  LandmarkProgression landmark_progression = LandmarkProgression::PastFuture;
+  bool reasonable_orders = true;  ///< reasonable landmark orders (from the h^2 mutexes)
+  /// Preferred operators from the landmarks too (the first version); LAMA's lama-first takes
+  /// only h_FF's helpful actions.
+  bool landmark_preferred_operators = false;
 };
 
 /// Result of searchAnytime: the best plan found.
@@ -154,6 +162,14 @@ struct PlannerOptions {
   std::vector<double> weights = {5.0, 3.0, 2.0, 1.0};
   /// Anytime: finish with A* + LM-cut bounded by the best cost (proves optimality).
   bool prove_optimal = true;
+  /// LazyGbfs / Anytime / Portfolio: the landmark heuristic's variant (AnytimeOptions).
+  /// Landmark-count heuristic of the lazy phases: Fast Downward's past/future progression with
+  /// dead-end detection (the default) or the first version's acceptance (landmarks.hpp).
+  LandmarkProgression landmark_progression = LandmarkProgression::PastFuture;
+  bool reasonable_orders = true;  ///< reasonable landmark orders (from the h^2 mutexes)
+  /// Preferred operators from the landmarks too (the first version); LAMA's lama-first takes
+  /// only h_FF's helpful actions.
+  bool landmark_preferred_operators = false;
   /// LazyGbfs / Anytime: stop at the next expansion when set (from another thread).
   const std::atomic<bool>* stop = nullptr;
   /// LazyGbfs / Anytime: called for every cheaper plan, each validated on the full problem.

@@ -1,9 +1,11 @@
 // `mobimo view FILE`: a local page that shows one of mobimo's outputs in 3-D (web/src/viewer.js):
 // an imitation trajectory (CSV) on the NAO, optionally beside the human skeleton of its
 // recording, with the support polygon and the CoM projection per frame; a planned path
-// (path.json) on the omniRob in its scene with the task-constraint deviation. The kinematics
-// (FK, CoM, support polygon, constraint deviation) is the library's (imitation/trajectory_view,
-// plan/path_view), computed once; the page only draws it, and this file serves it.
+// (path.json) on the omniRob in its scene with the task-constraint deviation; a reachability map
+// (map.h5) as voxels coloured by manipulability or reachability, the robot at a chosen stance.
+// The kinematics (FK, CoM, support polygon, constraint deviation, the map's voxels) is the
+// library's (imitation/trajectory_view, plan/path_view, reach/map_view), computed once; the page
+// only draws it, and this file serves it.
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -13,6 +15,10 @@
 #include "cli.hpp"
 #include "mobimo/imitation/trajectory_view.hpp"
 #include "mobimo/plan/path_view.hpp"
+#ifdef MOBIMO_HAS_REACH
+#include "mobimo/reach/map_view.hpp"
+#endif
+#include "cli_options.hpp"
 
 // after Eigen: httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen's products
 #include <httplib.h>
@@ -28,6 +34,7 @@ struct ViewOptions {
   std::string robot;
   std::string recording;
   std::string scene;
+  std::string stance, grasp, color = "manipulability";
   std::string bind = "127.0.0.1";
   int port = 8720;
   std::string data_out;
@@ -55,11 +62,27 @@ json buildView(ViewOptions& o) {
     if (o.scene.empty()) throw InputError(o.file + ": a path needs its scene: --scene FILE");
     return plan::toJson(plan::pathView(o.file, o.scene));
   }
+#ifdef MOBIMO_HAS_REACH
+  if (ext == ".h5" || ext == ".hdf5") {
+    reach::MapViewParams p;
+    p.color = reach::mapViewColorFromString(o.color);
+    if (!o.stance.empty()) p.stance = reach::parseMapViewStance(o.stance);
+    if (!o.grasp.empty()) {
+      const auto g = parseNumberList(o.grasp, 6, "--grasp");
+      p.grasp = core::transformFromXyzRpy({g[0], g[1], g[2]}, {g[3], g[4], g[5]});
+    }
+    const reach::MapView v = reach::mapView(o.file, p);
+    json j = reach::toJson(v);
+    j["robot_urdf_text"] = v.urdf_text;  // served as data/robot.urdf, not sent to the page
+    return j;
+  }
+#endif
   throw InputError(o.file + ": cannot view '" + ext +
-                   "' files (an imitation trajectory .csv or a planned path .json)");
+                   "' files (an imitation trajectory .csv, a planned path .json or a "
+                   "reachability map .h5)");
 }
 
-void serveView(const ViewOptions& o, const json& view) {
+void serveView(const ViewOptions& o, json view) {
   if (!fs::is_regular_file(fs::path(o.web) / "viewer.html"))
     throw InputError("no viewer in '" + o.web + "' (build the front end: ./mobimo.sh build)");
   httplib::Server server;
@@ -69,12 +92,19 @@ void serveView(const ViewOptions& o, const json& view) {
     text << in.rdbuf();
     return text.str();
   }();
+  // a map carries its own robot description: the page loads it from data/robot.urdf
+  const std::string urdf = view.value("robot_urdf_text", std::string());
+  view.erase("robot_urdf_text");
   const std::string body = view.dump();
   server.Get("/", [&](const httplib::Request&, httplib::Response& res) {
     res.set_content(page, "text/html");
   });
   server.Get("/data/view.json", [&](const httplib::Request&, httplib::Response& res) {
     res.set_content(body, "application/json");
+  });
+  server.Get("/data/robot.urdf", [&](const httplib::Request&, httplib::Response& res) {
+    if (urdf.empty()) res.status = 404;
+    res.set_content(urdf, "application/xml");
   });
   server.set_mount_point("/web", (fs::path(o.web) / "web").string());
   server.set_mount_point("/models", o.models);
@@ -96,12 +126,21 @@ void addViewCommand(CLI::App& app, Context& context) {
       "      beside it, support polygon and CoM projection per frame (scrub, speed)\n"
       "  mobimo view path.json --scene scenes/plan/liquid_transport.yaml   the omniRob following\n"
       "      a planned path in its scene, the task-frame displacement plotted under it\n"
+      "  mobimo view omnirob_irm.h5 [--stance stance.json|x,y,yaw] [--grasp x,y,z,r,p,y]\n"
+      "      [--color manipulability|reachability]   a reachability map's voxels (red low,\n"
+      "      green high), the robot at the stance of `reach stance --json`, the grasp\n"
       "The kinematics is mobimo's (computed once here); --data-out writes it without serving.");
-  view->add_option("FILE", o->file, "trajectory .csv (imitate --out) or path .json (plan --out)")
+  view->add_option("FILE", o->file,
+                   "trajectory .csv (imitate --out), path .json (plan --out), map .h5 (reach)")
       ->required();
   view->add_option("--robot", o->robot, "URDF of a trajectory (default models/nao.urdf)");
   view->add_option("--recording", o->recording, "the MVNX/BVH recording of a trajectory");
   view->add_option("--scene", o->scene, "the scene of a path");
+  view->add_option("--stance", o->stance,
+                   "a map's stance: the JSON of `reach stance --json` or x,y,yaw");
+  view->add_option("--grasp", o->grasp, "a map's grasp to mark: x,y,z,roll,pitch,yaw [m, rad]");
+  view->add_option("--color", o->color, "a map's voxel colour: manipulability or reachability")
+      ->capture_default_str();
   view->add_option("--port", o->port, "HTTP port (0: any free port, printed on stderr)")
       ->capture_default_str();
   view->add_option("--bind", o->bind, "address to listen on")->capture_default_str();
@@ -109,8 +148,9 @@ void addViewCommand(CLI::App& app, Context& context) {
   view->add_option("--models", o->models, "robot models served to the page")->capture_default_str();
   view->add_option("--data-out", o->data_out, "write the view's data (JSON) here and exit");
   view->callback([o, &context] {
-    const json data = buildView(*o);
+    json data = buildView(*o);
     if (!o->data_out.empty()) {
+      data.erase("robot_urdf_text");
       std::ofstream out(o->data_out);
       if (!out) throw InputError(o->data_out + ": cannot write");
       out << data.dump() << "\n";

@@ -283,7 +283,10 @@ struct KbServer::Impl {
         }
         freshMenu();
         try {
-          reply(res, 200, m.command(body["command"].get<std::string>()));
+          const json view = m.command(body["command"].get<std::string>());
+          // every screen follows the menu, whoever moved it (the BCI decoder, a keyboard)
+          if (ws) ws->broadcast(json{{"op", "menu"}, {"view", view}}.dump());
+          reply(res, 200, view);
         } catch (const std::invalid_argument& e) {
           throw KbError(KbError::Kind::BadRequest, e.what());
         }

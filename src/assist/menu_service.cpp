@@ -149,6 +149,7 @@ nlohmann::json MenuService::viewWithPlan(std::unique_lock<std::mutex>& lock) {
   State& s = *state_;
   nlohmann::json j = s.menu->view();
   j["kb_revision"] = s.revision;
+  j["generation"] = s.generation;  // orders views: a client keeps the one of highest generation
   j["stale"] = s.stale;
   if (s.stale) j["stale_reason"] = s.stale_reason;
   j["last_change"] = s.last_change;

@@ -4,15 +4,31 @@
 import { Api, tokenFromLocation } from './api.js';
 import { LiveFeed } from './live.js';
 import { actionSentence, commandForKey, planSentences, renderMenu } from './menu.js';
-import { View3d } from './view3d.js';
+import { profileFromSearch, View3d } from './view3d.js';
 
 const state = { view: null, info: null, pending: Promise.resolve(), commandTimes: [], executor: null };
+// The banner shows while any link to the server is down: its HTTP API, the change feed, the
+// executor's event feed. Each reports its own state; one down is enough.
 const banner = document.getElementById('banner');
-const setConnected = (ok) => { banner.hidden = ok; };
-const api = new Api(tokenFromLocation(), setConnected);
-const view3d = new View3d(document.getElementById('view3d'), { modelsUrl: 'models/' });
+const links = { http: true, changes: true, events: true };
+const setLink = (name) => (ok) => {
+  links[name] = ok;
+  banner.hidden = Object.values(links).every(Boolean);
+};
+const api = new Api(tokenFromLocation(), setLink('http'));
+const view3d = new View3d(document.getElementById('view3d'), { modelsUrl: 'models/', profile: profileFromSearch(window.location.search) });
+
+// A newer menu view replaces an older one, never the reverse. Views reach the page by three
+// paths (the reply to this page's command, a refresh after a change or a reconnect, the server's
+// push of another client's command) whose replies can overtake each other; the menu's
+// generation (it counts the menu's moves and knowledge-base changes) orders them.
+function isOlder(view, than) {
+  return than !== null && Number.isInteger(view.generation) && Number.isInteger(than.generation) &&
+    view.generation < than.generation;
+}
 
 function showView(view) {
+  if (isOlder(view, state.view)) return;
   state.view = view;
   renderMenu(view);
   const plan = document.getElementById('plan');
@@ -26,8 +42,17 @@ function showView(view) {
   }
 }
 
-async function refreshMenu() {
-  try { showView(await api.menu()); } catch (error) {
+// The server's menu, at least as new as knowledge-base revision `revision` (a change notice can
+// arrive a moment before the menu has applied the change: ask again shortly).
+async function refreshMenu(revision = -Infinity) {
+  try {
+    for (let attempt = 0; attempt < 20; ++attempt) {
+      const view = await api.menu();
+      showView(view);
+      if (!(view.kb_revision < revision)) return;
+      await new Promise((resolve) => { setTimeout(resolve, 25); });
+    }
+  } catch (error) {
     document.getElementById('menu-status').textContent = `menu: ${error.message}`;
   }
 }
@@ -151,14 +176,18 @@ document.addEventListener('keydown', (event) => {
 });
 
 function onLive(message) {
-  if (message.op === 'hello') { refreshMenu(); refreshObjects(); return; }
+  if (message.op === 'hello') return;  // onStatus(true) has refreshed menu and objects
   if (message.op === 'pose' && Array.isArray(message.base)) {
     view3d.poseEventsSeen = true;
     view3d.setRobotPose(message.base[0], message.base[1], message.base[2]);
     return;
   }
+  if (message.op === 'menu' && message.view) {
+    showView(message.view);  // a command of another client (the BCI decoder)
+    return;
+  }
   if (message.op === 'add' || message.op === 'update' || message.op === 'remove') {
-    refreshMenu();
+    refreshMenu(message.revision);
     refreshObjects();
   }
 }
@@ -176,7 +205,7 @@ async function start() {
     host: window.location.hostname,
     port: state.info.websocket_port,
     onMessage: onLive,
-    onStatus: (ok) => { setConnected(ok); if (ok) { refreshMenu(); refreshObjects(); } },
+    onStatus: (ok) => { setLink('changes')(ok); if (ok) { refreshMenu(); refreshObjects(); } },
   });
   feed.start();
   try {
@@ -184,10 +213,10 @@ async function start() {
   } catch { state.executor = null; }
   if (state.executor) {
     new LiveFeed({ host: window.location.hostname, port: state.info.websocket_port, path: '/events',
-      onMessage: (m) => { if (m.op !== 'hello') onExecutorEvent(m); }, onStatus: setConnected }).start();
+      onMessage: (m) => { if (m.op !== 'hello') onExecutorEvent(m); }, onStatus: setLink('events') }).start();
   }
 }
 
 // For tests and for anyone scripting the page from the console.
-window.mobimo = { state, view3d, sendCommand, refreshMenu, exec };
+window.mobimo = { state, view3d, sendCommand, refreshMenu, exec, links };
 start();

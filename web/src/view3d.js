@@ -10,8 +10,45 @@ const TYPE_SIZE = {
 };
 const ITEM_SIZE = [0.08, 0.08, 0.16];  // cups, glasses, bottles, flowers, vases
 
+/**
+ * How the view renders (docs/web.md, "Frame rate"): `render` 'demand' draws a frame only when
+ * something changed (a pose event, an object, a resize), 'continuous' draws every animation
+ * frame; `antialias`, `pixelRatio` (capped by the screen's), `shadows` and `shareMaterials` (one
+ * material per colour for the robot's links instead of one per visual) are the knobs the frame
+ * rate was profiled over. The defaults are the fastest setting that still looks right.
+ */
+export const DEFAULT_PROFILE = Object.freeze({ render: 'demand', antialias: false, pixelRatio: 1, shadows: false, shareMaterials: true });
+
+/** A profile from the page address (?render=continuous&aa=1&pr=2&shadows=1&share=0). */
+export function profileFromSearch(search) {
+  const q = new URLSearchParams(search);
+  const flag = (key, fallback) => (q.has(key) ? q.get(key) === '1' : fallback);
+  return {
+    render: q.get('render') === 'continuous' ? 'continuous' : DEFAULT_PROFILE.render,
+    antialias: flag('aa', DEFAULT_PROFILE.antialias),
+    pixelRatio: Number(q.get('pr')) > 0 ? Number(q.get('pr')) : DEFAULT_PROFILE.pixelRatio,
+    shadows: flag('shadows', DEFAULT_PROFILE.shadows),
+    shareMaterials: flag('share', DEFAULT_PROFILE.shareMaterials),
+  };
+}
+
+// urdf-loader gives every visual its own material; links of one colour can share one, which
+// saves the renderer a program and uniform switch per link.
+function shareMaterials(robot) {
+  const byKey = new Map();
+  robot.traverse((o) => {
+    if (!o.isMesh || Array.isArray(o.material)) return;
+    const m = o.material;
+    const key = `${m.type}:${m.color ? m.color.getHexString() : ''}:${m.opacity}:${m.transparent}`;
+    if (!byKey.has(key)) byKey.set(key, m);
+    else if (byKey.get(key) !== m) { m.dispose(); o.material = byKey.get(key); }
+  });
+}
+
 export class View3d {
-  constructor(container, { modelsUrl = 'models/' } = {}) {
+  constructor(container, { modelsUrl = 'models/', profile = DEFAULT_PROFILE } = {}) {
+    this.profile = { ...DEFAULT_PROFILE, ...profile };
+    this.dirty = true;
     this.container = container;
     this.placed = new Map();  // object name -> drawn centre [x, y, z]
     this.instanced = [];  // the objects' THREE.InstancedMesh, one per size
@@ -21,7 +58,9 @@ export class View3d {
     this.camera.up.set(0, 0, 1);
     this.renderer = null;
     try {
-      this.renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+      this.renderer = new THREE.WebGLRenderer({ antialias: this.profile.antialias, preserveDrawingBuffer: true });
+      this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, this.profile.pixelRatio));
+      this.renderer.shadowMap.enabled = this.profile.shadows;
     } catch (error) {
       container.textContent = `No 3-D view: WebGL is not available (${error.message}).`;
       return;
@@ -30,6 +69,7 @@ export class View3d {
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404040, 2.0));
     const sun = new THREE.DirectionalLight(0xffffff, 1.5);
     sun.position.set(5, -5, 10);
+    sun.castShadow = this.profile.shadows;
     this.scene.add(sun);
     this.roomGroup = new THREE.Group();
     this.scene.add(this.roomGroup);
@@ -38,19 +78,37 @@ export class View3d {
     this.frames = [];
     const loader = new URDFLoader();
     loader.load(`${modelsUrl}omnirob.urdf`, (robot) => {
+      if (this.profile.shareMaterials) shareMaterials(robot);
+      robot.traverse((o) => { if (o.isMesh) { o.castShadow = this.profile.shadows; o.receiveShadow = this.profile.shadows; } });
       this.robot = robot;
       this.scene.add(robot);
       this.applyRobotPose();
     }, undefined, (error) => { this.robotError = String(error); });
     this.resize();
     window.addEventListener('resize', () => this.resize());
+    // One animation-frame loop; it draws when something changed (or always, 'continuous'), so
+    // an idle screen costs nothing and a pose event is on screen at the next frame.
     const loop = (t) => {
-      this.frames.push(t);
-      while (this.frames.length && t - this.frames[0] > 2000) this.frames.shift();
-      this.renderer.render(this.scene, this.camera);
+      if (this.dirty || this.profile.render === 'continuous') {
+        this.dirty = false;
+        this.frames.push(t);
+        while (this.frames.length && t - this.frames[0] > 2000) this.frames.shift();
+        this.renderer.render(this.scene, this.camera);
+        this.lastDrawCalls = this.renderer.info.render.calls;
+      }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  /** Asks for a frame: the next animation frame draws the scene. */
+  invalidate() {
+    this.dirty = true;
+  }
+
+  /** Draw calls of the last frame (the robot's links, the objects, the floors). */
+  drawCalls() {
+    return this.lastDrawCalls || 0;
   }
 
   resize() {
@@ -60,9 +118,10 @@ export class View3d {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.invalidate();
   }
 
-  /** Frames per second over the last two seconds. */
+  /** Frames drawn per second over the last two seconds (0 on an idle screen rendering on demand). */
   fps() {
     if (this.frames.length < 2) return 0;
     return ((this.frames.length - 1) * 1000) / (this.frames[this.frames.length - 1] - this.frames[0]);
@@ -80,6 +139,7 @@ export class View3d {
     this.robot.setJointValue('base_x', x);
     this.robot.setJointValue('base_y', y);
     this.robot.setJointValue('base_theta', theta);
+    this.invalidate();
   }
 
   robotJoint(name) {
@@ -97,6 +157,7 @@ export class View3d {
       const [x0, x1, y0, y1] = [Math.min(...xs) - 1, Math.max(...xs) + 1, Math.min(...ys) - 1, Math.max(...ys) + 1];
       const floor = new THREE.Mesh(new THREE.PlaneGeometry(x1 - x0, y1 - y0), new THREE.MeshLambertMaterial({ color: 0x2a3038 }));
       floor.position.set((x0 + x1) / 2, (y0 + y1) / 2, 0);
+      floor.receiveShadow = this.profile.shadows;
       this.roomGroup.add(floor);
       this.bounds = [x0, x1, y0, y1];
     }
@@ -105,6 +166,7 @@ export class View3d {
         new THREE.MeshLambertMaterial({ color: 0x2a3038 }));
       floor.position.set(room.origin[0] + room.size / 2, room.origin[1] + room.size / 2, 0);
       floor.name = `room:${room.name}`;
+      floor.receiveShadow = this.profile.shadows;
       this.roomGroup.add(floor);
     }
     // one instanced mesh per object size: a few draw calls however many objects there are
@@ -145,10 +207,12 @@ export class View3d {
       mesh.instanceMatrix.needsUpdate = true;
       if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
       mesh.name = `objects:${key}`;
+      mesh.castShadow = this.profile.shadows;
       this.scene.add(mesh);
       this.instanced.push(mesh);
     }
     this.frameAll(rooms);
+    this.invalidate();
   }
 
   frameAll(rooms) {

@@ -58,6 +58,44 @@ function addShape(o) {
   scene.add(mesh);
 }
 
+// A map's voxels: one instanced cube per non-empty voxel (one draw call), unlit so that the
+// colour on screen is the value's colour: red (low) through yellow to green (high), the scale
+// of the `reach ... --svg` pictures.
+function valueColor(t, color = new THREE.Color()) {
+  const v = Number.isFinite(t) ? Math.min(1, Math.max(0, t)) : 1;
+  return color.setHSL((120 * v) / 360, 0.85, 0.45, THREE.SRGBColorSpace);
+}
+function addVoxels(v) {
+  const edge = v.size * 0.92;  // a gap shows the voxel grid
+  const mesh = new THREE.InstancedMesh(new THREE.BoxGeometry(edge, edge, edge),
+    new THREE.MeshBasicMaterial({ color: 0xffffff }), v.centers.length);
+  const m = new THREE.Matrix4();
+  const color = new THREE.Color();
+  v.centers.forEach((p, i) => {
+    mesh.setMatrixAt(i, m.makeTranslation(p[0], p[1], p[2]));
+    mesh.setColorAt(i, valueColor(v.values[i], color));
+  });
+  mesh.instanceMatrix.needsUpdate = true;
+  if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+  mesh.name = 'voxels';
+  scene.add(mesh);
+  state.voxels = mesh;
+  const [lo, hi] = v.range || [0, 1];
+  const unit = v.color_by === 'reachability' ? ' %' : '';
+  document.getElementById('frame-info').textContent =
+    `${v.centers.length} voxels \u00b7 ${v.color_by} ${lo.toPrecision(3)}${unit} (red) \u2013 ${hi.toPrecision(3)}${unit} (green)`;
+}
+function addStance(st) {
+  const group = new THREE.Group();
+  const disc = new THREE.Mesh(new THREE.RingGeometry(0.12, 0.16, 32), new THREE.MeshBasicMaterial({ color: 0xffffff, side: THREE.DoubleSide }));
+  disc.position.z = 0.002;
+  group.add(disc, new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(0, 0, 0.004), 0.35, 0xffffff, 0.08, 0.05));
+  group.position.set(st.x, st.y, 0);
+  group.rotation.z = st.yaw;
+  group.name = 'stance';
+  scene.add(group);
+}
+
 function showFrame(k) {
   const data = state.data;
   const frames = data.frames;
@@ -90,7 +128,7 @@ function showFrame(k) {
   if (f.support_mode) info.push(`support ${f.support_mode}`);
   if (Number.isFinite(f.total_ms)) info.push(`${f.total_ms.toFixed(2)} ms`);
   if (Number.isFinite(f.deviation)) info.push(`deviation ${f.deviation.toFixed(4)}`);
-  document.getElementById('frame-info').textContent = info.join(' \u00b7 ');
+  if (!data.voxels) document.getElementById('frame-info').textContent = info.join(' \u00b7 ');
   drawCursor();
 }
 
@@ -156,18 +194,15 @@ async function start() {
   document.getElementById('title').textContent = data.title;
   document.getElementById('summary').textContent = data.summary || '';
   for (const o of data.obstacles || []) addShape(o);
-  for (const v of data.voxels ? [data.voxels] : []) {
-    const geometry = new THREE.BoxGeometry(v.size, v.size, v.size);
-    const mesh = new THREE.InstancedMesh(geometry, new THREE.MeshLambertMaterial(), v.centers.length);
-    const m = new THREE.Matrix4();
-    const color = new THREE.Color();
-    v.centers.forEach((p, i) => {
-      m.makeTranslation(p[0], p[1], p[2]);
-      mesh.setMatrixAt(i, m);
-      color.setHSL(0.66 * (1 - v.values[i]), 0.9, 0.5);
-      mesh.setColorAt(i, color);
-    });
-    scene.add(mesh);
+  if (data.voxels) addVoxels(data.voxels);
+  if (data.kind === 'map') for (const id of ['play', 'scrub']) document.getElementById(id).hidden = true;  // one frame
+  if (data.stance) addStance(data.stance);
+  if (data.grasp) {
+    const grasp = new THREE.Mesh(new THREE.SphereGeometry(Math.max(0.02, (data.voxels?.size || 0.05) * 0.6), 16, 12),
+      new THREE.MeshBasicMaterial({ color: 0x2b6cd6 }));
+    grasp.position.set(...data.grasp);
+    grasp.name = 'grasp';
+    scene.add(grasp);
   }
   document.getElementById('scrub').max = String(Math.max(0, data.frames.length - 1));
   frameCamera(data.bounds || [[-0.5, -0.5, 0], [0.5, 0.5, 0.6]]);
@@ -204,6 +239,54 @@ window.mobimoViewer = {
     link.updateWorldMatrix(true, false);
     const p = new THREE.Vector3().setFromMatrixPosition(link.matrixWorld);
     return [p.x, p.y, p.z];
+  },
+  /** A link's world position and yaw (heading of its x axis), as drawn. */
+  linkPose(name) {
+    const link = state.robot && state.robot.links[name];
+    if (!link) return null;
+    link.updateWorldMatrix(true, false);
+    const e = link.matrixWorld.elements;
+    return { position: [e[12], e[13], e[14]], yaw: Math.atan2(e[1], e[0]) };
+  },
+  /** Every drawn voxel's centre in a link's frame as drawn, with its colour. */
+  voxelsInLinkFrame(name) {
+    const link = state.robot.links[name];
+    link.updateWorldMatrix(true, false);
+    const toLink = link.matrixWorld.clone().invert();
+    const m = new THREE.Matrix4();
+    const out = [];
+    for (let i = 0; i < state.voxels.count; ++i) {
+      state.voxels.getMatrixAt(i, m);
+      const p = new THREE.Vector3().setFromMatrixPosition(m).applyMatrix4(toLink);
+      out.push({ centre: [p.x, p.y, p.z], color: this.voxelColor(i) });
+    }
+    return out;
+  },
+  /** Voxels drawn (instances of the map's one instanced mesh). */
+  voxelCount() { return state.voxels ? state.voxels.count : 0; },
+  /** The colour of voxel i as drawn, [r, g, b] in 0..255 (sRGB, as on screen). */
+  voxelColor(i) {
+    const c = new THREE.Color();
+    state.voxels.getColorAt(i, c);
+    const srgb = c.getRGB(new THREE.Color(), THREE.SRGBColorSpace);
+    return [srgb.r, srgb.g, srgb.b].map((x) => Math.round(x * 255));
+  },
+  /** The front-most voxel under a canvas pixel (three.js's ray cast), or null. */
+  voxelAtPixel(x, y) {
+    const canvas = renderer.domElement;
+    const ndc = new THREE.Vector2((x / canvas.width) * 2 - 1, 1 - (y / canvas.height) * 2);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, camera);
+    const hit = ray.intersectObject(state.voxels, false)[0];
+    return hit ? hit.instanceId : null;
+  },
+  /** The canvas pixel's colour [r, g, b] as rendered (the drawing buffer is preserved). */
+  pixel(x, y) {
+    renderer.render(scene, camera);
+    const gl = renderer.getContext();
+    const out = new Uint8Array(4);
+    gl.readPixels(x, renderer.domElement.height - 1 - y, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, out);
+    return [out[0], out[1], out[2]];
   },
 };
 start().catch((error) => { document.getElementById('summary').textContent = `cannot load the view: ${error.message}`; });

@@ -2,10 +2,11 @@
 // the menu on screen equals the server's menu, the keyboard drives it, the study tasks S1-S5 are
 // reached in the minimal number of commands (the counts the C++ menu tests pin by breadth-first
 // search, tests/assist/test_menu.cpp), a knowledge-base write reaches the menu and the 3-D view,
-// and a lost server shows the banner and recovers. Figures (first paint, command latency, frame
-// rate) go to ARTIFACTS/assistant.json beside the screenshots; they are reported, not asserted.
+// the executor's confirmation, interrupt and resume, and a 200-object household drawn whole.
+// Screenshots go to ARTIFACTS/. Figures (first paint, latency, frame rate, bundle size) are the
+// benchmark's (web/bench/bench.mjs), not this test's. A lost connection: reconnect.test.mjs.
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { check, ensureDir, http, launchChromium, loadPlaywright, parseArgs, skip, startServer } from './harness.mjs';
@@ -17,7 +18,6 @@ const artifacts = ensureDir(args.artifacts);
 const token = 'web-test-token';
 const playwright = await loadPlaywright();
 const browser = await launchChromium(playwright);
-const figures = {};
 
 // The study tasks as key presses: 'up' / 'down' move the highlight (the menu wraps around), '=X'
 // is Enter while the entry labelled X is highlighted. The routes are GoalMenu::shortestCommands
@@ -83,21 +83,15 @@ try {
       await page.goto(`http://127.0.0.1:${server.port}/#token=${token}`);
       await page.waitForSelector('[data-menu-item]');
       if (study.task === 'S1') {
-        figures.first_contentful_paint_ms = await page.evaluate(() => {
-          const p = performance.getEntriesByName('first-contentful-paint')[0];
-          return p ? p.startTime : null;
-        });
         // the screen shows the server's menu, entry for entry
         const served = (await http(server.port, 'GET', '/menu')).json;
         check(JSON.stringify(await menuLabels(page)) === JSON.stringify(served.entries.map((e) => e.label)),
           `${study.task}: the entries on screen are the server's ${served.entries.length} entries`);
         check(await selectedIndex(page) === served.cursor, 'the highlighted entry is the server cursor');
         // Down moves the highlight and the server's cursor; Up moves both back
-        const t0 = Date.now();
         await page.keyboard.press('ArrowDown');
         await page.waitForFunction(() => document.querySelector('[data-menu-item][aria-selected="true"]') !==
           document.querySelectorAll('[data-menu-item]')[0]);
-        figures.command_to_screen_ms = Date.now() - t0;
         check((await http(server.port, 'GET', '/menu')).json.cursor === 1, 'ArrowDown is the command down (server cursor 1)');
         check(await selectedIndex(page) === 1, 'ArrowDown highlights the second entry');
         await page.keyboard.press('ArrowUp');
@@ -158,8 +152,6 @@ try {
         // the robot model from models/omnirob.urdf is loaded and placed
         await page.waitForFunction(() => window.mobimo.view3d.robot !== null, null, { timeout: 20000 });
         check(await page.evaluate(() => window.mobimo.view3d.robotJoint('base_x')) !== null, 'the omniRob URDF is loaded (joint base_x)');
-        await page.waitForTimeout(2500);
-        figures.fps_s1 = await page.evaluate(() => window.mobimo.view3d.fps());
         await page.screenshot({ path: join(artifacts, 'assistant-3d.png') });
         check(errors.length === 0, `no page errors (${errors.join('; ')})`);
         // the BCI training paradigm: cue and action events reach the server, in order
@@ -198,10 +190,10 @@ try {
       const things = (await http(server.port, 'GET', '/objects')).json.objects.filter((o) => !abstract.has(o.type)).length;
       await page.waitForFunction((n) => window.mobimo.view3d.objectCount() >= n, things, { timeout: 20000 });
       check(things >= 200, `the 3-D view draws all ${things} things of the 200-object problem`);
-      await page.waitForTimeout(2500);
-      figures.fps_200_objects = await page.evaluate(() => window.mobimo.view3d.fps());
-      figures.objects_drawn = await page.evaluate(() => window.mobimo.view3d.objectCount());
-      figures.object_draw_calls_200 = await page.evaluate(() => window.mobimo.view3d.objectDrawCalls());
+      const sizes = new Set((await http(server.port, 'GET', '/objects')).json.objects.filter((o) => !abstract.has(o.type))
+        .map((o) => (['table', 'shelf', 'flowerbed', 'person'].includes(o.type) ? o.type : 'item'))).size;
+      const calls = await page.evaluate(() => window.mobimo.view3d.objectDrawCalls());
+      check(calls === sizes, `the ${things} things take ${calls} draw calls, one per kind of box (instanced)`);
       await page.screenshot({ path: join(artifacts, 'assistant-200-objects.png') });
       await page.close();
     } finally {
@@ -250,13 +242,26 @@ try {
       if (!interrupted) await page.waitForTimeout(100);
     }
     check(interrupted, 'Interrupt reached the executor (the robot stopped)');
+    // the robot stands still now: the drawn base must come to the executor's pose (no fixed
+    // wait: compare until they agree, or fail after 10 s)
+    let pose = null;
+    let drawn = null;
+    for (let k = 0; k < 100; ++k) {
+      pose = (await http(server.port, 'GET', '/executor')).json.pose;
+      drawn = await page.evaluate(() => ['base_x', 'base_y'].map((j) => window.mobimo.view3d.robotJoint(j)));
+      if (Array.isArray(pose) && drawn[0] !== null && Math.hypot(drawn[0] - pose[0], drawn[1] - pose[1]) < 0.01) break;
+      await page.waitForTimeout(100);
+    }
+    check(Array.isArray(pose) && drawn[0] !== null && Math.hypot(drawn[0] - pose[0], drawn[1] - pose[1]) < 0.01,
+      `the 3-D robot stands at the executor's pose (${drawn.map((v) => v?.toFixed(3))} vs ${pose?.slice(0, 2).map((v) => v.toFixed(3))})`);
     await page.click('#resume');
-    await page.waitForTimeout(500);
-    const pose = (await http(server.port, 'GET', '/executor')).json.pose;
-    await page.waitForTimeout(300);
-    const drawnX = await page.evaluate(() => window.mobimo.view3d.robotJoint('base_x'));
-    check(Array.isArray(pose) && drawnX !== null && Math.abs(drawnX - pose[0]) < 0.25,
-      `the 3-D robot follows the executor's pose events (x ${drawnX?.toFixed(3)} vs ${pose?.[0]?.toFixed(3)})`);
+    let resumed = false;
+    for (let k = 0; k < 100 && !resumed; ++k) {
+      const status = (await http(server.port, 'GET', '/executor')).json;
+      resumed = status.paused === false || status.running === false;
+      if (!resumed) await page.waitForTimeout(100);
+    }
+    check(resumed, 'Resume reached the executor');
     await page.screenshot({ path: join(artifacts, 'assistant-executor.png') });
     await page.close();
   } finally {
@@ -267,8 +272,6 @@ try {
 } finally {
   await browser.close();
 }
-writeFileSync(join(artifacts, 'assistant.json'), JSON.stringify(figures, null, 2));
-console.log(JSON.stringify(figures));
 if (failed) {
   console.error(failed.stack || String(failed));
   process.exit(1);

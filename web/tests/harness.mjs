@@ -84,3 +84,36 @@ export async function http(port, method, path, { token, body } = {}) {
   const text = await r.text();
   return { status: r.status, json: text ? JSON.parse(text) : null };
 }
+
+/**
+ * A TCP relay in front of `target` (127.0.0.1:PORT) that can cut the line: `cut()` drops every
+ * relayed connection and refuses new ones (connections are accepted and closed at once, as a
+ * lost network looks to a browser), `restore()` relays again. The port stays the same.
+ */
+export async function startRelay(targetPort) {
+  const net = await import('node:net');
+  const live = new Set();
+  let cut = false;
+  const server = net.createServer((client) => {
+    if (cut) { client.destroy(); return; }
+    const upstream = net.connect(targetPort, '127.0.0.1');
+    const pair = { client, upstream };
+    live.add(pair);
+    const drop = () => { client.destroy(); upstream.destroy(); live.delete(pair); };
+    client.on('error', drop).on('close', drop);
+    upstream.on('error', drop).on('close', drop);
+    client.pipe(upstream);
+    upstream.pipe(client);
+  });
+  await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
+  return {
+    port: server.address().port,
+    cut() {
+      cut = true;
+      for (const { client, upstream } of live) { client.destroy(); upstream.destroy(); }
+      live.clear();
+    },
+    restore() { cut = false; },
+    close: () => new Promise((resolve) => { for (const p of live) { p.client.destroy(); p.upstream.destroy(); } server.close(resolve); }),
+  };
+}

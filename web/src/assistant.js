@@ -4,7 +4,6 @@
 import { Api, tokenFromLocation } from './api.js';
 import { LiveFeed } from './live.js';
 import { actionSentence, commandForKey, planSentences, renderMenu } from './menu.js';
-import { profileFromSearch, View3d } from './view3d.js';
 
 const state = { view: null, info: null, pending: Promise.resolve(), commandTimes: [], executor: null };
 // The banner shows while any link to the server is down: its HTTP API, the change feed, the
@@ -16,7 +15,27 @@ const setLink = (name) => (ok) => {
   banner.hidden = Object.values(links).every(Boolean);
 };
 const api = new Api(tokenFromLocation(), setLink('http'));
-const view3d = new View3d(document.getElementById('view3d'), { modelsUrl: 'models/', profile: profileFromSearch(window.location.search) });
+
+// The 3-D view loads after the menu: its module (three.js, urdf-loader) is most of the page's
+// code, and the menu must not wait for it. What arrives meanwhile is kept and handed over.
+const world = { objects: null, pose: null, view: null };
+function showObjects(objects) {
+  world.objects = objects;
+  if (world.view) world.view.setObjects(objects);
+}
+function showRobotPose(pose) {
+  world.pose = pose;
+  if (!world.view) return;
+  world.view.poseEventsSeen = true;
+  world.view.setRobotPose(pose[0], pose[1], pose[2]);
+}
+const view3dLoaded = import('./view3d.js').then(({ profileFromSearch, View3d }) => {
+  const view = new View3d(document.getElementById('view3d'), { modelsUrl: 'models/', profile: profileFromSearch(window.location.search) });
+  world.view = view;
+  window.mobimo.view3d = view;
+  if (world.pose) showRobotPose(world.pose);
+  if (world.objects) showObjects(world.objects);
+}).catch((error) => { document.getElementById('view3d').textContent = `No 3-D view: ${error.message}`; });
 
 // A newer menu view replaces an older one, never the reverse. Views reach the page by three
 // paths (the reply to this page's command, a refresh after a change or a reconnect, the server's
@@ -29,6 +48,7 @@ function isOlder(view, than) {
 
 function showView(view) {
   if (isOlder(view, state.view)) return;
+  if (!state.view) performance.mark('mobimo:menu');  // the benchmark's "menu on screen"
   state.view = view;
   renderMenu(view);
   const plan = document.getElementById('plan');
@@ -58,7 +78,7 @@ async function refreshMenu(revision = -Infinity) {
 }
 
 async function refreshObjects() {
-  try { view3d.setObjects((await api.objects()).objects || []); } catch { /* banner shows it */ }
+  try { showObjects((await api.objects()).objects || []); } catch { /* banner shows it */ }
 }
 
 // A goal the user has just finished in the menu goes to the executor when the server hosts one
@@ -109,8 +129,7 @@ function showPlan() {
 }
 function onExecutorEvent(e) {
   if (e.type === 'pose' && Array.isArray(e.pose)) {
-    view3d.poseEventsSeen = true;
-    view3d.setRobotPose(e.pose[0], e.pose[1], e.pose[2]);
+    showRobotPose(e.pose);
     return;
   }
   state.executor = state.executor || {};
@@ -178,8 +197,7 @@ document.addEventListener('keydown', (event) => {
 function onLive(message) {
   if (message.op === 'hello') return;  // onStatus(true) has refreshed menu and objects
   if (message.op === 'pose' && Array.isArray(message.base)) {
-    view3d.poseEventsSeen = true;
-    view3d.setRobotPose(message.base[0], message.base[1], message.base[2]);
+    showRobotPose(message.base);
     return;
   }
   if (message.op === 'menu' && message.view) {
@@ -218,5 +236,6 @@ async function start() {
 }
 
 // For tests and for anyone scripting the page from the console.
-window.mobimo = { state, view3d, sendCommand, refreshMenu, exec, links };
+// view3d: null until the 3-D module has loaded (view3dLoaded resolves then).
+window.mobimo = { state, view3d: null, view3dLoaded, sendCommand, refreshMenu, exec, links };
 start();

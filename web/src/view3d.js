@@ -95,10 +95,31 @@ export class View3d {
         while (this.frames.length && t - this.frames[0] > 2000) this.frames.shift();
         this.renderer.render(this.scene, this.camera);
         this.lastDrawCalls = this.renderer.info.render.calls;
+        if (this.frames.length === 1 && !this.firstFrameMarked) {
+          this.firstFrameMarked = true;
+          performance.mark('mobimo:view3d');  // the benchmark's "3-D view on screen"
+        }
       }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  /**
+   * Milliseconds one frame takes to draw, the GPU's work included (a one-pixel read waits for
+   * it): the mean over `frames` draws, for the benchmark's frame-rate capacity.
+   */
+  timeFrames(frames = 30) {
+    const gl = this.renderer.getContext();
+    const pixel = new Uint8Array(4);
+    this.renderer.render(this.scene, this.camera);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    const t0 = performance.now();
+    for (let k = 0; k < frames; ++k) {
+      this.renderer.render(this.scene, this.camera);
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    }
+    return (performance.now() - t0) / frames;
   }
 
   /** Asks for a frame: the next animation frame draws the scene. */

@@ -135,6 +135,7 @@ try {
         await page.keyboard.press('Backspace');
         await page.evaluate(() => window.mobimo.state.pending);
         check(!(await http(server.port, 'GET', '/menu')).json.fully_specified, 'Backspace is the command back');
+        await page.waitForFunction(() => window.mobimo.view3d && window.mobimo.view3d.objectPosition('g2'), null, { timeout: 20000 });
         const before = await page.evaluate(() => window.mobimo.view3d.objectPosition('g2'));
         check(Array.isArray(before), 'the 3-D view draws the glass g2');
         const write = await http(server.port, 'PATCH', '/objects/g2', { token, body: { attributes: { position: 'couch-table' } } });
@@ -150,7 +151,7 @@ try {
         const table = await page.evaluate(() => window.mobimo.view3d.objectPosition('couch-table'));
         check(Math.hypot(after[0] - table[0], after[1] - table[1]) < 0.5, 'the 3-D view moved g2 onto the couch table');
         // the robot model from models/omnirob.urdf is loaded and placed
-        await page.waitForFunction(() => window.mobimo.view3d.robot !== null, null, { timeout: 20000 });
+        await page.waitForFunction(() => window.mobimo.view3d && window.mobimo.view3d.robot !== null, null, { timeout: 20000 });
         check(await page.evaluate(() => window.mobimo.view3d.robotJoint('base_x')) !== null, 'the omniRob URDF is loaded (joint base_x)');
         await page.screenshot({ path: join(artifacts, 'assistant-3d.png') });
         check(errors.length === 0, `no page errors (${errors.join('; ')})`);
@@ -184,7 +185,7 @@ try {
     try {
       const page = await browser.newPage({ viewport: { width: 1600, height: 900 } });
       await page.goto(`http://127.0.0.1:${server.port}/#token=${token}`);
-      await page.waitForFunction(() => window.mobimo.view3d.robot !== null, null, { timeout: 20000 });
+      await page.waitForFunction(() => window.mobimo.view3d && window.mobimo.view3d.robot !== null, null, { timeout: 20000 });
       // every object with a place is drawn; drinks, shapes, colours and rooms are not things
       const abstract = new Set(['robot', 'drink', 'shape', 'color', 'room']);
       const things = (await http(server.port, 'GET', '/objects')).json.objects.filter((o) => !abstract.has(o.type)).length;
@@ -248,7 +249,7 @@ try {
     let drawn = null;
     for (let k = 0; k < 100; ++k) {
       pose = (await http(server.port, 'GET', '/executor')).json.pose;
-      drawn = await page.evaluate(() => ['base_x', 'base_y'].map((j) => window.mobimo.view3d.robotJoint(j)));
+      drawn = await page.evaluate(() => ['base_x', 'base_y'].map((j) => window.mobimo.view3d?.robotJoint(j) ?? null));
       if (Array.isArray(pose) && drawn[0] !== null && Math.hypot(drawn[0] - pose[0], drawn[1] - pose[1]) < 0.01) break;
       await page.waitForTimeout(100);
     }

@@ -59,6 +59,7 @@ try {
   await page.evaluate(() => window.mobimo.state.pending);
   const before = await menu();
   check(JSON.stringify(before.path) === JSON.stringify(['move']), `the menu refines 'move' (path ${JSON.stringify(before.path)})`);
+  await page.waitForFunction(() => window.mobimo.view3d && window.mobimo.view3d.objectPosition('g2'), null, { timeout: 20000 });
   const g2Before = await page.evaluate(() => window.mobimo.view3d.objectPosition('g2'));
 
   // the line is cut

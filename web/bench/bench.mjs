@@ -2,6 +2,7 @@
 // stdout, progress on stderr.
 //
 //   node web/bench/bench.mjs --mobimo build/bin/mobimo --web build/web [--samples 30] [--seconds 3]
+//     [--loads 5] [--parts paint,latency,fps]
 //
 // - bundle: every file the pages load, raw and gzipped; what the assistant screen needs before
 //   its menu (the entry and its static imports) and what it loads after (the 3-D view).
@@ -14,6 +15,9 @@
 //   every animation frame, per rendering profile (antialias, pixel ratio, shadows, shared
 //   materials), for `seconds` seconds; plus the draw time of one frame with the GPU's work
 //   (a one-pixel read waits for it), whose inverse is the frame rate the machine can sustain.
+// - cpu_ms_per_frame: the CPU time all of Chromium's processes used per frame drawn in that
+//   window (/proc); fps_at_one_core = 1000 / it is the frame rate one otherwise idle core gives,
+//   a figure the machine's load does not change much (wall-clock figures it does).
 // The machine's load average is reported before and after: the figures depend on it.
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
@@ -22,7 +26,8 @@ import { join } from 'node:path';
 import { gzipSync } from 'node:zlib';
 import { http, launchChromium, loadPlaywright, parseArgs, startServer } from '../tests/harness.mjs';
 
-const args = { samples: '30', seconds: '3', loads: '5', ...parseArgs(process.argv) };
+const args = { samples: '30', seconds: '3', loads: '5', parts: 'paint,latency,fps', ...parseArgs(process.argv) };
+const parts = new Set(args.parts.split(','));
 const samples = Number(args.samples);
 const seconds = Number(args.seconds);
 const token = 'bench-token';
@@ -89,13 +94,21 @@ async function latency(browser, server) {
   await page.evaluate(() => {
     const probe = { key: null, changes: [] };
     window.addEventListener('keydown', (e) => { probe.key = e.timeStamp; }, true);
+    let shown = -1;  // a re-render with the same highlight (the push of the page's own command) is no change
     new MutationObserver(() => {
       const at = performance.now();
-      requestAnimationFrame((frame) => probe.changes.push({ at, wall: performance.timeOrigin + at, frame, key: probe.key }));
+      const now = [...document.querySelectorAll('[data-menu-item]')].findIndex((li) => li.getAttribute('aria-selected') === 'true');
+      if (now === shown) return;
+      shown = now;
+      const change = { at, wall: performance.timeOrigin + at, frame: null, key: probe.key };
+      probe.changes.push(change);
+      requestAnimationFrame((frame) => { change.frame = frame; });
     }).observe(document.getElementById('menu'), { attributes: true, attributeFilter: ['aria-selected'], subtree: true });
+    new MutationObserver(() => { probe.referenceAt = performance.now(); })
+      .observe(document.getElementById('goal-reference'), { childList: true, characterData: true, subtree: true });
     window.benchProbe = probe;
   });
-  const waitChange = async (n) => page.waitForFunction((k) => window.benchProbe.changes.length > k, n, { timeout: 10000 });
+  const waitChange = async (n) => page.waitForFunction((k) => window.benchProbe.changes.length > k && window.benchProbe.changes[k].frame !== null, n, { timeout: 10000 });
   const keyDom = [];
   const keyFrame = [];
   for (let k = 0; k < samples; ++k) {
@@ -104,9 +117,23 @@ async function latency(browser, server) {
     await waitChange(n);
     await page.evaluate(() => window.mobimo.state.pending);
     const c = await page.evaluate((i) => window.benchProbe.changes[i], n);
+    if (c.key === null || c.at < c.key) throw new Error(`latency probe: a change at ${c.at} before its key at ${c.key}`);
     keyDom.push(c.at - c.key);
     keyFrame.push(c.frame - c.key);
     await page.waitForTimeout(50);
+  }
+  // select and back change the list: no prediction, the server's reply is drawn
+  const selectDom = [];
+  const reference = () => page.textContent('[data-goal-reference]');
+  for (let k = 0; k < Math.min(samples, 10); ++k) {
+    for (const key of ['Enter', 'Backspace']) {
+      const text = await reference();
+      await page.keyboard.press(key);
+      await page.waitForFunction((old) => document.querySelector('[data-goal-reference]').textContent !== old, text, { timeout: 10000 });
+      const changedAt = await page.evaluate(() => window.benchProbe.referenceAt);
+      selectDom.push(changedAt - (await page.evaluate(() => window.benchProbe.key)));
+      await page.evaluate(() => window.mobimo.state.pending);
+    }
   }
   const apiDom = [];
   for (let k = 0; k < samples; ++k) {
@@ -123,23 +150,46 @@ async function latency(browser, server) {
   return {
     key_to_dom_ms: stats(keyDom),
     key_to_next_frame_ms: stats(keyFrame),
+    select_back_key_to_dom_ms: stats(selectDom),
     command_round_trip_ms: stats(roundTrips),
     server_api_to_dom_ms: stats(apiDom),
   };
 }
 
+// CPU time [ms] used so far by this process's Chromium (every descendant process: browser,
+// renderer, GPU process with SwiftShader), from /proc: what a frame costs whatever the load.
+function chromiumCpuMs() {
+  const parent = new Map();
+  const ticks = new Map();
+  for (const pid of readdirSync('/proc').filter((d) => /^\d+$/.test(d))) {
+    try {
+      const stat = readFileSync(`/proc/${pid}/stat`, 'utf8');
+      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      parent.set(Number(pid), Number(f[1]));
+      ticks.set(Number(pid), Number(f[11]) + Number(f[12]));  // utime + stime
+    } catch { /* exited */ }
+  }
+  const isOurs = (pid) => { for (let p = pid, k = 0; p > 1 && k < 20; p = parent.get(p) ?? 0, ++k) if (p === process.pid) return true; return false; };
+  let total = 0;
+  for (const [pid, t] of ticks) if (pid !== process.pid && isOurs(pid)) total += t;
+  return (total * 1000) / 100;  // USER_HZ = 100 on Linux
+}
+
 async function frameRate(browser, server, profile) {
-  const page = await browser.newPage({ viewport: { width: 1600, height: 900 } });
+  // a HiDPI screen (device pixel ratio 2): the profile's pixel ratio decides what is drawn
+  const page = await browser.newPage({ viewport: { width: 1600, height: 900 }, deviceScaleFactor: 2 });
   await page.goto(`http://127.0.0.1:${server.port}/?render=continuous&${profile.query}#token=${token}`);
   await page.waitForFunction(() => window.mobimo.view3d && window.mobimo.view3d.robot && window.mobimo.view3d.objectCount() > 0, null, { timeout: 60000 });
   await page.waitForTimeout(1000);
   // count every frame drawn in the window (fps() keeps the last 2 s only)
+  const cpu0 = chromiumCpuMs();
   const counted = await page.evaluate((ms) => new Promise((resolve) => {
     let n = 0;
     const t = performance.now();
     const tick = () => { n += 1; if (performance.now() - t < ms) requestAnimationFrame(tick); else resolve({ n, ms: performance.now() - t }); };
     requestAnimationFrame(tick);
   }), seconds * 1000);
+  const cpuPerFrame = (chromiumCpuMs() - cpu0) / counted.n;
   const result = await page.evaluate(() => {
     const v = window.mobimo.view3d;
     const canvas = v.renderer.domElement;
@@ -151,6 +201,8 @@ async function frameRate(browser, server, profile) {
     fps: Math.round((10 * (counted.n * 1000)) / counted.ms) / 10,
     frame_ms: Math.round(result.frame_ms * 10) / 10,
     capacity_fps: Math.round(10000 / result.frame_ms) / 10,
+    cpu_ms_per_frame: Math.round(cpuPerFrame * 10) / 10,
+    fps_at_one_core: Math.round(10000 / cpuPerFrame) / 10,
     draw_calls: result.draw_calls,
     objects: result.objects,
     canvas_px: result.canvas,
@@ -161,6 +213,7 @@ const PROFILES = [
   { name: 'default (no antialias, pixel ratio 1, no shadows, shared materials)', query: '' },
   { name: 'antialias', query: 'aa=1' },
   { name: 'pixel ratio 2', query: 'pr=2' },
+  { name: 'pixel ratio 0.5', query: 'pr=0.5' },
   { name: 'shadows', query: 'shadows=1' },
   { name: 'one material per visual', query: 'share=0' },
   { name: 'all on (antialias, ratio 2, shadows, a material per visual)', query: 'aa=1&pr=2&shadows=1&share=0' },
@@ -175,26 +228,34 @@ const work = mkdtempSync(join(tmpdir(), 'mobimo-web-bench-'));
 try {
   const s1 = await startServer({ mobimo: args.mobimo, web: args.web, problem: 'scenes/assist/domestic-s1.pddl', token });
   try {
-    log('first paint');
-    out.first_paint = await firstPaint(browser, s1);
-    log('latency');
-    out.latency = await latency(browser, s1);
-    log('frame rate, S1 household');
-    out.frame_rate_s1 = await frameRate(browser, s1, PROFILES[0]);
+    if (parts.has('paint')) {
+      log('first paint');
+      out.first_paint = await firstPaint(browser, s1);
+    }
+    if (parts.has('latency')) {
+      log('latency');
+      out.latency = await latency(browser, s1);
+    }
+    if (parts.has('fps')) {
+      log('frame rate, S1 household');
+      out.frame_rate_s1 = await frameRate(browser, s1, PROFILES[0]);
+    }
   } finally {
     await s1.stop();
   }
-  const problem = join(work, 'domestic-200.pddl');
-  execFileSync(args.mobimo, ['assist', 'generate', '--objects', '200', '--seed', '7', '--goal', 's1', '--out', problem]);
-  const big = await startServer({ mobimo: args.mobimo, web: args.web, problem, token });
-  try {
-    out.frame_rate_200_objects = [];
-    for (const profile of PROFILES) {
-      log(`frame rate, 200 objects, ${profile.name}`);
-      out.frame_rate_200_objects.push(await frameRate(browser, big, profile));
+  if (parts.has('fps')) {
+    const problem = join(work, 'domestic-200.pddl');
+    execFileSync(args.mobimo, ['assist', 'generate', '--objects', '200', '--seed', '7', '--goal', 's1', '--out', problem]);
+    const big = await startServer({ mobimo: args.mobimo, web: args.web, problem, token });
+    try {
+      out.frame_rate_200_objects = [];
+      for (const profile of PROFILES) {
+        log(`frame rate, 200 objects, ${profile.name}`);
+        out.frame_rate_200_objects.push(await frameRate(browser, big, profile));
+      }
+    } finally {
+      await big.stop();
     }
-  } finally {
-    await big.stop();
   }
 } finally {
   await browser.close();

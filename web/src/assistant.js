@@ -3,9 +3,9 @@
 // keeps none of its own beyond what it last received, so a reload or reconnect loses nothing.
 import { Api, tokenFromLocation } from './api.js';
 import { LiveFeed } from './live.js';
-import { actionSentence, commandForKey, planSentences, renderMenu } from './menu.js';
+import { actionSentence, commandForKey, highlightEntry, planSentences, renderMenu } from './menu.js';
 
-const state = { view: null, info: null, pending: Promise.resolve(), commandTimes: [], executor: null };
+const state = { view: null, info: null, pending: Promise.resolve(), commandTimes: [], executor: null, moves: [] };
 // The banner shows while any link to the server is down: its HTTP API, the change feed, the
 // executor's event feed. Each reports its own state; one down is enough.
 const banner = document.getElementById('banner');
@@ -51,6 +51,7 @@ function showView(view) {
   if (!state.view) performance.mark('mobimo:menu');  // the benchmark's "menu on screen"
   state.view = view;
   renderMenu(view);
+  highlightMoves();
   const plan = document.getElementById('plan');
   const sentences = planSentences(view);
   if (!state.executor) {
@@ -96,17 +97,44 @@ async function startFinishedGoal(before, view) {
   }
 }
 
+// Up and down are drawn at once, before the server replies: the menu wraps around (GoalMenu:
+// cursor +-1 modulo the entries), so the new highlight is known. The reply then draws the
+// server's view, which agrees; a refused or failed command draws the server's last view back.
+// Moves sent and not yet answered stay applied over any view drawn meanwhile.
+const MOVES = Object.freeze({ up: -1, down: 1 });
+function highlightMoves() {
+  const view = state.view;
+  const n = view && Array.isArray(view.entries) ? view.entries.length : 0;
+  if (n === 0 || state.moves.length === 0 || !Number.isInteger(view.cursor)) return;
+  const shift = state.moves.reduce((a, b) => a + b, 0);
+  highlightEntry((((view.cursor + shift) % n) + n) % n);
+}
+
 // Commands run one after another, in key order, each showing the server's reply at once.
 function sendCommand(command) {
   const started = performance.now();
+  const move = MOVES[command];
+  if (move !== undefined) {
+    state.moves.push(move);
+    highlightMoves();
+  }
   state.pending = state.pending.then(async () => {
     try {
       const before = state.view;
-      const view = await api.command(command);
+      let view;
+      try {
+        view = await api.command(command);
+      } finally {
+        if (move !== undefined) state.moves.shift();
+      }
       showView(view);
       state.commandTimes.push(performance.now() - started);
       await startFinishedGoal(before, view);
     } catch (error) {
+      if (move !== undefined && state.view) {
+        renderMenu(state.view);
+        highlightMoves();
+      }
       document.getElementById('menu-status').textContent = `${command}: ${error.message}`;
     }
   });

@@ -57,6 +57,12 @@ export function renderMenu(view, doc = document) {
     : `${(view.path || []).length ? `${view.candidates || 0} goals match` : `${entries.length} actions`} \u00b7 knowledge base revision ${view.kb_revision ?? '?'}`;
 }
 
+/** Highlights entry `index` (and only it), as the server's cursor would. */
+export function highlightEntry(index, doc = document) {
+  const list = doc.getElementById('menu');
+  for (let i = 0; i < list.children.length; ++i) list.children[i].setAttribute('aria-selected', i === index ? 'true' : 'false');
+}
+
 /** The plan of a fully specified goal as sentences, one per action. */
 export function planSentences(view) {
   const plan = view && view.plan;

@@ -58,7 +58,9 @@ export class View3d {
     this.camera.up.set(0, 0, 1);
     this.renderer = null;
     try {
-      this.renderer = new THREE.WebGLRenderer({ antialias: this.profile.antialias, preserveDrawingBuffer: true });
+      // no preserveDrawingBuffer: keeping the frame costs a copy per frame (screenshots and
+      // timeFrames read it in the task that drew it)
+      this.renderer = new THREE.WebGLRenderer({ antialias: this.profile.antialias });
       this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, this.profile.pixelRatio));
       this.renderer.shadowMap.enabled = this.profile.shadows;
     } catch (error) {

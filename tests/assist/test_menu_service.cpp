@@ -46,7 +46,8 @@ class MenuServiceTest : public ::testing::Test {
   // what a GUI shows, without the bookkeeping members and the cursor (a GUI back at the root
   // keeps the cursor on the entry it left; a fresh menu starts at 0)
   static json rootOf(json view) {
-    for (const char* key : {"kb_revision", "last_change", "stale", "applied", "plan", "cursor"})
+    for (const char* key :
+         {"kb_revision", "generation", "last_change", "stale", "applied", "plan", "cursor"})
       view.erase(key);
     return view;
   }

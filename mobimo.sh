@@ -16,7 +16,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache python3-dev libeig
   libccd-dev libompl-dev libboost-dev libboost-serialization-dev libboost-filesystem-dev
   libboost-system-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev liburdfdom-headers-dev
   liboctomap-dev libnanoflann-dev libhdf5-dev nlohmann-json3-dev libpugixml-dev libcli11-dev
-  libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libspdlog-dev libfmt-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev hdf5-tools
   libcpp-httplib-dev libsqlite3-dev curl libassimp-dev libyaml-cpp-dev libopenmpi-dev openmpi-bin
   libmujoco-dev libqhull-dev libedf-dev libbiosig-dev libtorch-dev clang-format chromium
   clang libclang-rt-14-dev python3-websockets pybind11-dev python3-numpy python3-pytest)

@@ -29,7 +29,10 @@ function showRobotPose(pose) {
   world.view.poseEventsSeen = true;
   world.view.setRobotPose(pose[0], pose[1], pose[2]);
 }
-const view3dLoaded = import('./view3d.js').then(({ profileFromSearch, View3d }) => {
+// `?view3d=0`: the menu alone (a screen for the BCI user, a slow device), the 3-D module not loaded.
+const view3dWanted = new URLSearchParams(window.location.search).get('view3d') !== '0';
+document.getElementById('view3d').hidden = !view3dWanted;
+const view3dLoaded = !view3dWanted ? Promise.resolve() : import('./view3d.js').then(({ profileFromSearch, View3d }) => {
   const view = new View3d(document.getElementById('view3d'), { modelsUrl: 'models/', profile: profileFromSearch(window.location.search) });
   world.view = view;
   window.mobimo.view3d = view;

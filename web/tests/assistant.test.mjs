@@ -80,7 +80,8 @@ try {
       const page = await browser.newPage({ viewport: { width: 1600, height: 900 } });
       const errors = [];
       page.on('pageerror', (e) => errors.push(String(e)));
-      await page.goto(`http://127.0.0.1:${server.port}/#token=${token}`);
+      // S1 checks the 3-D view; S2-S5 the menu alone (the 3-D module is most of a page load)
+      await page.goto(`http://127.0.0.1:${server.port}/${study.task === 'S1' ? '' : '?view3d=0'}#token=${token}`);
       await page.waitForSelector('[data-menu-item]');
       if (study.task === 'S1') {
         // the screen shows the server's menu, entry for entry

@@ -1,10 +1,11 @@
-// A lost connection in Debian's Chromium: the page reaches `mobimo kb serve` through two TCP
+// A lost connection, and replies out of order, in Debian's Chromium: the page reaches `mobimo kb serve` through two TCP
 // relays (HTTP and WebSocket) that the test cuts, as a dropped network does. The banner shows, a
 // key pressed meanwhile changes nothing, another client's command and a knowledge-base write made
 // during the outage are on screen after the reconnect, and the goal is finished from where the
 // menu stood (seed S1 in its minimal 3 commands: one before, one from the other client during
 // the outage, one after). Before the cut, a command from the server API (the BCI decoder's
-// path) reaches the screen by the server's push alone.
+// path) reaches the screen by the server's push alone, and a menu reply held back until after a
+// command's reply (the race that made web_assistant_screen flaky) does not undo the command.
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { check, http, launchChromium, loadPlaywright, parseArgs, skip, startRelay, startServer } from './harness.mjs';
@@ -40,10 +41,42 @@ try {
       return route.abort('internetdisconnected');
     }
   });
+  // a GET /menu reply that is held back until released: the reply to a fetch made before a
+  // command, delivered after the command's own reply (the race behind the flaky assistant test)
+  let hold = null;
+  await page.route((url) => url.pathname === '/menu', async (route) => {
+    if (route.request().method() !== 'GET' || !hold) return route.continue();
+    const gate = hold;
+    const response = await route.fetch();  // the menu as it is now
+    gate.fetched();
+    await gate.released;
+    return route.fulfill({ response });
+  });
   await page.goto(`http://127.0.0.1:${httpRelay.port}/#token=${token}`);
   await page.waitForSelector('[data-menu-item]');
   await page.waitForFunction(() => window.mobimo.links.changes && document.getElementById('banner').hidden, null, { timeout: 20000 });
   check(await page.isHidden('#banner'), 'connected: no banner');
+
+  // an older menu view arriving after a newer one does not replace it
+  {
+    const gate = {};
+    gate.fetchedOnce = new Promise((resolve) => { gate.fetched = resolve; });
+    gate.released = new Promise((resolve) => { gate.release = resolve; });
+    hold = gate;
+    await page.evaluate(() => { window.heldRefresh = window.mobimo.refreshMenu(); });
+    await gate.fetchedOnce;  // the server answered the GET with cursor 0; the page has not seen it
+    hold = null;
+    await page.keyboard.press('ArrowDown');
+    await page.evaluate(() => window.mobimo.state.pending);
+    gate.release();
+    await page.evaluate(() => window.heldRefresh);
+    const server = await menu();
+    check(server.cursor === 1 && (await highlighted(page)).index === 1,
+      'a menu reply older than the shown one (held back past a command) does not replace it');
+    await page.keyboard.press('ArrowUp');
+    await page.evaluate(() => window.mobimo.state.pending);
+    check((await menu()).cursor === 0 && (await highlighted(page)).index === 0, 'ArrowUp: back at the first entry');
+  }
 
   // the server API's command (as the BCI decoder sends it) reaches the screen by the push alone
   const pushed = await http(server.port, 'POST', '/menu/command', { token, body: { command: 'down' } });

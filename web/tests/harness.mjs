@@ -117,3 +117,19 @@ export async function startRelay(targetPort) {
     close: () => new Promise((resolve) => { for (const p of live) { p.client.destroy(); p.upstream.destroy(); } server.close(resolve); }),
   };
 }
+
+/** Starts `mobimo view ARGS` on a free port; resolves to {port, stop}. */
+export async function startViewer(mobimo, web, viewArgs) {
+  const child = spawn(mobimo, ['view', ...viewArgs, '--port', '0', '--web', web], { stdio: ['ignore', 'ignore', 'pipe'] });
+  const port = await new Promise((resolve, reject) => {
+    let err = '';
+    const timer = setTimeout(() => reject(new Error(`mobimo view did not start: ${err}`)), 60000);
+    child.stderr.on('data', (d) => {
+      err += d;
+      const m = /http:\/\/[^:]+:(\d+)\//.exec(err);
+      if (m) { clearTimeout(timer); resolve(Number(m[1])); }
+    });
+    child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`mobimo view exited ${code}: ${err}`)); });
+  });
+  return { port, stop: () => child.kill('SIGTERM') };
+}

@@ -6,11 +6,11 @@
 // pixel read back from the canvas where three.js's ray cast finds that voxel in front). An
 // inverse map with the stance of `reach stance --json`: the same voxels, the robot's stance
 // frame drawn where the stance puts it.
-import { execFileSync, spawn } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { check, ensureDir, launchChromium, loadPlaywright, parseArgs, skip } from './harness.mjs';
+import { check, ensureDir, launchChromium, loadPlaywright, parseArgs, skip, startViewer as startViewerOf } from './harness.mjs';
 
 const args = parseArgs(process.argv);
 if (!existsSync('web/node_modules/playwright-core')) skip('web/node_modules missing (run ./mobimo.sh setup)');
@@ -47,20 +47,7 @@ function expectedColor(t) {
   return [r + m, g + m, m].map((v) => Math.round(v * 255));
 }
 
-async function startViewer(viewArgs) {
-  const child = spawn(args.mobimo, ['view', ...viewArgs, '--port', '0', '--web', args.web], { stdio: ['ignore', 'ignore', 'pipe'] });
-  const port = await new Promise((resolve, reject) => {
-    let err = '';
-    const timer = setTimeout(() => reject(new Error(`mobimo view did not start: ${err}`)), 60000);
-    child.stderr.on('data', (d) => {
-      err += d;
-      const m = /http:\/\/[^:]+:(\d+)\//.exec(err);
-      if (m) { clearTimeout(timer); resolve(Number(m[1])); }
-    });
-    child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`mobimo view exited ${code}: ${err}`)); });
-  });
-  return { port, stop: () => child.kill('SIGTERM') };
-}
+const startViewer = (viewArgs) => startViewerOf(args.mobimo, args.web, viewArgs);
 
 async function openViewer(browser, viewArgs) {
   const viewer = await startViewer(viewArgs);

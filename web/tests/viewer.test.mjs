@@ -2,11 +2,11 @@
 // forward kinematics in three.js) stands where mobimo's own forward kinematics puts it, frame by
 // frame, for a planned path (always) and an imitation trajectory (when the shared recordings are
 // there). Screenshots go to ARTIFACTS/.
-import { spawn, execFileSync } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { check, ensureDir, launchChromium, loadPlaywright, parseArgs, skip } from './harness.mjs';
+import { check, ensureDir, launchChromium, loadPlaywright, parseArgs, skip, startViewer as startViewerOf } from './harness.mjs';
 
 const args = parseArgs(process.argv);
 if (!existsSync('web/node_modules/playwright-core')) skip('web/node_modules missing (run ./mobimo.sh setup)');
@@ -16,20 +16,7 @@ const work = mkdtempSync(join(tmpdir(), 'mobimo-view-'));
 const playwright = await loadPlaywright();
 const browser = await launchChromium(playwright);
 
-async function startViewer(viewArgs) {
-  const child = spawn(args.mobimo, ['view', ...viewArgs, '--port', '0', '--web', args.web], { stdio: ['ignore', 'ignore', 'pipe'] });
-  const port = await new Promise((resolve, reject) => {
-    let err = '';
-    const timer = setTimeout(() => reject(new Error(`mobimo view did not start: ${err}`)), 60000);
-    child.stderr.on('data', (d) => {
-      err += d;
-      const m = /http:\/\/[^:]+:(\d+)\//.exec(err);
-      if (m) { clearTimeout(timer); resolve(Number(m[1])); }
-    });
-    child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`mobimo view exited ${code}: ${err}`)); });
-  });
-  return { port, stop: () => child.kill('SIGTERM') };
-}
+const startViewer = (viewArgs) => startViewerOf(args.mobimo, args.web, viewArgs);
 
 // Compares the drawn link positions with mobimo's FK at the first, middle and last frame.
 async function compareFrames(page, data, link, label) {

@@ -3,18 +3,58 @@
 // keeps none of its own beyond what it last received, so a reload or reconnect loses nothing.
 import { Api, tokenFromLocation } from './api.js';
 import { LiveFeed } from './live.js';
-import { actionSentence, commandForKey, planSentences, renderMenu } from './menu.js';
-import { View3d } from './view3d.js';
+import { actionSentence, commandForKey, highlightEntry, planSentences, renderMenu } from './menu.js';
 
-const state = { view: null, info: null, pending: Promise.resolve(), commandTimes: [], executor: null };
+const state = { view: null, info: null, pending: Promise.resolve(), commandTimes: [], executor: null, moves: [] };
+// The banner shows while any link to the server is down: its HTTP API, the change feed, the
+// executor's event feed. Each reports its own state; one down is enough.
 const banner = document.getElementById('banner');
-const setConnected = (ok) => { banner.hidden = ok; };
-const api = new Api(tokenFromLocation(), setConnected);
-const view3d = new View3d(document.getElementById('view3d'), { modelsUrl: 'models/' });
+const links = { http: true, changes: true, events: true };
+const setLink = (name) => (ok) => {
+  links[name] = ok;
+  banner.hidden = Object.values(links).every(Boolean);
+};
+const api = new Api(tokenFromLocation(), setLink('http'));
+
+// The 3-D view loads after the menu: its module (three.js, urdf-loader) is most of the page's
+// code, and the menu must not wait for it. What arrives meanwhile is kept and handed over.
+const world = { objects: null, pose: null, view: null };
+function showObjects(objects) {
+  world.objects = objects;
+  if (world.view) world.view.setObjects(objects);
+}
+function showRobotPose(pose) {
+  world.pose = pose;
+  if (!world.view) return;
+  world.view.poseEventsSeen = true;
+  world.view.setRobotPose(pose[0], pose[1], pose[2]);
+}
+// `?view3d=0`: the menu alone (a screen for the BCI user, a slow device), the 3-D module not loaded.
+const view3dWanted = new URLSearchParams(window.location.search).get('view3d') !== '0';
+document.getElementById('view3d').hidden = !view3dWanted;
+const view3dLoaded = !view3dWanted ? Promise.resolve() : import('./view3d.js').then(({ profileFromSearch, View3d }) => {
+  const view = new View3d(document.getElementById('view3d'), { modelsUrl: 'models/', profile: profileFromSearch(window.location.search) });
+  world.view = view;
+  window.mobimo.view3d = view;
+  if (world.pose) showRobotPose(world.pose);
+  if (world.objects) showObjects(world.objects);
+}).catch((error) => { document.getElementById('view3d').textContent = `No 3-D view: ${error.message}`; });
+
+// A newer menu view replaces an older one, never the reverse. Views reach the page by three
+// paths (the reply to this page's command, a refresh after a change or a reconnect, the server's
+// push of another client's command) whose replies can overtake each other; the menu's
+// generation (it counts the menu's moves and knowledge-base changes) orders them.
+function isOlder(view, than) {
+  return than !== null && Number.isInteger(view.generation) && Number.isInteger(than.generation) &&
+    view.generation < than.generation;
+}
 
 function showView(view) {
+  if (isOlder(view, state.view)) return;
+  if (!state.view) performance.mark('mobimo:menu');  // the benchmark's "menu on screen"
   state.view = view;
   renderMenu(view);
+  highlightMoves();
   const plan = document.getElementById('plan');
   const sentences = planSentences(view);
   if (!state.executor) {
@@ -26,14 +66,23 @@ function showView(view) {
   }
 }
 
-async function refreshMenu() {
-  try { showView(await api.menu()); } catch (error) {
+// The server's menu, at least as new as knowledge-base revision `revision` (a change notice can
+// arrive a moment before the menu has applied the change: ask again shortly).
+async function refreshMenu(revision = -Infinity) {
+  try {
+    for (let attempt = 0; attempt < 20; ++attempt) {
+      const view = await api.menu();
+      showView(view);
+      if (!(view.kb_revision < revision)) return;
+      await new Promise((resolve) => { setTimeout(resolve, 25); });
+    }
+  } catch (error) {
     document.getElementById('menu-status').textContent = `menu: ${error.message}`;
   }
 }
 
 async function refreshObjects() {
-  try { view3d.setObjects((await api.objects()).objects || []); } catch { /* banner shows it */ }
+  try { showObjects((await api.objects()).objects || []); } catch { /* banner shows it */ }
 }
 
 // A goal the user has just finished in the menu goes to the executor when the server hosts one
@@ -51,17 +100,44 @@ async function startFinishedGoal(before, view) {
   }
 }
 
+// Up and down are drawn at once, before the server replies: the menu wraps around (GoalMenu:
+// cursor +-1 modulo the entries), so the new highlight is known. The reply then draws the
+// server's view, which agrees; a refused or failed command draws the server's last view back.
+// Moves sent and not yet answered stay applied over any view drawn meanwhile.
+const MOVES = Object.freeze({ up: -1, down: 1 });
+function highlightMoves() {
+  const view = state.view;
+  const n = view && Array.isArray(view.entries) ? view.entries.length : 0;
+  if (n === 0 || state.moves.length === 0 || !Number.isInteger(view.cursor)) return;
+  const shift = state.moves.reduce((a, b) => a + b, 0);
+  highlightEntry((((view.cursor + shift) % n) + n) % n);
+}
+
 // Commands run one after another, in key order, each showing the server's reply at once.
 function sendCommand(command) {
   const started = performance.now();
+  const move = MOVES[command];
+  if (move !== undefined) {
+    state.moves.push(move);
+    highlightMoves();
+  }
   state.pending = state.pending.then(async () => {
     try {
       const before = state.view;
-      const view = await api.command(command);
+      let view;
+      try {
+        view = await api.command(command);
+      } finally {
+        if (move !== undefined) state.moves.shift();
+      }
       showView(view);
       state.commandTimes.push(performance.now() - started);
       await startFinishedGoal(before, view);
     } catch (error) {
+      if (move !== undefined && state.view) {
+        renderMenu(state.view);
+        highlightMoves();
+      }
       document.getElementById('menu-status').textContent = `${command}: ${error.message}`;
     }
   });
@@ -84,8 +160,7 @@ function showPlan() {
 }
 function onExecutorEvent(e) {
   if (e.type === 'pose' && Array.isArray(e.pose)) {
-    view3d.poseEventsSeen = true;
-    view3d.setRobotPose(e.pose[0], e.pose[1], e.pose[2]);
+    showRobotPose(e.pose);
     return;
   }
   state.executor = state.executor || {};
@@ -151,14 +226,17 @@ document.addEventListener('keydown', (event) => {
 });
 
 function onLive(message) {
-  if (message.op === 'hello') { refreshMenu(); refreshObjects(); return; }
+  if (message.op === 'hello') return;  // onStatus(true) has refreshed menu and objects
   if (message.op === 'pose' && Array.isArray(message.base)) {
-    view3d.poseEventsSeen = true;
-    view3d.setRobotPose(message.base[0], message.base[1], message.base[2]);
+    showRobotPose(message.base);
+    return;
+  }
+  if (message.op === 'menu' && message.view) {
+    showView(message.view);  // a command of another client (the BCI decoder)
     return;
   }
   if (message.op === 'add' || message.op === 'update' || message.op === 'remove') {
-    refreshMenu();
+    refreshMenu(message.revision);
     refreshObjects();
   }
 }
@@ -176,7 +254,7 @@ async function start() {
     host: window.location.hostname,
     port: state.info.websocket_port,
     onMessage: onLive,
-    onStatus: (ok) => { setConnected(ok); if (ok) { refreshMenu(); refreshObjects(); } },
+    onStatus: (ok) => { setLink('changes')(ok); if (ok) { refreshMenu(); refreshObjects(); } },
   });
   feed.start();
   try {
@@ -184,10 +262,11 @@ async function start() {
   } catch { state.executor = null; }
   if (state.executor) {
     new LiveFeed({ host: window.location.hostname, port: state.info.websocket_port, path: '/events',
-      onMessage: (m) => { if (m.op !== 'hello') onExecutorEvent(m); }, onStatus: setConnected }).start();
+      onMessage: (m) => { if (m.op !== 'hello') onExecutorEvent(m); }, onStatus: setLink('events') }).start();
   }
 }
 
 // For tests and for anyone scripting the page from the console.
-window.mobimo = { state, view3d, sendCommand, refreshMenu, exec };
+// view3d: null until the 3-D module has loaded (view3dLoaded resolves then).
+window.mobimo = { state, view3d: null, view3dLoaded, sendCommand, refreshMenu, exec, links };
 start();

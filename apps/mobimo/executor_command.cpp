@@ -29,6 +29,7 @@ struct ExperimentArgs {
   std::string world = "worlds/lab.yaml";
   std::string maps;
   int ptrm_nodes = 5000;
+  std::string pour_at = "table";
   std::vector<std::string> failure_rates;  // ACTION=RATE
   double moved_object_rate = 0.2;
   double closed_door_rate = 0.1;
@@ -63,6 +64,7 @@ void runExperimentCommand(const ExperimentArgs& a) {
   o.world_file = a.world;
   o.map_dir = a.maps;
   o.ptrm_nodes = a.ptrm_nodes;
+  o.robot_pour_at = a.pour_at == "anywhere" ? "" : a.pour_at;
   if (a.runs < 1) throw InputError("--runs must be at least 1, got " + std::to_string(a.runs));
   if (a.max_failures < 1) throw InputError("--max-failures must be at least 1");
   if (!(a.plan_time > 0.0)) throw InputError("--plan-time must be positive");
@@ -146,6 +148,10 @@ void addExecutorCommand(CLI::App& app, Context& context) {
                   "robot skills: folder of the PTRM road-map (upright.h5; built and saved there\n"
                   "when missing; default: built in memory)");
   exp->add_option("--ptrm-nodes", a->ptrm_nodes, "robot skills: nodes of a road-map built here")
+      ->capture_default_str();
+  exp->add_option("--pour-at", a->pour_at,
+                  "robot skills: furniture type where pour is allowed (the seed's lab pours at\n"
+                  "the table), or anywhere (the domain as written)")
       ->capture_default_str();
   exp->add_option("--domain", a->domain, "PDDL domain")->capture_default_str();
   exp->add_option("--problem", a->problem,

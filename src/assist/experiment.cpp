@@ -130,7 +130,7 @@ class RobotLab final : public LabWorld {
     skills_.setStepCallback(std::move(callback));
   }
   std::vector<Eigen::Vector2d> trace() const override { return skills_.trace(); }
-  std::vector<PourRecord> pours() const override { return {}; }  // manip::pour fills by volume
+  std::vector<PourRecord> pours() const override { return skills_.pours(); }
   std::string problemText() const { return skills_.problemText("world"); }
   const std::vector<RobotActionRecord>& records() const { return skills_.records(); }
 
@@ -291,7 +291,9 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
   if (options.runs < 1) throw std::invalid_argument("--runs must be at least 1");
   const auto wall_start = std::chrono::steady_clock::now();
   const bool robot_skills = options.skills == ExperimentSkills::kRobot;
-  const Domain domain = loadDomain(options.domain_file);
+  const Domain domain = robot_skills && !options.robot_pour_at.empty()
+                            ? restrictPourTo(loadDomain(options.domain_file), options.robot_pour_at)
+                            : loadDomain(options.domain_file);
   std::filesystem::path dir = options.work_dir;
   if (dir.empty()) {
     dir = std::filesystem::temp_directory_path() /
@@ -524,6 +526,9 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
   result.time_per_task_s_std = stdOf(task_times);
   result.fill_error_mm_mean = meanOf(fill_errors);
   result.fill_error_mm_std = stdOf(fill_errors);
+  std::vector<double> abs_errors;
+  for (const double e : fill_errors) abs_errors.push_back(std::abs(e));
+  result.fill_abs_error_mm_mean = meanOf(abs_errors);
   result.pours = static_cast<int>(fill_errors.size());
 
   // per action type: executed calls, first-plan (scheduled) steps, success, runtime
@@ -640,9 +645,10 @@ json toJson(const ExperimentResult& r) {
     j["assumptions"]["base_speed_m_s"] = r.options.household.base_speed;
     j["assumptions"]["tcp_speed_m_s"] = r.options.household.tcp_speed;
   }
-  if (r.task == ExperimentTask::kDrinking && !robot) {
+  if (r.task == ExperimentTask::kDrinking) {
     j["fill_error_mm_mean"] = r.fill_error_mm_mean;
     j["fill_error_mm_std"] = r.fill_error_mm_std;
+    j["fill_abs_error_mm_mean"] = r.fill_abs_error_mm_mean;
     j["pours"] = r.pours;
   }
   return j;

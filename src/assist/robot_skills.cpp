@@ -52,6 +52,38 @@ bool nearFront(const world::Furniture& f, const Eigen::Vector3d& p, double depth
 
 }  // namespace
 
+Domain restrictPourTo(Domain domain, const std::string& furniture_type) {
+  const auto pour = domain.findAction("pour");
+  const auto at = domain.findPredicate("at");
+  const auto place = domain.findType(furniture_type);
+  const auto robot = domain.findType("robot");
+  if (!pour || !at || !place || !robot)
+    throw std::invalid_argument("restrictPourTo: domain " + domain.name +
+                                " needs a pour action, an `at` function and the types robot and " +
+                                furniture_type);
+  Action& a = domain.actions[static_cast<std::size_t>(*pour)];
+  int r = -1;
+  for (int i = 0; i < a.num_parameters && r < 0; ++i)
+    for (const int t : a.variables[static_cast<std::size_t>(i)].types)
+      if (domain.isSubtype(t, *robot)) r = i;
+  if (r < 0) throw std::invalid_argument("restrictPourTo: pour has no robot parameter");
+  const int v = static_cast<int>(a.variables.size());
+  a.variables.push_back(Variable{"?pour-place", {*place}});
+  Formula at_place;
+  at_place.kind = Formula::Kind::Atom;
+  at_place.predicate = *at;
+  at_place.args = {Term::variable(r), Term::variable(v)};
+  Formula exists;
+  exists.kind = Formula::Kind::Exists;
+  exists.variables = {v};
+  exists.children = {std::move(at_place)};
+  Formula both;
+  both.kind = Formula::Kind::And;
+  both.children = {std::move(a.precondition), std::move(exists)};
+  a.precondition = std::move(both);
+  return domain;
+}
+
 std::map<std::string, double> RobotSkillsOptions::defaultFailureRates() {
   return {{"grasp", 0.10}, {"drop", 0.11}, {"drink", 0.23}};
 }
@@ -434,6 +466,7 @@ world::SkillResult RobotSkills::execute(const PlanAction& action, const world::S
                                                  options_.pour_reach_m - 0.1, options_.reach_m}
                            : std::vector<double>{options_.reach_m, options_.reach_m - 0.15,
                                                  options_.reach_m + 0.1};
+      bool poured = false;  // liquid reached the target in this call
       for (std::size_t k = 0; k < reaches.size() && !(at.empty() || at != place); ++k) {
         const std::string work_object =
             verb == "grasp" ? object : (verb == "pour" ? target : std::string());
@@ -444,7 +477,13 @@ world::SkillResult RobotSkills::execute(const PlanAction& action, const world::S
         if (verb == "grasp") r = manip::grasp(*setup_, state_, object, target, inner, &report);
         if (verb == "drop") r = manip::drop(*setup_, state_, object, target, inner, &report);
         if (verb == "give") r = manip::give(*setup_, state_, object, target, inner, &report);
-        if (verb == "pour") r = manip::pour(*setup_, state_, object, target, inner, &report);
+        if (verb == "pour") {
+          r = manip::pour(*setup_, state_, object, target, inner, &report, rng_());
+          if (report.pour && report.pour->poured_m3 > 0.0) {
+            poured = true;
+            pours_.push_back({1000.0 * report.pour->target_level_m, 1000.0 * report.pour->level_m});
+          }
+        }
         if (verb == "drink") {
           const std::string content = state_.object(object).content;
           r = manip::drink(*setup_, state_, object, target, inner, &report);
@@ -460,10 +499,12 @@ world::SkillResult RobotSkills::execute(const PlanAction& action, const world::S
       }
       // the arm failed after the object changed hands (say the retreat after letting go): the
       // action's outcome holds in the world, and that is what the knowledge base must say
+      // (a stopped pour that let liquid into the target: it holds the drink, at a lower level)
       const world::ObjectState& o = state_.object(object);
       const bool outcome =
           (verb == "grasp" && state_.attached() == object) ||
-          ((verb == "drop" || verb == "give") && !state_.attached() && o.on == target);
+          ((verb == "drop" || verb == "give") && !state_.attached() && o.on == target) ||
+          (verb == "pour" && poured && state_.object(target).content == o.content);
       if (!r.ok() && !fired && outcome) {
         ++outcomes_after_failure_;
         r.status = world::SkillStatus::kSucceeded;

@@ -1,6 +1,7 @@
 // The manipulation skills over a world state (built only with the world module).
 #ifdef MOBIMO_MANIP_HAS_WORLD
 #include <mobimo/core/kinematics.hpp>
+#include <mobimo/manip/pour_flow.hpp>
 #include <mobimo/manip/ptrm_io.hpp>
 #include <mobimo/manip/skills.hpp>
 #include <mobimo/world/world_collision.hpp>
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <numeric>
 #include <optional>
@@ -124,11 +126,16 @@ core::Transform tipInWorld(const ManipSetup& setup, const world::WorldState& sta
 }  // namespace
 
 ArmChecker ManipSetup::makeChecker(const world::WorldState& state) const {
+  return makeChecker(state, state.attached() ? tipInWorld(*this, state).inverse() *
+                                                   objectPose(state.object(*state.attached()))
+                                             : core::Transform{});
+}
+
+ArmChecker ManipSetup::makeChecker(const world::WorldState& state,
+                                   const core::Transform& held_in_tip) const {
   world::CollisionParams params;
   params.tool_link = chain().tipName();
-  if (state.attached())
-    params.attached_in_tool =
-        tipInWorld(*this, state).inverse() * objectPose(state.object(*state.attached()));
+  if (state.attached()) params.attached_in_tool = held_in_tip;
   ArmChecker checker(model(), chain(), world::buildCollisionWorld(state, model(), params));
   checker.setBaseConfiguration(configuration(state));
   return checker;
@@ -338,17 +345,25 @@ double objectHeight(const world::WorldDescription& d, const std::string& name) {
 // One skill run: the checker of the state, the arm configuration, the held object's grasp.
 class Session {
  public:
+  /// `as_grasped`: the held object keeps the relation to the tip it was grasped with (upright
+  /// when the tip has the upright road-map's orientation). The world state stores a held
+  /// object's yaw only, so without it the object counts as upright wherever the arm is now
+  /// (the travel pose), and at the road-map's orientation it would be tilted by the difference.
   Session(ManipSetup& setup, world::WorldState& state, const world::SkillHooks& hooks,
-          SkillReport* report)
+          SkillReport* report, bool as_grasped = false)
       : setup_(setup),
         state_(state),
-        hooks_(hooks),
+        hooks_(&hooks),
         report_(report),
         checker_(setup.makeChecker(state)) {
     q_ = state.arm.size() == setup.chain().dof() ? state.arm
                                                  : Eigen::VectorXd(setup.chain().lowerLimits() * 0);
-    if (state.attached())
-      object_in_tip_ = tipWorld().inverse() * objectPose(state.object(*state.attached()));
+    if (!state.attached()) return;
+    const core::Transform held = objectPose(state.object(*state.attached()));
+    object_in_tip_ = tipWorld().inverse() * held;
+    if (!as_grasped) return;
+    object_in_tip_.rotation = mapRotationWorld("upright").transpose() * held.rotation;
+    checker_ = setup.makeChecker(state, object_in_tip_);
   }
   ArmChecker& checker() { return checker_; }
   const Eigen::VectorXd& arm() const { return q_; }
@@ -365,6 +380,17 @@ class Session {
     return mapRotationWorld(orientation) * object_in_tip_.rotation;
   }
   void setObjectInTip(const core::Transform& t) { object_in_tip_ = t; }
+  /// The hooks of the motions from here on (`hooks` must outlive them).
+  void setHooks(const world::SkillHooks& hooks) { hooks_ = &hooks; }
+  const world::SkillHooks& hooks() const { return *hooks_; }
+  /// Simulated time of the next motion's start.
+  double now() const { return state_.time_s + duration_s_; }
+  /// Hold still for one control step; true when a stop was requested.
+  bool holdStep(double dt) {
+    duration_s_ += dt;
+    if (hooks_->pose) hooks_->pose(state_.base_pose, now());
+    return hooks_->stop_requested && hooks_->stop_requested();
+  }
 
   // Plan to the first reachable of the world goals; false with `result` set on failure.
   bool planTo(const std::vector<core::Transform>& goals_world, const std::string& orientation,
@@ -418,9 +444,15 @@ class Session {
   }
   /// Would a straight tip move by `offset` (world) pass from configuration q?
   bool lineFeasible(const Eigen::VectorXd& q, const Eigen::Vector3d& offset) {
+    return lineFeasible(q, offset, Eigen::Matrix3d::Identity());
+  }
+  /// The same with the tip also turned by `turn` (tip frame) at the end.
+  bool lineFeasible(const Eigen::VectorXd& q, const Eigen::Vector3d& offset,
+                    const Eigen::Matrix3d& turn) {
     core::ChainData data(setup_.chain());
     core::Transform to = core::chainForwardKinematics(setup_.chain(), data, q);
     to.translation += checker_.rootInWorld().rotation.transpose() * offset;
+    to.rotation = to.rotation * turn;
     Eigen::VectorXd qq = q;
     LineStepper stepper(setup_.chain());
     return stepLine(checker_, stepper, qq, to, setup_.params().query.step, nullptr) ==
@@ -429,7 +461,7 @@ class Session {
   bool execute(const std::vector<core::Transform>& waypoints,
                const std::vector<Eigen::VectorXd>& plan, SkillResult& result) {
     const ExecutionResult r = executePath(checker_, waypoints, plan, q_, setup_.params().controller,
-                                          &hooks_, state_.base_pose, state_.time_s + duration_s_);
+                                          hooks_, state_.base_pose, state_.time_s + duration_s_);
     duration_s_ += r.duration_s;
     max_error_ = std::max(max_error_, r.max_tracking_error_m);
     syncState();
@@ -458,7 +490,7 @@ class Session {
     r.duration_s = duration_s_;
     state_.time_s += duration_s_;
     if (report_) report_->max_tracking_error_m = max_error_;
-    if (hooks_.progress && r.ok()) hooks_.progress(1.0);
+    if (hooks_->progress && r.ok()) hooks_->progress(1.0);
     return r;
   }
   std::vector<std::string> handLinks() const {
@@ -488,7 +520,7 @@ class Session {
  private:
   ManipSetup& setup_;
   world::WorldState& state_;
-  const world::SkillHooks& hooks_;
+  const world::SkillHooks* hooks_;
   SkillReport* report_;
   ArmChecker checker_;
   Eigen::VectorXd q_;
@@ -498,20 +530,21 @@ class Session {
 
 const char* kUpright = "upright";
 
-// Carry the held object to one of the object-pose goals and execute. With `then` (a tip
-// translation in the world, e.g. lowering onto a surface), a goal counts only when that move
-// also passes from the planned arrival; such goals are dropped and the query repeated.
+// Carry the held object to one of the object-pose goals and execute. With `accept` (the
+// arrival configuration and the goal's index; e.g. the final move onto a surface or the pour
+// tilt must pass from there), a goal counts only when it accepts; others are dropped and the
+// query repeated.
+using ArrivalCheck = std::function<bool(const Eigen::VectorXd& arrival, int goal)>;
 bool carryTo(Session& s, std::vector<core::Transform> object_goals, SkillResult& result,
-             PtrmPath& path, std::vector<int>* chosen = nullptr,
-             const Eigen::Vector3d& then = Eigen::Vector3d::Zero()) {
+             PtrmPath& path, std::vector<int>* chosen = nullptr, const ArrivalCheck& accept = {}) {
   std::vector<int> index(object_goals.size());
   std::iota(index.begin(), index.end(), 0);
-  for (int attempt = 0; attempt < 6 && !object_goals.empty(); ++attempt) {
+  for (int attempt = 0; attempt < 8 && !object_goals.empty(); ++attempt) {
     std::vector<core::Transform> tips;
     for (const auto& g : object_goals) tips.push_back(g * s.objectInTip().inverse());
     if (!s.planTo(tips, kUpright, path, result)) return false;
     const auto k = static_cast<std::size_t>(path.goal);
-    if (!then.isZero() && !s.lineFeasible(path.configurations.back(), then)) {
+    if (accept && !accept(path.configurations.back(), index[k])) {
       object_goals.erase(object_goals.begin() + static_cast<std::ptrdiff_t>(k));
       index.erase(index.begin() + static_cast<std::ptrdiff_t>(k));
       continue;
@@ -613,7 +646,9 @@ SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string&
   PtrmPath path;
   std::vector<int> chosen;
   s.checker().world().allowCollision(object, furniture, true);  // touching down on it
-  if (!carryTo(s, above, result, path, &chosen, {0, 0, -setup.params().lift_m}))
+  const Eigen::Vector3d down_by(0, 0, -setup.params().lift_m);
+  if (!carryTo(s, above, result, path, &chosen,
+               [&](const Eigen::VectorXd& q, int) { return s.lineFeasible(q, down_by); }))
     return s.finish(result);
   const auto& [spot, surface_name] = spots[static_cast<std::size_t>(chosen.front())];
   // lower onto the surface (contact with the furniture allowed), let go, back off
@@ -643,18 +678,138 @@ bool tilt(Session& s, double angle, SkillResult& result) {
   return s.line(tilted, result) && s.line(start, result);
 }
 
-double volume(const world::WorldDescription& d, const std::string& name) {
-  const auto* o = d.findObject(name);
-  if (const auto* c = std::get_if<collision::Cylinder>(&o->geometry))
-    return std::numbers::pi * c->radius * c->radius * c->length;
-  if (const auto* b = std::get_if<collision::Box>(&o->geometry)) return b->size.prod();
-  return 1e-4;
+std::optional<CylinderVessel> cylinderOf(const world::WorldDescription& d,
+                                         const std::string& name) {
+  if (const auto* c = std::get_if<collision::Cylinder>(&d.findObject(name)->geometry))
+    return CylinderVessel{c->radius, c->length};
+  return std::nullopt;
 }
+
+// The held vessel's axis tilt from upright [rad] when the tip is `start` turned by `turn` about
+// its approach axis.
+double vesselTilt(const core::Transform& start, const core::Transform& object_in_tip, double turn) {
+  const Eigen::Matrix3d r = start.rotation *
+                            Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                            object_in_tip.rotation;
+  return std::acos(std::clamp(r(2, 2), -1.0, 1.0));
+}
+
+// The turn (of sign `sign`) about the approach axis that tilts the held vessel by `tilt`
+// (bisection; the tilt grows with the turn up to `max_turn` for the upright grasps' horizontal
+// approach axis).
+double turnForTilt(const core::Transform& start, const core::Transform& object_in_tip, double tilt,
+                   double max_turn, double sign) {
+  double lo = 0.0, hi = max_turn;
+  if (vesselTilt(start, object_in_tip, sign * hi) <= tilt) return sign * hi;
+  while (hi - lo > 1e-5) {
+    const double mid = 0.5 * (lo + hi);
+    (vesselTilt(start, object_in_tip, sign * mid) < tilt ? lo : hi) = mid;
+  }
+  return sign * hi;
+}
+
+// The stream of one pour along the arm's motions: the controller's turn about the approach axis
+// is followed through the progress of each straight rotation, the liquid advanced at every
+// control step. While liquid flows a stop request waits until the bottle is tilted back far
+// enough for the stream to end (stopping the arm mid-stream would keep pouring).
+class PourMotion {
+ public:
+  PourMotion(Session& s, const world::SkillHooks& outer, PourStream& stream,
+             const CylinderVessel& source, double max_turn, double sign)
+      : s_(s),
+        outer_(outer),
+        stream_(stream),
+        source_(source),
+        start_(s.tipWorld()),
+        object_in_tip_(s.objectInTip()),
+        max_turn_(max_turn),
+        sign_(sign),
+        last_t_(s.now()) {
+    hooks_.progress = [this](double p) {
+      turn_ = from_ + p * (to_ - from_);
+      if (outer_.progress) outer_.progress(p);
+    };
+    hooks_.pose = [this](const Eigen::Vector3d& pose, double t) {
+      advance(t);
+      if (outer_.pose) outer_.pose(pose, t);
+    };
+    hooks_.stop_requested = [this] {
+      if (watch_level_ && enough_ && enough_()) {
+        level_reached_ = true;
+        return true;
+      }
+      if (!interruptible_) return false;
+      stop_ = stop_ || (outer_.stop_requested && outer_.stop_requested());
+      return stop_;
+    };
+    s_.setHooks(hooks_);
+  }
+  ~PourMotion() { s_.setHooks(outer_); }
+  PourMotion(const PourMotion&) = delete;
+  PourMotion& operator=(const PourMotion&) = delete;
+
+  double tilt() const { return vesselTilt(start_, object_in_tip_, turn_); }
+  double turnFor(double tilt) const {
+    return turnForTilt(start_, object_in_tip_, tilt, max_turn_, sign_);
+  }
+  bool stopRequested() const { return stop_; }
+  /// While the tilt grows: stop the turn as soon as `enough` says the level will be reached.
+  void watchLevel(std::function<bool()> enough) {
+    enough_ = std::move(enough);
+    watch_level_ = true;
+  }
+  void stopWatchingLevel() { watch_level_ = false; }
+  bool levelReached() const { return level_reached_; }
+  bool flowing() const { return flowing_; }
+  /// Turn to `turn` about the approach axis (stop requests honoured when `interruptible`).
+  bool turnTo(double turn, bool interruptible, SkillResult& result) {
+    from_ = turn_;
+    to_ = turn;
+    interruptible_ = interruptible;
+    core::Transform goal = start_;
+    goal.rotation =
+        start_.rotation * Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const bool ok = s_.line(goal, result);
+    interruptible_ = true;
+    return ok;
+  }
+  /// Hold the tilt for one control step; false when a stop was requested.
+  bool hold(double dt) { return !s_.holdStep(dt); }
+  /// Back until the stream ends, not interruptible (an interrupted pour stops the stream first).
+  bool endStream(SkillResult& result) {
+    if (!flowing_) return true;
+    const double dry = tiltForHead(source_, stream_.sourceVolume(), 0.0);
+    return turnTo(sign_ * std::max(0.0, std::abs(turnFor(dry)) - 0.05), false, result);
+  }
+
+ private:
+  void advance(double t) {
+    const double dt = t - last_t_;
+    last_t_ = t;
+    const double before = stream_.sourceVolume();
+    stream_.step(tilt(), dt);
+    flowing_ = stream_.sourceVolume() < before;
+  }
+
+  Session& s_;
+  const world::SkillHooks& outer_;
+  PourStream& stream_;
+  CylinderVessel source_;
+  core::Transform start_, object_in_tip_;
+  double max_turn_, sign_;
+  double last_t_;
+  world::SkillHooks hooks_;
+  std::function<bool()> enough_;
+  double turn_ = 0.0, from_ = 0.0, to_ = 0.0;
+  bool interruptible_ = true, stop_ = false, flowing_ = false;
+  bool watch_level_ = false, level_reached_ = false;
+};
 
 }  // namespace
 
 SkillResult pour(ManipSetup& setup, world::WorldState& state, const std::string& source,
-                 const std::string& target, const world::SkillHooks& hooks, SkillReport* report) {
+                 const std::string& target, const world::SkillHooks& hooks, SkillReport* report,
+                 std::uint64_t seed) {
   const auto& d = state.description();
   if (!d.findObject(source) || !d.findObject(target))
     return failure(SkillStatus::kBadInput,
@@ -664,33 +819,116 @@ SkillResult pour(ManipSetup& setup, world::WorldState& state, const std::string&
     return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + source + "'");
   if (state.object(source).content.empty() || state.object(source).fill <= 0)
     return failure(SkillStatus::kBadInput, "'" + source + "' is empty");
-  Session s(setup, state, hooks, report);
+  const auto bottle = cylinderOf(d, source), cup = cylinderOf(d, target);
+  if (!bottle || !cup)
+    return failure(SkillStatus::kBadInput, "pour models cylindrical vessels only ('" +
+                                               (bottle ? target : source) + "' is not a cylinder)");
+  Session s(setup, state, hooks, report, true);
   SkillResult result;
-  // the source's centre above the target, shifted so that its mouth comes over the target's
-  // centre when tilted: the tilt about the tip's z swings the vessel's top (tip x) towards tip y
-  const auto& t = state.object(target);
-  const double hs = objectHeight(d, source), ht = objectHeight(d, target);
-  const Eigen::Vector3d side = s.tipWorld().rotation.col(1);
-  std::vector<core::Transform> goals;
-  for (const double lift : {0.03, 0.06})
-    for (const double shift : {hs / 2, hs / 2 + 0.02})
-      goals.push_back({s.heldOnMap(kUpright),
-                       t.position + Eigen::Vector3d(0, 0, ht / 2 + hs / 2 + lift) - shift * side});
-  PtrmPath path;
-  if (!carryTo(s, goals, result, path)) return s.finish(result);
-  s.checker().world().allowCollision(source, target, true);
-  if (!tilt(s, setup.params().pour_angle, result)) return s.finish(result);
-  // the poured amount: what the target can take of what the source holds
+  const PourFlowParams& flow = setup.params().pour_flow;
   auto& src = state.object(source);
   auto& dst = state.object(target);
-  const double vs = volume(d, source), vt = volume(d, target);
-  const double amount = std::min(src.fill * vs, (1.0 - dst.fill) * vt);
-  dst.fill = std::min(1.0, dst.fill + amount / vt);
-  dst.content = src.content;
-  src.fill = std::max(0.0, src.fill - amount / vs);
+  PourStream stream(*bottle, src.fill * bottle->capacity(), *cup, dst.fill * cup->capacity(), flow,
+                    seed);
+  // the pour tilt: the liquid left after the pour still stands pour_head_m over the mouth
+  const double target_level = std::min(flow.target_level_m, cup->height);
+  const double needed = std::max(
+      0.0, (target_level - stream.trueLevel()) * std::numbers::pi * cup->radius * cup->radius);
+  const double pour_tilt =
+      tiltForHead(*bottle, std::max(0.0, stream.sourceVolume() - needed), flow.pour_head_m);
+  // the source's centre above the target, shifted so that its mouth comes over the target's
+  // centre when tilted: a turn about the tip's z swings the vessel's top (tip x) towards tip y
+  // (positive turn) or away from it; goals of both turns, each kept only when its whole tilt
+  // passes from the arrival (joint limits, reach, collisions)
+  const auto& t = state.object(target);
+  const double hs = bottle->height, ht = cup->height;
+  const Eigen::Vector3d side = s.mapRotationWorld(kUpright).col(1);
+  std::vector<core::Transform> goals;
+  std::vector<double> signs;
+  for (const double sign : {1.0, -1.0})
+    for (const double lift : {0.03, 0.06})
+      for (const double shift : {hs / 2, hs / 2 + 0.02}) {
+        goals.push_back(
+            {s.heldOnMap(kUpright),
+             t.position + Eigen::Vector3d(0, 0, ht / 2 + hs / 2 + lift) - sign * shift * side});
+        signs.push_back(sign);
+      }
+  const auto tilt_passes = [&](const Eigen::VectorXd& q, int goal) {
+    core::ChainData data(setup.chain());
+    const core::Transform tip =
+        s.checker().rootInWorld() * core::chainForwardKinematics(setup.chain(), data, q);
+    const double turn = turnForTilt(tip, s.objectInTip(), pour_tilt, setup.params().pour_angle,
+                                    signs[static_cast<std::size_t>(goal)]);
+    s.checker().world().allowCollision(source, target, true);  // the stream's end may touch
+    const bool passes =
+        s.lineFeasible(q, Eigen::Vector3d::Zero(),
+                       Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+    s.checker().world().allowCollision(source, target, false);
+    return passes;
+  };
+  PtrmPath path;
+  std::vector<int> chosen;
+  if (!carryTo(s, goals, result, path, &chosen, tilt_passes)) return s.finish(result);
+  s.checker().world().allowCollision(source, target, true);
+  const double sign = signs[static_cast<std::size_t>(chosen.front())];
+
+  // the stream, controlled by the level camera: tilt, hold until the estimate with the
+  // after-flow of tilting back reaches the target level, tilt back
+  // the controller's rotation limits (rotations count at max_speed / max_angular_speed m/rad)
+  const ControllerParams& control = setup.params().controller;
+  const double angular_speed = control.max_angular_speed;
+  const double angular_acceleration =
+      control.max_acceleration * control.max_angular_speed / control.max_speed;
+  bool ok = true, interrupted = false;
+  {
+    PourMotion motion(s, hooks, stream, *bottle, setup.params().pour_angle, sign);
+    const auto enough = [&] {
+      return stream.predictedFinalLevel(motion.tilt(), angular_speed, angular_acceleration) >=
+             target_level;
+    };
+    // the stream starts on the way: the level is watched at every control step of the tilt
+    motion.watchLevel(enough);
+    ok = motion.turnTo(motion.turnFor(pour_tilt), true, result);
+    motion.stopWatchingLevel();
+    if (!ok && motion.levelReached()) ok = true;
+    interrupted = !ok && result.status == SkillStatus::kInterrupted;
+    const double dt = 1.0 / setup.params().controller.rate_hz;
+    for (double held = 0.0; ok && !motion.levelReached() && held < flow.max_pour_s; held += dt) {
+      if (enough()) break;
+      if (stream.sourceVolume() <= 0.0) break;
+      if (!motion.hold(dt)) {
+        interrupted = true;
+        break;
+      }
+    }
+    // end the stream whatever happened (not interruptible), then upright again: stops are
+    // honoured once nothing flows
+    SkillResult back;
+    if (!motion.endStream(back) && ok && !interrupted) {
+      result = back;
+      ok = false;
+    }
+    if (ok && !interrupted && !motion.turnTo(0.0, true, result)) ok = false;
+  }
+  if (interrupted) result = failure(SkillStatus::kInterrupted, "stopped on request while pouring");
+  // what flowed is in the target, whatever stopped the pour
+  const double before = dst.fill * cup->capacity();
+  dst.fill = stream.targetVolume() / cup->capacity();
+  src.fill = stream.sourceVolume() / bottle->capacity();
+  if (stream.targetVolume() > before) dst.content = src.content;
+  if (report) {
+    report->pour = PourOutcome{target_level,
+                               stream.trueLevel(),
+                               stream.estimatedLevel(),
+                               stream.targetVolume() - before,
+                               stream.spilled(),
+                               stream.trueDischarge(),
+                               stream.occluded()};
+  }
   s.change(target + ".content", dst.content);
   s.change(target + ".fill", std::to_string(dst.fill));
   s.change(source + ".fill", std::to_string(src.fill));
+  if (interrupted || !ok) return s.finish(result);
   return s.finish(succeeded());
 }
 

@@ -170,6 +170,31 @@ struct Background {
   std::vector<ExecutorEvent> events;
 };
 
+// Seen from the executor's event sink: has it reported `paused` yet? `wait` blocks until it has
+// (at most 20 s) on the test's thread.
+class PausedSignal {
+ public:
+  void notice(const ExecutorEvent& e) {
+    if (e.kind != K::kPaused) return;
+    const std::lock_guard lock(mutex_);
+    paused_ = true;
+    changed_.notify_all();
+  }
+  bool seen() {
+    const std::lock_guard lock(mutex_);
+    return paused_;
+  }
+  bool wait() {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::seconds(20), [this] { return paused_; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  bool paused_ = false;
+};
+
 TEST(ExecutorTest, InterruptBrakesWithinAHundredMillisecondsKeepsTheKbTrueAndResumeFinishes) {
   ScratchDir dir("executor");
   Lab lab(dir.path());
@@ -178,9 +203,7 @@ TEST(ExecutorTest, InterruptBrakesWithinAHundredMillisecondsKeepsTheKbTrueAndRes
   Executor executor(*lab.kb, skills, user);
   executor.setObserver(lab.household.get());
   bool asked = false;
-  bool paused = false;
-  std::mutex m;
-  std::condition_variable cv;
+  PausedSignal paused;
   std::optional<double> speed_when_asked;
   executor.setEventSink([&](const ExecutorEvent& e) {
     // interrupt the second approach half way, while the base drives at cruise speed
@@ -190,17 +213,10 @@ TEST(ExecutorTest, InterruptBrakesWithinAHundredMillisecondsKeepsTheKbTrueAndRes
       speed_when_asked = lab.household->baseSpeed();
       executor.interrupt();
     }
-    if (e.kind == K::kPaused) {
-      std::lock_guard lock(m);
-      paused = true;
-      cv.notify_all();
-    }
+    paused.notice(e);
   });
   Background run(executor, "(= (position c1) lab-table)");
-  {
-    std::unique_lock lock(m);
-    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(20), [&] { return paused; }));
-  }
+  ASSERT_TRUE(paused.wait());
   // stopped, braked within 100 ms (simulated), and the knowledge base says where the robot is
   ASSERT_TRUE(speed_when_asked);
   EXPECT_GT(*speed_when_asked, 0.2);
@@ -247,24 +263,15 @@ TEST(ExecutorTest, PauseFinishesTheRunningActionThenHolds) {
   RecordingSkills skills(*lab.household);
   Executor executor(*lab.kb, skills, user);
   executor.setObserver(lab.household.get());
-  bool paused = false;
-  std::mutex m;
-  std::condition_variable cv;
+  PausedSignal paused;
   executor.setEventSink([&](const ExecutorEvent& e) {
     if (e.kind == K::kProgress && e.progress >= 0.5 && skills.calls.size() == 2 &&
-        !executor.paused() && !paused)
+        !executor.paused() && !paused.seen())
       executor.pause();
-    if (e.kind == K::kPaused) {
-      std::lock_guard lock(m);
-      paused = true;
-      cv.notify_all();
-    }
+    paused.notice(e);
   });
   Background run(executor, "(= (position c1) lab-table)");
-  {
-    std::unique_lock lock(m);
-    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(20), [&] { return paused; }));
-  }
+  ASSERT_TRUE(paused.wait());
   // the grasp completed: the cup is in the gripper in the world and in the knowledge base
   EXPECT_EQ(skills.calls.size(), 2u);
   EXPECT_EQ(worldFacts(*lab.household).count(KbFact{"position", {"c1", "omnirob"}}), 1u);

@@ -7,11 +7,15 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <numbers>
 
 #include "executor_test_support.hpp"
 #include "mobimo/assist/experiment.hpp"
+#include "mobimo/assist/plan_validator.hpp"
 #include "mobimo/assist/robot_skills.hpp"
+#include "mobimo/assist/task_search.hpp"
 #include "mobimo/manip/ptrm_io.hpp"
 #include "mobimo/world/world.hpp"
 
@@ -197,6 +201,78 @@ TEST_F(RobotSkillsTest, AFailedGraspIsRetriedThenReplannedAndTheKbStaysTrue) {
   EXPECT_EQ(faults, 3);
   EXPECT_EQ(robot.state().object("c1").on, "shelf-left");
   EXPECT_EQ(executor_test::kbFacts(kb), executor_test::worldFacts(robot));
+}
+
+const char* kDrinking =
+    "(and (drank me water c1) (= (position c1) table) (= (position b1) shelf-left))";
+
+// action name -> steps of an optimal plan (A* with LM-cut)
+std::map<std::string, int> optimalPlanSteps(const Domain& domain, const Problem& problem) {
+  PlannerOptions o;
+  o.algorithm = SearchAlgorithm::AStar;
+  const PlanResult r = planProblem(domain, problem, o);
+  EXPECT_EQ(r.status, SearchStatus::Solved);
+  std::map<std::string, int> steps;
+  for (const std::string& step : r.plan) ++steps[parsePlanAction(step).name];
+  return steps;
+}
+
+TEST_F(RobotSkillsTest, PouringAtTheTableOnlyGivesTheSeedsSixteenScheduledSteps) {
+  const RobotSkills robot(*domain_, setup_, world::WorldState(description_), noFaults());
+  const std::string lab = robot.problemText("lab", kDrinking);
+  // the domain as written pours into the cup where it stands, on its shelf board
+  const std::map<std::string, int> anywhere =
+      optimalPlanSteps(*domain_, parseProblem(lab, *domain_));
+  EXPECT_EQ(anywhere.at("pour"), 1);
+  EXPECT_LT(anywhere.at("approach"), 8);
+  // pouring at the table only: the plan the seed scheduled per run (Table 6.3: 80 approaches,
+  // 30 grasps, 30 drops, 10 pours, 10 drinks in 10 runs)
+  const Domain table = restrictPourTo(*domain_, "table");
+  const std::map<std::string, int> at_table = optimalPlanSteps(table, parseProblem(lab, table));
+  const std::map<std::string, int> seed{
+      {"approach", 8}, {"grasp", 3}, {"drop", 3}, {"pour", 1}, {"drink", 1}};
+  EXPECT_EQ(at_table, seed);
+  // and a pour at the shelf is no longer a valid step there
+  const std::vector<PlanStep> at_shelf{{"approach", {"omnirob", "shelf-left"}, 1},
+                                       {"grasp", {"omnirob", "b1", "shelf-left"}, 2},
+                                       {"pour", {"omnirob", "b1", "c1"}, 3}};
+  EXPECT_TRUE(validatePlan(*domain_, parseProblem(lab, *domain_), at_shelf).failed_step ==
+              std::nullopt);
+  const ValidationResult refused = validatePlan(table, parseProblem(lab, table), at_shelf);
+  ASSERT_TRUE(refused.failed_step.has_value());
+  EXPECT_EQ(*refused.failed_step, 2);
+  EXPECT_THROW(restrictPourTo(*domain_, "sofa"), std::invalid_argument);
+}
+
+TEST_F(RobotSkillsTest, ADrinkingTaskPoursToTheTargetLevelAtTheTable) {
+  ScratchDir dir("robot-drinking");
+  const Domain domain = restrictPourTo(*domain_, "table");
+  RobotSkills robot(domain, setup_, world::WorldState(description_), noFaults());
+  KnowledgeBaseOptions kb_options;
+  kb_options.synchronous_full = false;
+  KnowledgeBase kb(domain, dir.path() / "kb.sqlite", kb_options);
+  kb.importProblem(parseProblem(robot.problemText("lab"), domain));
+  executor_test::ScriptedUser user;
+  Executor executor(kb, robot, user);
+  executor.setObserver(&robot);
+  const ExecutionReport report = executor.run(kDrinking);
+  ASSERT_EQ(report.status, ExecutionStatus::kSucceeded) << report.message;
+  EXPECT_EQ(executor_test::kbFacts(kb), executor_test::worldFacts(robot));
+  // one pour, at the table, to 80 mm within the level camera's error; the liquid is conserved
+  ASSERT_EQ(robot.pours().size(), 1u);
+  EXPECT_NEAR(robot.pours()[0].level_mm, 80.0, 12.0);
+  const world::Object& bottle = *description_->findObject("b1");
+  const world::Object& cup = *description_->findObject("c1");
+  const auto volume = [](const world::Object& o) {
+    const auto& c = std::get<collision::Cylinder>(o.geometry);
+    return std::numbers::pi * c.radius * c.radius * c.length;
+  };
+  const double poured = robot.pours()[0].level_mm / 1000.0 / cup.height * volume(cup);
+  EXPECT_NEAR(robot.state().object("b1").fill * volume(bottle), 0.9 * volume(bottle) - poured,
+              1e-9);
+  // the user drank it: the cup is empty again, back on the table
+  EXPECT_EQ(robot.state().object("c1").fill, 0.0);
+  EXPECT_EQ(robot.state().object("c1").on, "table");
 }
 
 TEST_F(RobotSkillsTest, BadActionsAreRefusedWithAReason) {

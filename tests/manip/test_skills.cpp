@@ -90,10 +90,17 @@ TEST(Skills, PourConservesTheLiquidAndFillsTheCup) {
   ASSERT_TRUE(manip::grasp(setup(), state, "b1", "table").ok());
   const double total = state.object("b1").fill * volumeOf(state, "b1") +
                        state.object("g1").fill * volumeOf(state, "g1");
-  const world::SkillResult p = manip::pour(setup(), state, "b1", "g1");
+  manip::SkillReport report;
+  const world::SkillResult p = manip::pour(setup(), state, "b1", "g1", {}, &report);
   ASSERT_TRUE(p.ok()) << world::toString(p.status) << ": " << p.reason;
   EXPECT_EQ(state.object("g1").content, "water");
-  EXPECT_NEAR(state.object("g1").fill, 1.0, 1e-12);  // the bottle holds more than the glass takes
+  // the level camera stopped the stream near the target level (the camera's 4 mm noise, the
+  // stream's unknown discharge coefficient), nothing over the brim
+  ASSERT_TRUE(report.pour);
+  const double level = state.object("g1").fill * 0.12;  // g1 is 0.12 m high
+  EXPECT_NEAR(level, setup().params().pour_flow.target_level_m, 0.012);
+  EXPECT_NEAR(report.pour->level_m, level, 1e-12);
+  EXPECT_EQ(report.pour->spilled_m3, 0.0);
   EXPECT_NEAR(state.object("b1").fill * volumeOf(state, "b1") +
                   state.object("g1").fill * volumeOf(state, "g1"),
               total, 1e-12);

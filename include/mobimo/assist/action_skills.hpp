@@ -29,6 +29,13 @@ struct PlanAction {
 /// std::invalid_argument naming the text when it is not one parenthesised action.
 PlanAction parsePlanAction(std::string_view text);
 
+/// The fill level one pour reached against the level it aimed at.
+struct PourRecord {
+  double target_mm = 0.0;
+  double level_mm = 0.0;  ///< true level at the end
+  double error_mm() const { return level_mm - target_mm; }
+};
+
 /// Carries out plan actions. Calls come from one thread (the executor's).
 class ActionSkills {
  public:

@@ -48,10 +48,13 @@ struct ExperimentOptions {
   /// shelf-left beside the cup).
   std::string robot_drinking_goal =
       "(and (drank me water c1) (= (position c1) table) (= (position b1) shelf-left))";
-  /// Robot drinking runs start with these objects moved to free placements on this furniture:
-  /// the domain lets the planner pour into a cup standing on a shelf board, which the arm cannot
-  /// do under the board above (pour: unreachable), while the seed poured at the table.
-  std::vector<std::pair<std::string, std::string>> robot_drinking_placements = {{"c1", "table"}};
+  /// Robot drinking runs start with these objects moved to free placements on this furniture
+  /// (default none: the world file's places, the cup and the bottle on shelf-left).
+  std::vector<std::pair<std::string, std::string>> robot_drinking_placements;
+  /// Robot skills: the furniture type where `pour` is allowed (restrictPourTo, robot_skills.hpp;
+  /// the seed's lab pours at the table); empty: anywhere, the domain as written (the faithful
+  /// domain, whose planner may pour into a cup under a shelf board, which the arm cannot reach).
+  std::string robot_pour_at = "table";
   /// PTRM road-maps: read from / built into this folder (empty: built in memory per process).
   std::filesystem::path map_dir;
   int ptrm_nodes = 5000;  ///< nodes of a road-map built here
@@ -120,6 +123,7 @@ struct ExperimentResult {
   double max_replan_latency_ms = 0.0;  ///< wall, change reached the executor -> replan began
   double fill_error_mm_mean = 0.0;     ///< drinking: pour level error
   double fill_error_mm_std = 0.0;
+  double fill_abs_error_mm_mean = 0.0;
   int pours = 0;
   std::vector<ActionTypeStats> actions;  ///< sorted by type, plus "total" last
   std::vector<ExperimentRun> run_details;

@@ -67,6 +67,16 @@ struct RobotSkillsOptions {
   static std::map<std::string, double> defaultFailureRates();
 };
 
+/// The domain with `pour` allowed only into a vessel standing on furniture of type
+/// `furniture_type` (its precondition gains `(exists (?pour-place - TYPE) (= (at ?r)
+/// ?pour-place))`). The seed's lab pours at the table only: its level camera looks down onto
+/// the table "where we intend to perform pouring actions" (Section 6.6.3), and under a shelf's
+/// next board the bottle cannot be held upright above a cup. With it the drinking plan from the
+/// lab's start has the 16 steps the seed scheduled per run (Table 6.3: approach 8, grasp 3,
+/// drop 3, pour 1, drink 1). Throws std::invalid_argument when the domain has no `pour` with a
+/// robot parameter, no `at` function or no such type.
+Domain restrictPourTo(Domain domain, const std::string& furniture_type);
+
 /// What one action did, beside the executor's record.
 struct RobotActionRecord {
   PlanAction action;
@@ -113,6 +123,8 @@ class RobotSkills final : public ActionSkills, public WorldObserver {
   /// Path the base drove, one (x, y) per control step [m].
   const std::vector<Eigen::Vector2d>& trace() const { return trace_; }
   const std::vector<RobotActionRecord>& records() const { return records_; }
+  /// Every pour's fill level against its target (manip::pour's stream and level camera).
+  const std::vector<PourRecord>& pours() const { return pours_; }
   /// Drives that started with the arm out of its travel pose (its way back was not free).
   int stowsSkipped() const { return stows_skipped_; }
   /// Manipulations tried again from another work pose after the arm found no way.
@@ -175,6 +187,7 @@ class RobotSkills final : public ActionSkills, public WorldObserver {
   double wall_start_s_ = -1.0;
   std::vector<Eigen::Vector2d> trace_;
   std::vector<RobotActionRecord> records_;
+  std::vector<PourRecord> pours_;
   std::function<void(double)> step_callback_;
 };
 

@@ -81,13 +81,6 @@ struct HouseholdOptions {
   static std::map<std::string, ActionModel> defaultActionModels();
 };
 
-/// What one finished pour measured.
-struct PourRecord {
-  double target_mm = 0.0;
-  double level_mm = 0.0;  ///< true level at the end
-  double error_mm() const { return level_mm - target_mm; }
-};
-
 class SimulatedHousehold final : public ActionSkills, public WorldObserver {
  public:
   /// The world starts as `problem`'s initial state; `domain` names its predicates. Throws

@@ -11,6 +11,7 @@
 //   world::SkillResult r = manip::grasp(setup, state, "g6", "couch-table", hooks);
 #include <mobimo/manip/arm_checker.hpp>
 #include <mobimo/manip/grasp_poses.hpp>
+#include <mobimo/manip/pour_flow.hpp>
 #include <mobimo/manip/ptrm_planner.hpp>
 #include <mobimo/manip/task_space_controller.hpp>
 #include <mobimo/world/skill_result.hpp>
@@ -31,7 +32,8 @@ struct ManipParams {
   double map_radius = 0.10;  ///< [m]
   double lift_m = 0.06;      ///< lift after a grasp, height above the surface before a drop
   double retreat_m = 0.10;   ///< back off along the approach after letting go
-  double pour_angle = 1.9;   ///< [rad] tilt about the approach axis (beyond horizontal)
+  double pour_angle = 2.6;   ///< [rad] largest turn about the approach axis while pouring
+  PourFlowParams pour_flow;  ///< the stream and the level camera (pour_flow.hpp)
   double sip_angle = 0.5;    ///< [rad] tilt at the mouth
   PtrmQueryOptions query;
   ControllerParams controller;
@@ -63,6 +65,8 @@ class ManipSetup {
   /// The arm checker of a state: the world's environment, the held object attached to the
   /// tip where the state has it, the base and arm of the state.
   ArmChecker makeChecker(const world::WorldState& state) const;
+  /// The same with the held object at `held_in_tip` (tip frame) instead of where the state has it.
+  ArmChecker makeChecker(const world::WorldState& state, const core::Transform& held_in_tip) const;
   /// Furniture by name or, for an empty name, the first with a support surface. Throws
   /// std::invalid_argument naming an unknown furniture.
   const world::Furniture& furnitureForBench(const std::string& name) const;
@@ -107,12 +111,23 @@ struct ManipAction {
 /// verb, object, furniture or person, or the wrong argument count.
 ManipAction parseAction(const std::string& text, const world::WorldState& state);
 
+/// What a pour did to the liquid.
+struct PourOutcome {
+  double target_level_m = 0.0;
+  double level_m = 0.0;     ///< true level in the target at the end
+  double estimate_m = 0.0;  ///< the level camera's Kalman estimate at the end
+  double poured_m3 = 0.0, spilled_m3 = 0.0;
+  double discharge = 0.0;  ///< the pour's true C_d (the controller assumed the nominal one)
+  bool occluded = false;   ///< the bottle hid the cup from the level camera
+};
+
 /// What a skill did, for reports and pictures.
 struct SkillReport {
   std::string orientation = "upright";
   PtrmPath path;  ///< the main road-map query
   double path_length_m = 0.0, max_tracking_error_m = 0.0;
   std::map<std::string, std::string> changes;  ///< state changes, e.g. "g6.on": "omnirob"
+  std::optional<PourOutcome> pour;             ///< pour only
 };
 
 world::SkillResult grasp(ManipSetup& setup, world::WorldState& state, const std::string& object,
@@ -121,9 +136,14 @@ world::SkillResult grasp(ManipSetup& setup, world::WorldState& state, const std:
 world::SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string& object,
                         const std::string& furniture, const world::SkillHooks& hooks = {},
                         SkillReport* report = nullptr);
+/// Carries the held `source` over `target`, tilts it until the level camera's estimate (with
+/// the after-flow of tilting back) reaches ManipParams::pour_flow.target_level_m, tilts back.
+/// The liquid follows pour_flow.hpp's model along the executed tilt; `seed` draws the pour's
+/// true discharge coefficient, the camera's occlusion and noise. Stopped while liquid flows, the
+/// bottle first turns back until the stream ends (a few degrees); what flowed stays poured.
 world::SkillResult pour(ManipSetup& setup, world::WorldState& state, const std::string& source,
                         const std::string& target, const world::SkillHooks& hooks = {},
-                        SkillReport* report = nullptr);
+                        SkillReport* report = nullptr, std::uint64_t seed = 1);
 world::SkillResult give(ManipSetup& setup, world::WorldState& state, const std::string& object,
                         const std::string& person, const world::SkillHooks& hooks = {},
                         SkillReport* report = nullptr);

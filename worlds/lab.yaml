@@ -31,8 +31,10 @@ robot:
 
 noise: {velocity: 0.03, slip: 0.02, localisation_xy: 0.003, localisation_theta: 0.003, localisation_tau: 0.5, seed: 1}
 
+# Objects stand within reach of the arm from a free base pose in front of their furniture (within
+# about 15 cm of its front edge): c2 in the middle of the 0.8 m deep table could not be grasped.
 objects:
   - {name: b1, type: bottle, on: shelf-left, surface: board2, xy: [0.5, 1.1], content: water, fill: 0.9, geometry: {type: cylinder, radius: 0.04, length: 0.28}}
   - {name: c1, type: cup, on: shelf-left, surface: board2, xy: [0.5, 1.5], color: red, geometry: {type: cylinder, radius: 0.04, length: 0.1}}
   - {name: g1, type: glass, on: shelf-right, surface: board2, xy: [0.5, 3.7], shape: cylinder, geometry: {type: cylinder, radius: 0.035, length: 0.12}}
-  - {name: c2, type: cup, on: table, xy: [3.0, 4.3], color: blue, geometry: {type: cylinder, radius: 0.04, length: 0.1}}
+  - {name: c2, type: cup, on: table, xy: [3.0, 4.05], color: blue, geometry: {type: cylinder, radius: 0.04, length: 0.1}}

@@ -10,6 +10,7 @@
 #include "cli.hpp"
 #include "cli_options.hpp"
 #include "mobimo/assist/kb_serve.hpp"
+#include "mobimo/assist/robot_skills.hpp"
 
 namespace mobimo::cli {
 
@@ -59,6 +60,8 @@ void runServe(const KbArgs& args, Context& context) {
       assist::parseDomain(domain_text, std::filesystem::path(args.domain).filename());
   if (!args.problem.empty() && !args.world.empty())
     throw InputError("give either --problem or --world");
+  if (args.executor.skills == "robot")  // pours at the table only, as the seed's lab
+    domain = assist::restrictPourTo(std::move(domain), "table");
   // the robot skills' world seeds the database too (the robot starts where the KB says)
   const std::string world = args.world.empty() && args.executor.skills == "robot"
                                 ? args.executor.file.string()
@@ -106,10 +109,11 @@ void runBench(const KbArgs& args, int writes) {
   const assist::KbBenchmark result =
       assist::benchmarkKnowledgeBase(assist::loadDomain(args.domain), options);
   const nlohmann::json stream =
-      args.executor_clients > 0 ? assist::benchmarkExecutorStream(assist::loadDomain(args.domain),
-                                                                  /*dir=*/{}, args.executor_clients,
-                                                                  args.executor.real_time_factor)
-                                : nlohmann::json();
+      args.executor_clients > 0
+          ? assist::benchmarkExecutorStream(assist::loadDomain(args.domain), /*dir=*/{},
+                                            args.executor_clients, args.executor.real_time_factor,
+                                            &args.executor)
+          : nlohmann::json();
   nlohmann::json j = assist::toJson(result);
   if (!stream.is_null()) j["executor_stream"] = stream;
   if (args.json) return printJson(j);
@@ -216,10 +220,11 @@ void addKbCommand(CLI::App& app, Context& context) {
                     "also host the executor and let this many WebSocket clients watch a\n"
                     "fetch-and-carry task on the lab (poses at 20 Hz): events lost or out of\n"
                     "order, server CPU (docs/executor.md)");
-  bench
-      ->add_option("--real-time-factor", args->executor.real_time_factor,
-                   "with --executor-clients: simulated seconds per wall-clock second")
-      ->capture_default_str();
+  bench->add_option("--real-time-factor", args->executor.real_time_factor,
+                    "with --executor-clients: simulated seconds per wall-clock second");
+  bench->add_option("--skills", args->executor.skills,
+                    "with --executor-clients: simulated (the lab layout) or robot (the nav and\n"
+                    "manip skills in worlds/lab.yaml, its road-map built in memory)");
   bench->callback([args, writes] { runBench(*args, *writes); });
 
   CLI::App* exp = kb->add_subcommand(

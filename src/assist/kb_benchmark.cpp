@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <mobimo/assist/domestic_generator.hpp>
 #include <mobimo/assist/executor_service.hpp>
+#include <mobimo/assist/kb_serve.hpp>
 #include <mobimo/assist/kb_server.hpp>
 #include <mobimo/assist/kb_websocket.hpp>
 #include <mobimo/assist/knowledge_base.hpp>
@@ -206,12 +207,14 @@ static double processCpuSeconds() {
 // change to the start of the replan.
 namespace {
 nlohmann::json benchmarkExecutorStreamIn(Domain domain, const std::filesystem::path& dir,
-                                         int clients, double speed);
+                                         int clients, double speed,
+                                         const HostedExecutorOptions* skills);
 }  // namespace
 
 nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::path& dir, int clients,
-                                       double speed) {
-  if (!dir.empty()) return benchmarkExecutorStreamIn(std::move(domain), dir, clients, speed);
+                                       double speed, const HostedExecutorOptions* skills) {
+  if (!dir.empty())
+    return benchmarkExecutorStreamIn(std::move(domain), dir, clients, speed, skills);
   // a folder of its own under the system's temporary folder, removed afterwards
   const auto own = std::filesystem::temp_directory_path() /
                    ("mobimo-kb-executor-" + std::to_string(std::random_device{}()));
@@ -223,23 +226,30 @@ nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::pat
       std::filesystem::remove_all(path, ignored);
     }
   } remove{own};
-  return benchmarkExecutorStreamIn(std::move(domain), own, clients, speed);
+  return benchmarkExecutorStreamIn(std::move(domain), own, clients, speed, skills);
 }
 
 namespace {
 nlohmann::json benchmarkExecutorStreamIn(Domain domain, const std::filesystem::path& dir,
-                                         int clients, double speed) {
-  const Problem problem = loadProblem("scenes/assist/lab.pddl", domain);
+                                         int clients, double speed,
+                                         const HostedExecutorOptions* skills) {
+  HostedExecutorOptions hosted = skills ? *skills : HostedExecutorOptions{};
+  const bool robot = hosted.skills == "robot";
+  if (!robot) hosted.file = "scenes/assist/lab.layout.json";
+  if (robot && hosted.file.empty()) hosted.file = "worlds/lab.yaml";
+  hosted.auto_confirm = true;
+  hosted.real_time_factor = speed;
+  const KbSeed seed = robot ? seedFromWorld(domain, hosted.file)
+                            : KbSeed{loadProblem("scenes/assist/lab.pddl", domain), {}};
   const std::filesystem::path db = dir / "executor.sqlite";
   std::filesystem::remove(db);
   KnowledgeBaseOptions o;
   o.synchronous_full = true;
   KnowledgeBase kb(std::move(domain), db, o);
-  kb.importProblem(problem);
-  ExecutorServiceOptions eo;
-  eo.auto_confirm = true;
-  eo.household.real_time_factor = speed;
-  ExecutorService service(kb, loadHouseholdLayout("scenes/assist/lab.layout.json"), eo);
+  importSeed(kb, seed);
+  const ExecutorServiceOptions eo;
+  const std::unique_ptr<ExecutorService> hosted_service = makeHostedExecutor(kb, hosted);
+  ExecutorService& service = *hosted_service;
   KbServerOptions so;
   so.token = "bench";
   so.extensions.push_back(service.extension());
@@ -286,7 +296,7 @@ nlohmann::json benchmarkExecutorStreamIn(Domain domain, const std::filesystem::p
   }
   const double cpu0 = processCpuSeconds();
   const auto start = std::chrono::steady_clock::now();
-  service.postGoal({{"goal", "(= (position c1) lab-table)"}});
+  service.postGoal({{"goal", robot ? "(= (position c1) table)" : "(= (position c1) lab-table)"}});
   // while the robot drives to the cup, someone puts it on the other shelf (an external write)
   std::this_thread::sleep_for(std::chrono::duration<double>(8.0 / speed));
   KbPatch moved;
@@ -312,6 +322,7 @@ nlohmann::json benchmarkExecutorStreamIn(Domain domain, const std::filesystem::p
   const auto report = service.lastReport();
   server.stop();
   return {{"clients", clients},
+          {"skills", robot ? "robot" : "simulated"},
           {"real_time_factor", speed},
           {"pose_rate_hz", eo.pose_rate_hz},
           {"task", report ? toString(report->status) : "none"},

@@ -14,6 +14,8 @@
 
 namespace mobimo::assist {
 
+struct HostedExecutorOptions;  // kb_serve.hpp
+
 struct KbBenchmarkOptions {
   int writes = 200;               ///< writes per setting, >= 1
   std::vector<int> menu_objects;  ///< generated problem sizes of the goal-menu runs (none: off)
@@ -64,7 +66,9 @@ nlohmann::json toJson(const KbBenchmark& benchmark);
 /// the executor replans) at `speed` simulated seconds per second: {clients, events,
 /// events_lost, out_of_order, pose_rate_hz_min_client, server_cpu_percent_of_one_core, replans,
 /// replan_latency_ms, ...}. Databases go to `dir` (empty: a temporary folder of its own).
+/// With `skills` of skills "robot" the task runs on the robot skills in its file (default
+/// worlds/lab.yaml; road-map in its map_dir), the knowledge base seeded from that world.
 nlohmann::json benchmarkExecutorStream(Domain domain, const std::filesystem::path& dir, int clients,
-                                       double speed);
+                                       double speed, const HostedExecutorOptions* skills = nullptr);
 
 }  // namespace mobimo::assist

@@ -470,6 +470,7 @@ world::SkillResult RobotSkills::execute(const PlanAction& action, const world::S
       for (std::size_t k = 0; k < reaches.size() && !(at.empty() || at != place); ++k) {
         const std::string work_object =
             verb == "grasp" ? object : (verb == "pour" ? target : std::string());
+        in_arm = false;  // a fault is drawn for the arm motion, not the re-positioning drive
         r = workPose(place, work_object, verb == "drink", reaches[k], inner, &plan_ms);
         if (!r.ok()) break;
         arm_phase();

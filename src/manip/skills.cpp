@@ -623,7 +623,7 @@ SkillResult drop(ManipSetup& setup, world::WorldState& state, const std::string&
   if (!f) return failure(SkillStatus::kBadInput, "unknown furniture '" + furniture + "'");
   if (state.attached() != object)
     return failure(SkillStatus::kObjectLost, "the gripper does not hold '" + object + "'");
-  Session s(setup, state, hooks, report);
+  Session s(setup, state, hooks, report, true);
   SkillResult result;
   const double h = objectHeight(d, object);
   PlacementProbe probe(d.findObject(object)->geometry);
@@ -936,7 +936,7 @@ SkillResult give(ManipSetup& setup, world::WorldState& state, const std::string&
                  const std::string& person, const world::SkillHooks& hooks, SkillReport* report) {
   if (auto bad = checkHandOver(state, object, person)) return *bad;
   const world::Person* p = state.description().findPerson(person);
-  Session s(setup, state, hooks, report);
+  Session s(setup, state, hooks, report, true);
   SkillResult result;
   const Eigen::Vector3d hand = p->toWorld(p->hand);
   std::vector<core::Transform> goals;
@@ -965,7 +965,7 @@ SkillResult drink(ManipSetup& setup, world::WorldState& state, const std::string
   const world::Person* p = d.findPerson(person);
   if (state.object(vessel).content.empty())
     return failure(SkillStatus::kBadInput, "'" + vessel + "' is empty");
-  Session s(setup, state, hooks, report);
+  Session s(setup, state, hooks, report, true);
   SkillResult result;
   // the rim at the mouth: vessel centre half its height below and a little in front
   const double h = objectHeight(d, vessel);

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -325,11 +326,35 @@ ExperimentResult runExperiment(const ExperimentOptions& options) {
     base = parseProblem(initial.problemText("world"), domain, options.world_file.string());
     drinking_goal = options.robot_drinking_goal;
     doors = description->connectedRooms();
+    // the report's map: walls and furniture footprints, names at the furniture and persons
+    const auto box = [](const Eigen::Vector2d& c, double yaw, const Eigen::Vector2d& half) {
+      const Eigen::Rotation2Dd r(yaw);
+      std::vector<Eigen::Vector2d> out;
+      for (const auto& [u, v] : {std::pair{1, 1}, {-1, 1}, {-1, -1}, {1, -1}})
+        out.push_back(c + r * Eigen::Vector2d(u * half.x(), v * half.y()));
+      return out;
+    };
+    for (const world::Wall& w : description->walls) {
+      const Eigen::Vector2d d = w.to - w.from;
+      result.map_outlines.push_back(box(0.5 * (w.from + w.to), std::atan2(d.y(), d.x()),
+                                        {0.5 * d.norm(), 0.5 * w.thickness}));
+    }
+    for (const world::Furniture& f : description->furniture) {
+      result.map_outlines.push_back(box(f.pose.head<2>(), f.pose.z(), 0.5 * f.size.head<2>()));
+      result.map_points.emplace_back(f.name, f.pose.head<2>());
+    }
+    for (const world::Person& p : description->persons)
+      result.map_points.emplace_back(p.name, p.pose.head<2>());
   } else {
     base = loadProblem(options.problem_file, domain);
     layout = loadHouseholdLayout(options.layout_file);
     drinking_goal = readGoalText(options.problem_file);
-    for (const auto& [rooms, at] : layout.doors) doors.push_back(rooms);
+    for (const auto& [rooms, at] : layout.doors) {
+      doors.push_back(rooms);
+      result.map_points.emplace_back("door " + rooms.first + " - " + rooms.second, at);
+    }
+    for (const auto& [name, pose] : layout.approach_poses)
+      result.map_points.emplace_back(name, pose.head<2>());
   }
 
   // furniture and transportables of the lab, from the problem
@@ -716,13 +741,26 @@ std::string experimentReportHtml(const ExperimentResult& r) {
       y1 = std::max(y1, y);
     };
     for (const auto& p : run.base_path) extend(p.x(), p.y());
+    for (const auto& outline : r.map_outlines)
+      for (const auto& p : outline) extend(p.x(), p.y());
+    for (const auto& [name, p] : r.map_points) extend(p.x(), p.y());
     if (!run.base_path.empty()) {
       const double scale = 300.0 / std::max({x1 - x0, y1 - y0, 1.0});
       const auto sx = [&](double x) { return 10.0 + (x - x0) * scale; };
       const auto sy = [&](double y) { return 10.0 + (y1 - y) * scale; };
       h << "<svg width=\"" << sx(x1) + 10 << "\" height=\"" << sy(y0) + 10
-        << "\" style=\"border:1px solid #ccc\"><polyline fill=\"none\" stroke=\"#06c\" "
-           "points=\"";
+        << "\" style=\"border:1px solid #ccc\">";
+      for (const auto& outline : r.map_outlines) {
+        h << "<polygon fill=\"#eee\" stroke=\"#888\" points=\"";
+        for (const auto& p : outline) h << sx(p.x()) << "," << sy(p.y()) << " ";
+        h << "\"/>";
+      }
+      for (const auto& [name, p] : r.map_points) {
+        h << "<circle cx=\"" << sx(p.x()) << "\" cy=\"" << sy(p.y())
+          << "\" r=\"2\" fill=\"#888\"/><text x=\"" << sx(p.x()) + 3 << "\" y=\"" << sy(p.y()) - 3
+          << "\" font-size=\"8\" fill=\"#555\">" << escape(name) << "</text>";
+      }
+      h << "<polyline fill=\"none\" stroke=\"#06c\" points=\"";
       for (std::size_t i = 0; i < run.base_path.size(); i += 5) {
         h << sx(run.base_path[i].x()) << "," << sy(run.base_path[i].y()) << " ";
       }

@@ -49,6 +49,28 @@ TEST(ExperimentTest, FetchAndCarryWithoutFaultsRunsExactlyTheFourStepPlans) {
   EXPECT_EQ(r.first_plans_optimal, 8);
 }
 
+TEST(ExperimentTest, TheReportHasTheTablesATimelinePerRunAndTheBasePathOverTheMap) {
+  ScratchDir dir("experiment");
+  ExperimentOptions o = lab(ExperimentTask::kFetchAndCarry, dir.path(), 2);
+  o.keep_timeline = true;
+  const ExperimentResult r = runExperiment(o);
+  const std::string html = experimentReportHtml(r);
+  const auto count = [&](const std::string& what) {
+    int n = 0;
+    for (auto at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<details>"), 2);                            // one section per run
+  EXPECT_EQ(count("<polyline"), 2);                            // its base path
+  EXPECT_EQ(count(">action_started<"), count(">confirmed<"));  // its timeline
+  EXPECT_GE(count(">action_started<"), 8);
+  // the map under the paths: the layout's approach poses (lab-table, two shelves, me) and door
+  EXPECT_EQ(2 * static_cast<int>(r.map_points.size()), count("<circle"));  // under each path
+  EXPECT_GE(r.map_points.size(), 5u);
+  EXPECT_NE(html.find(">lab-table</text>"), std::string::npos);
+  EXPECT_NE(html.find("33.05"), std::string::npos);  // the seed's approach runtime beside ours
+}
+
 TEST(ExperimentTest, WithTheSeedsFaultsAndDisturbancesTheKbStaysTrueAndEveryActionIsConfirmed) {
   ScratchDir dir("experiment");
   for (const ExperimentTask task : {ExperimentTask::kFetchAndCarry, ExperimentTask::kDrinking}) {

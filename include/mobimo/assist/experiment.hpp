@@ -126,6 +126,11 @@ struct ExperimentResult {
   double fill_abs_error_mm_mean = 0.0;
   int pours = 0;
   std::vector<ActionTypeStats> actions;  ///< sorted by type, plus "total" last
+  /// The map under the base paths of the report: closed outlines (robot skills: walls and
+  /// furniture footprints of the world) and named points (simulated household: the layout's
+  /// approach poses and doors; robot skills: furniture and persons) [m].
+  std::vector<std::vector<Eigen::Vector2d>> map_outlines;
+  std::vector<std::pair<std::string, Eigen::Vector2d>> map_points;
   std::vector<ExperimentRun> run_details;
 };
 

@@ -84,6 +84,17 @@ if(MOBIMO_BUILD_TESTS)
     endif()
   endforeach()
   add_subdirectory(docs/examples)
+  # The GoogleTest executables that do not start the CLI: what the sanitized build builds
+  # (mobimo.sh), so that it compiles neither the CLI nor the modules no test of it needs.
+  get_property(mobimo_test_targets GLOBAL PROPERTY MOBIMO_TEST_TARGETS)
+  set(mobimo_library_test_targets)
+  foreach(test_target IN LISTS mobimo_test_targets)
+    get_target_property(test_deps ${test_target} MANUALLY_ADDED_DEPENDENCIES)
+    if(NOT "mobimo" IN_LIST test_deps)
+      list(APPEND mobimo_library_test_targets ${test_target})
+    endif()
+  endforeach()
+  add_custom_target(mobimo_library_tests DEPENDS ${mobimo_library_test_targets})
 endif()
 
 # Python bindings (python/, docs/python.md): built when pybind11 is found, else a message

@@ -33,8 +33,9 @@ usage: ./mobimo.sh COMMAND [ARGS]
                assist;reach) and the CLI and model tests
   demo         setup + build + show both robot models and a kinematics benchmark
   bench        run the benchmarks (JSON on stdout)
-  fuzz [SECONDS]  build the libFuzzer targets (clang, build-fuzz/) and run each for SECONDS
-               (default 60); exits non-zero when one crashed (inputs in build-fuzz/crashes/)
+  fuzz [SECONDS] [TARGET...]  build the libFuzzer targets (clang, build-fuzz/) and run each
+               (default all) for SECONDS (default 60); exits non-zero when one crashed (inputs
+               in build-fuzz/crashes/)
   format       apply clang-format to every C++ file
 TXT
 }
@@ -75,20 +76,26 @@ web_setup() {
   fi
 }
 
+# The modules whose tests run sanitized (docs/robustness.md says why these).
+sanitize_modules() { echo "${MOBIMO_SANITIZE_MODULES:-core;collision;scene;imitation;assist;reach}"; }
+
 build() {
   local werror="${MOBIMO_WERROR:-ON}"
   local extra=()
   if [ "$sanitize" = 1 ]; then
     # the sanitized build runs the parsers' and servers' modules (MOBIMO_SANITIZE_MODULES), the
     # CLI and model tests; the planners', learners' and simulators' tests run in the plain build
-    extra=(-DMOBIMO_SANITIZE=ON -DMOBIMO_BUILD_BENCH=OFF
-      "-DMOBIMO_TEST_MODULES=${MOBIMO_SANITIZE_MODULES:-core;collision;scene;imitation;assist;reach}")
+    extra=(-DMOBIMO_SANITIZE=ON -DMOBIMO_BUILD_BENCH=OFF "-DMOBIMO_TEST_MODULES=$(sanitize_modules)")
   fi
   if [ ! -f "$build_dir/build.ninja" ]; then
     cmake -S "$here" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithAssert \
       -DMOBIMO_WERROR="$werror" -DPython3_EXECUTABLE=/usr/bin/python3 "${extra[@]}" >&2
   fi
-  cmake --build "$build_dir" >&2
+  if [ "$sanitize" = 1 ]; then
+    cmake --build "$build_dir" --target mobimo_library_tests >&2
+  else
+    cmake --build "$build_dir" >&2
+  fi
 }
 
 # Sanitizer settings for every sanitized run: a UB report or a leak fails the program.
@@ -98,24 +105,37 @@ sanitizer_env() {
   export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/fuzz/lsan.supp:print_suppressions=0}"
 }
 
-# ./mobimo.sh fuzz [SECONDS]: every target of fuzz/ for SECONDS each, niced. The corpus of each
-# target grows in build-fuzz/corpus/<target>/ between runs; seeds come from the repository's
-# files (fuzz/corpus/, models/, scenes/, config/) and the shared recordings when present.
-fuzz() {
-  local seconds="${1:-60}"
-  local fuzz_dir="${MOBIMO_FUZZ_BUILD_DIR:-$here/build-fuzz}"
-  local shared="$here/../shared/data"
+# The libFuzzer targets of fuzz/, in the order ./mobimo.sh fuzz runs them.
+fuzz_targets=(urdf srdf mvnx bvh mocap_yaml mxtp scene pddl_domain pddl_problem reach_map world edf)
+fuzz_dir="${MOBIMO_FUZZ_BUILD_DIR:-$here/build-fuzz}"
+
+# fuzz_build [TARGET...]: configure build-fuzz/ with clang and build those targets (default all)
+fuzz_build() {
   if [ ! -f "$fuzz_dir/build.ninja" ]; then
     CC=clang CXX=clang++ cmake -S "$here" -B "$fuzz_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithAssert \
-      -DMOBIMO_FUZZ=ON -DMOBIMO_BUILD_TESTS=OFF -DMOBIMO_WERROR=ON >&2
+      -DMOBIMO_FUZZ=ON -DMOBIMO_BUILD_TESTS=OFF -DMOBIMO_BUILD_BENCH=OFF -DMOBIMO_WERROR=ON >&2
   fi
-  cmake --build "$fuzz_dir" --target fuzzers >&2
+  if [ $# -eq 0 ]; then
+    cmake --build "$fuzz_dir" --target fuzzers >&2
+  else
+    local t names=()
+    for t in "$@"; do names+=("fuzz_$t"); done
+    cmake --build "$fuzz_dir" --target "${names[@]}" >&2
+  fi
+}
+
+# fuzz_seeds TARGET...: the seed folder of each target, from the repository's files (fuzz/corpus/,
+# models/, scenes/, config/, worlds/) and the shared recordings when present; rebuilt every run
+fuzz_seeds() {
+  local shared="$here/../shared/data"
   local seeds="$fuzz_dir/seeds"
-  rm -rf "$seeds"
+  local wanted=" $* "
   mkdir -p "$seeds"
   seed() {  # seed TARGET FILE...: copy the files that exist into the target's seed folder
     local target="$1"
     shift
+    [[ "$wanted" == *" $target "* ]] || return 0
+    rm -rf "${seeds:?}/$target"
     mkdir -p "$seeds/$target"
     local f
     for f in "$@"; do [ -f "$f" ] && cp "$f" "$seeds/$target/"; done
@@ -129,42 +149,73 @@ fuzz() {
   seed pddl_domain scenes/assist/domestic.pddl
   seed pddl_problem scenes/assist/domestic-s*.pddl
   seed reach_map fuzz/corpus/reach_map/*
+  seed world worlds/*.yaml
+  seed edf fuzz/corpus/edf/* "$shared"/eeg/*.edf "$shared"/eeg/*.bdf "$shared"/eeg/*.gdf
   seed mxtp fuzz/corpus/mxtp/* "$shared"/mxtp/*.bin
-  if ls "$shared"/mxtp/mxtp*.bin >/dev/null 2>&1; then  # a stream: scale, metadata, poses
+  if [ -d "$seeds/mxtp" ] && ls "$shared"/mxtp/mxtp*.bin >/dev/null 2>&1; then
+    # a stream: scale, metadata, poses
     cat "$shared"/mxtp/mxtp13.bin "$shared"/mxtp/mxtp12.bin "$shared"/mxtp/mxtp02.bin \
       "$shared"/mxtp/mxtp01.bin >"$seeds/mxtp/stream.bin" 2>/dev/null || true
   fi
-  mkdir -p "$seeds/mocap_yaml"  # first byte: even = BVH mapping, odd = imitation config
-  local f
-  for f in config/mocap/*.yaml; do
-    { printf '\0'; cat "$f"; } >"$seeds/mocap_yaml/mapping-$(basename "$f")"
+  seed mocap_yaml  # first byte: even = BVH mapping, odd = imitation config
+  if [ -d "$seeds/mocap_yaml" ]; then
+    local f
+    for f in config/mocap/*.yaml; do
+      { printf '\0'; cat "$f"; } >"$seeds/mocap_yaml/mapping-$(basename "$f")"
+    done
+    for f in config/robots/*.yaml; do
+      { printf '\1'; cat "$f"; } >"$seeds/mocap_yaml/config-$(basename "$f")"
+    done
+  fi
+}
+
+# fuzz_run SECONDS TARGET: one target, niced; its corpus grows in build-fuzz/corpus/TARGET/, a
+# crashing input is saved in build-fuzz/crashes/TARGET/, the log in build-fuzz/fuzz_TARGET.log
+fuzz_run() {
+  local seconds="$1" target="$2"
+  mkdir -p "$fuzz_dir/corpus/$target" "$fuzz_dir/crashes/$target"
+  echo "== fuzz_$target for ${seconds}s" >&2
+  # libhdf5 itself mallocs what a corrupt file's metadata says (H5C_protect); without ASan
+  # that malloc fails, HDF5 reports an error and the reader throws MapFileError: let it fail
+  # under ASan too (mobimo's own huge allocations then throw bad_alloc, which still fails)
+  local asan="$ASAN_OPTIONS"
+  [ "$target" = reach_map ] && asan="$asan:allocator_may_return_null=1"
+  local rc=0
+  ASAN_OPTIONS="$asan" nice -n 10 "$fuzz_dir/fuzz/fuzz_$target" -max_total_time="$seconds" \
+    -timeout=25 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$fuzz_dir/crashes/$target/" "$fuzz_dir/corpus/$target" \
+    "$fuzz_dir/seeds/$target" >"$fuzz_dir/fuzz_$target.log" 2>&1 || rc=$?
+  [ $rc -ne 0 ] && tail -40 "$fuzz_dir/fuzz_$target.log" >&2
+  grep -E "^stat::number_of_executed_units|^Done [0-9]+ runs" "$fuzz_dir/fuzz_$target.log" >&2 || true
+  return $rc
+}
+
+# ./mobimo.sh fuzz [SECONDS] [TARGET...]: each target (default all) for SECONDS (default 60)
+fuzz() {
+  local seconds="${1:-60}"
+  shift || true
+  local targets=("$@")
+  [ ${#targets[@]} -eq 0 ] && targets=("${fuzz_targets[@]}")
+  local t
+  for t in "${targets[@]}"; do
+    [[ " ${fuzz_targets[*]} " == *" $t "* ]] || {
+      echo "mobimo.sh fuzz: unknown target '$t' (one of: ${fuzz_targets[*]})" >&2
+      exit 2
+    }
   done
-  for f in config/robots/*.yaml; do
-    { printf '\1'; cat "$f"; } >"$seeds/mocap_yaml/config-$(basename "$f")"
-  done
+  # MOBIMO_FUZZ_BUILD=0: run the targets as built (another build of build-fuzz/ may be running)
+  [ "${MOBIMO_FUZZ_BUILD:-1}" = 0 ] || fuzz_build "${targets[@]}"
+  fuzz_seeds "${targets[@]}"
   sanitizer_env
-  local failed=() target
-  for target in urdf srdf mvnx bvh mocap_yaml mxtp scene pddl_domain pddl_problem reach_map; do
-    mkdir -p "$fuzz_dir/corpus/$target" "$fuzz_dir/crashes/$target"
-    echo "== fuzz_$target for ${seconds}s" >&2
-    # libhdf5 itself mallocs what a corrupt file's metadata says (H5C_protect); without ASan
-    # that malloc fails, HDF5 reports an error and the reader throws MapFileError: let it fail
-    # under ASan too (mobimo's own huge allocations then throw bad_alloc, which still fails)
-    local asan="$ASAN_OPTIONS"
-    [ "$target" = reach_map ] && asan="$asan:allocator_may_return_null=1"
-    if ! ASAN_OPTIONS="$asan" nice -n 10 "$fuzz_dir/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=25 \
-      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/crashes/$target/" \
-      "$fuzz_dir/corpus/$target" "$seeds/$target" >"$fuzz_dir/fuzz_$target.log" 2>&1; then
-      failed+=("$target")
-      tail -40 "$fuzz_dir/fuzz_$target.log" >&2
-    fi
-    grep -E "^stat::number_of_executed_units|^Done [0-9]+ runs" "$fuzz_dir/fuzz_$target.log" >&2 || true
+  local failed=()
+  for t in "${targets[@]}"; do
+    fuzz_run "$seconds" "$t" || failed+=("$t")
   done
   if [ ${#failed[@]} -gt 0 ]; then
     echo "mobimo fuzz: crashes in: ${failed[*]} (inputs in $fuzz_dir/crashes/)" >&2
     exit 1
   fi
-  echo "mobimo fuzz: no crash in ${seconds}s per target" >&2
+  echo "mobimo fuzz: no crash in ${seconds}s per target (${targets[*]})" >&2
 }
 
 needs_build() {
@@ -172,6 +223,9 @@ needs_build() {
   return 1
 }
 
+# One compound command read whole before it runs, then exit: editing this file while a long run
+# (fuzz, test) is in progress cannot make bash read the rest of the edited file.
+{
 cmd="${1:-help}"
 shift || true
 case "$cmd" in
@@ -180,8 +234,16 @@ case "$cmd" in
   run) needs_build && { setup; build; }; exec "$build_dir/bin/mobimo" "$@" ;;
   test)
     setup; web_setup; build
-    [ "$sanitize" = 1 ] && sanitizer_env
-    ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "$@"
+    if [ "$sanitize" = 1 ]; then
+      # the GoogleTest tests of the sanitized modules and the model files; the tests that start
+      # the CLI run in the plain build (the CLI is not built here)
+      sanitizer_env
+      modules="$(sanitize_modules)"
+      ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -L "^(${modules//;/|}|models)\$" \
+        -E '^(imitation_cli|assist_test_ws_interop)$' "$@"
+    else
+      ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "$@"
+    fi
     ;;
   demo)
     setup; web_setup; build
@@ -249,3 +311,5 @@ case "$cmd" in
   help|-h|--help) usage ;;
   *) echo "mobimo.sh: unknown command '$cmd'" >&2; usage >&2; exit 2 ;;
 esac
+exit
+}

@@ -19,6 +19,7 @@ function(mobimo_add_test name)
   string(REGEX REPLACE "_test_.*$" "" module ${name})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${module})
+  set_property(GLOBAL APPEND PROPERTY MOBIMO_TEST_TARGETS ${name})  # mobimo_library_tests
 endfunction()
 
 # mobimo_add_module(NAME [EXTRA_SOURCES ...] [EXCLUDE_REGEX re]): library mobimo_<NAME> from

@@ -22,5 +22,14 @@ mobimo_add_fuzzer(scene mobimo::scene)
 mobimo_add_fuzzer(pddl_domain mobimo::assist)
 mobimo_add_fuzzer(pddl_problem mobimo::assist)
 mobimo_add_fuzzer(reach_map mobimo::reach)
+mobimo_add_fuzzer(world mobimo::world)
+# The EEG readers alone (signal.cpp, gdf.cpp, preprocess.cpp for resampling): mobimo::bci would
+# bring libtorch into an instrumented build for nothing the readers use.
+mobimo_add_fuzzer(edf Eigen3::Eigen ${EDFLIB_LIBRARY} ${BIOSIG_LIBRARY})
+target_sources(fuzz_edf PRIVATE ${CMAKE_SOURCE_DIR}/src/bci/signal.cpp
+                                ${CMAKE_SOURCE_DIR}/src/bci/gdf.cpp
+                                ${CMAKE_SOURCE_DIR}/src/bci/preprocess.cpp)
+target_include_directories(fuzz_edf PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src/bci)
+target_include_directories(fuzz_edf SYSTEM PRIVATE ${EDFLIB_INCLUDE_DIR})
 
 add_custom_target(fuzzers DEPENDS ${MOBIMO_FUZZ_TARGETS})

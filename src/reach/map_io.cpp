@@ -2,9 +2,13 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <array>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <string_view>
 
 namespace mobimo::reach {
 namespace {
@@ -51,6 +55,43 @@ core::Transform transformFrom(const std::vector<double>& v) {
   return t;
 }
 
+// The file seal: HDF5's user block (the first kSealBytes, which libhdf5 skips) holds a magic,
+// the file size and an FNV-1a 64 hash of every byte after the block. libhdf5 1.10 is not safe
+// against corrupt metadata (fuzz_reach_map: >2 GB allocated while opening, SIGFPE in H5Dread),
+// so a reader checks the seal before libhdf5 sees the file: any damaged, truncated or
+// unsealed file is refused by mobimo's own code.
+constexpr std::size_t kSealBytes = 512;       // the smallest user block HDF5 allows
+constexpr std::size_t kSealHeaderBytes = 32;  // magic (16), size (8), hash (8)
+constexpr std::array<char, 16> kSealMagic = {'M', 'O', 'B', 'I', 'M', 'O', ' ', 'M',
+                                             'A', 'P', ' ', 'S', 'E', 'A', 'L', '\n'};
+
+std::uint64_t readLittleEndian(const char* p) {
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(p[i]);
+  return v;
+}
+
+void writeLittleEndian(char* p, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<char>((v >> (8 * i)) & 0xff);
+}
+
+// FNV-1a 64 of every byte of the file after the seal's own 32 bytes: the rest of the user block
+// (`block`, already read) and the stream from kSealBytes to its end.
+std::uint64_t hashAfterSeal(const std::array<char, kSealBytes>& block, std::istream& in) {
+  std::uint64_t h = kFnvOffset;
+  fnv(h, block.data() + kSealHeaderBytes, kSealBytes - kSealHeaderBytes);
+  std::array<char, 1 << 16> buffer{};
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    fnv(h, buffer.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  return h;
+}
+
+[[noreturn]] void failSeal(const std::string& path, const std::string& what) {
+  throw MapFileError(path + ": " + what);
+}
+
 template <class T>
 hid_t nativeType();
 template <>
@@ -80,18 +121,22 @@ class File {
   File(const std::string& path, bool write) : path_(path) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (write) {
-      id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      const hid_t create = H5Pcreate(H5P_FILE_CREATE);
+      H5Pset_userblock(create, kSealBytes);  // room for the seal (sealMapFile)
+      id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, create, H5P_DEFAULT);
+      H5Pclose(create);
       if (id_ < 0) fail("cannot create the file");
     } else {
-      if (!std::filesystem::exists(path)) fail("no such file");
-      if (std::filesystem::is_directory(path)) fail("is a directory, not a map file");
+      verifyMapFileSeal(path);  // before libhdf5 reads a byte of it
       if (H5Fis_hdf5(path.c_str()) <= 0) fail("not an HDF5 file (corrupt or wrong file)");
       id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
       if (id_ < 0) fail("cannot open the HDF5 file (corrupt?)");
     }
   }
-  ~File() {
+  ~File() { close(); }
+  void close() {
     if (id_ >= 0) H5Fclose(id_);
+    id_ = -1;
   }
   File(const File&) = delete;
   File& operator=(const File&) = delete;
@@ -329,6 +374,8 @@ void writeMap(File& f, const ReachabilityMap& map, const std::string& kind) {
 ReachabilityMap readMap(File& f, const std::string& expected_kind) {
   const std::uint64_t version = f.readU64("format_version");
   // version 1 had build_seconds inside the checksum; otherwise the same layout
+  // version 1 had build_seconds inside the checksum; otherwise the same layout. (The file seal
+  // around the HDF5 file is checked before libhdf5 opens it: an unsealed file never gets here.)
   if (version != static_cast<std::uint64_t>(ReachabilityMap::kFormatVersion) && version != 1)
     f.fail("format version " + std::to_string(version) + ", this build reads versions 1 to " +
            std::to_string(ReachabilityMap::kFormatVersion));
@@ -424,6 +471,8 @@ void saveReachabilityMap(const ReachabilityMap& map, const std::string& path) {
   File f(path, true);
   writeMap(f, map, "rm");
   finish(f, true);
+  f.close();
+  sealMapFile(path);
 }
 
 void saveInverseReachabilityMap(const InverseReachabilityMap& irm, const std::string& path) {
@@ -437,6 +486,8 @@ void saveInverseReachabilityMap(const InverseReachabilityMap& irm, const std::st
   f.writeData("bin_begin", irm.bin_begin);
   f.writeData("bin_entries", irm.bin_entries);
   finish(f, true);
+  f.close();
+  sealMapFile(path);
 }
 
 ReachabilityMap loadReachabilityMap(const std::string& path) {
@@ -467,6 +518,51 @@ InverseReachabilityMap loadInverseReachabilityMap(const std::string& path) {
   for (const std::uint32_t e : irm.bin_entries)
     if (e >= ne) f.fail("index refers to a missing entry (corrupt)");
   return irm;
+}
+
+void sealMapFile(const std::string& path) {
+  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+  if (!file) failSeal(path, "cannot open the file to seal it");
+  std::array<char, kSealBytes> block{};
+  file.read(block.data(), static_cast<std::streamsize>(block.size()));
+  if (file.gcount() != static_cast<std::streamsize>(block.size()))
+    failSeal(path, "shorter than the HDF5 user block of a map file");
+  if (std::string_view(block.data(), 8) == std::string_view("\x89HDF\r\n\x1a\n", 8))
+    failSeal(path, "has no HDF5 user block to hold the seal");
+  const std::uint64_t hash = hashAfterSeal(block, file);
+  const std::uint64_t size = std::filesystem::file_size(path);
+  std::fill(block.begin(), block.begin() + kSealHeaderBytes, '\0');
+  std::copy(kSealMagic.begin(), kSealMagic.end(), block.begin());
+  writeLittleEndian(block.data() + 16, size);
+  writeLittleEndian(block.data() + 24, hash);
+  file.clear();
+  file.seekp(0);
+  file.write(block.data(), static_cast<std::streamsize>(block.size()));
+  if (!file) failSeal(path, "cannot write the seal");
+}
+
+void verifyMapFileSeal(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) failSeal(path, "no such file");
+  if (std::filesystem::is_directory(path, ec)) failSeal(path, "is a directory, not a map file");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) failSeal(path, "cannot open the file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  std::array<char, kSealBytes> block{};
+  file.read(block.data(), static_cast<std::streamsize>(block.size()));
+  if (file.gcount() != static_cast<std::streamsize>(block.size()) ||
+      !std::equal(kSealMagic.begin(), kSealMagic.end(), block.begin()))
+    failSeal(path,
+             "no mobimo seal (not a map file, or written before maps were sealed: rebuild it "
+             "with mobimo reach build/invert)");
+  const std::uint64_t sealed_size = readLittleEndian(block.data() + 16);
+  if (ec || sealed_size != size)
+    failSeal(path, "is " + std::to_string(size) + " bytes, sealed at " +
+                       std::to_string(sealed_size) + " (truncated or extended: corrupt)");
+  if (readLittleEndian(block.data() + 24) != hashAfterSeal(block, file))
+    failSeal(path,
+             "seal mismatch: the file was damaged or modified after it was written "
+             "(corrupt)");
 }
 
 std::string mapFileKind(const std::string& path) {

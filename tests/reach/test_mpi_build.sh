@@ -1,7 +1,8 @@
 #!/bin/sh
 # `mpirun -n 2 mobimo reach build` must give the map of the single-process build: the same
 # content checksum, the same `reach info` (build time aside) and the same file bytes except the
-# 8 bytes of the build_seconds attribute; rank 0 alone prints one JSON object.
+# 8 bytes of the build_seconds attribute (and the seal's hash over them); rank 0 alone prints
+# one JSON object.
 # Usage: test_mpi_build.sh MOBIMO SOURCE_DIR. Exit 77 (skipped) without a working mpirun.
 set -eu
 mobimo=$1
@@ -50,8 +51,11 @@ assert i1 == i2, (i1, i2)
 assert i1["entries"] > 1000, i1["entries"]
 print(base.rsplit("/", 1)[1], "identical:", i1["entries"], "entries, checksum", i1["checksum"])
 EOF
-  # the files differ at most in the 8 bytes of build_seconds (no timestamps in the file)
-  differing=$(cmp -l "$work/$name-1.h5" "$work/$name-2.h5" | awk 'NR == 1 {first = $1} {last = $1; n++} END {print n + 0, last - first}')
+  # the files differ at most in the 8 bytes of build_seconds (no timestamps in the file) and in
+  # the seal's hash, which covers them: compare after the seal's 32 bytes (docs/reach.md)
+  tail -c +33 "$work/$name-1.h5" >"$work/$name-1.body"
+  tail -c +33 "$work/$name-2.h5" >"$work/$name-2.body"
+  differing=$(cmp -l "$work/$name-1.body" "$work/$name-2.body" | awk 'NR == 1 {first = $1} {last = $1; n++} END {print n + 0, last - first}')
   set -- $differing
   if [ "$1" -gt 8 ] || [ "$2" -ge 8 ]; then
     echo "$name: files differ in $1 bytes over a span of $2 bytes (more than build_seconds)"

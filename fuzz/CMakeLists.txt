@@ -19,8 +19,13 @@ mobimo_add_fuzzer(bvh mobimo::imitation)
 mobimo_add_fuzzer(mocap_yaml mobimo::imitation)
 mobimo_add_fuzzer(mxtp mobimo::imitation)
 mobimo_add_fuzzer(scene mobimo::scene)
-mobimo_add_fuzzer(pddl_domain mobimo::assist)
-mobimo_add_fuzzer(pddl_problem mobimo::assist)
+# The PDDL parser alone (pddl_parser.cpp): mobimo::assist would bring the planners, the maps and
+# the knowledge-base server into the instrumented build for nothing the parser uses.
+foreach(pddl IN ITEMS pddl_domain pddl_problem)
+  mobimo_add_fuzzer(${pddl} Eigen3::Eigen)
+  target_sources(fuzz_${pddl} PRIVATE ${CMAKE_SOURCE_DIR}/src/assist/pddl_parser.cpp)
+  target_include_directories(fuzz_${pddl} PRIVATE ${CMAKE_SOURCE_DIR}/include)
+endforeach()
 mobimo_add_fuzzer(reach_map mobimo::reach)
 mobimo_add_fuzzer(world mobimo::world)
 # The EEG readers alone (signal.cpp, gdf.cpp, preprocess.cpp for resampling): mobimo::bci would

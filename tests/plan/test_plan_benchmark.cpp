@@ -244,9 +244,11 @@ TEST(PlanBenchmark, ReportShowsTheFiguresOfTheRecords) {
   ASSERT_TRUE(summary.contains("constraint"));
   EXPECT_EQ(summary["constraint"]["coordinates"], nlohmann::json({"roll", "yaw"}));
   // deviation profiles: 51 samples of the constrained coordinates, inside the bounds (the
-  // paths passed the validator, whose tolerance is 1e-3)
+  // paths passed the validator, whose tolerance is 1e-3); at least one valid path is checked
+  int profiles = 0;
   for (const nlohmann::json& r : records) {
     if (!r["valid"].get<bool>()) continue;
+    ++profiles;
     const nlohmann::json& d = r["deviation"];
     ASSERT_EQ(d["s"].size(), 51u);
     EXPECT_DOUBLE_EQ(d["s"].front().get<double>(), 0.0);
@@ -257,6 +259,7 @@ TEST(PlanBenchmark, ReportShowsTheFiguresOfTheRecords) {
         EXPECT_LE(row[c].get<double>(), summary["constraint"]["upper"][c].get<double>() + 1e-3);
       }
   }
+  EXPECT_GT(profiles, 0) << "no valid path: the profiles were not checked";
   const std::string html = plan::planBenchmarkReportHtml(summary, records);
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_EQ(html.find("<script"), std::string::npos);

@@ -235,11 +235,11 @@ case "$cmd" in
   test)
     setup; web_setup; build
     if [ "$sanitize" = 1 ]; then
-      # the GoogleTest tests of the sanitized modules and the model files; the tests that start
-      # the CLI run in the plain build (the CLI is not built here)
+      # the GoogleTest tests of the sanitized modules ("models" is a label too); the tests that
+      # start the CLI run in the plain build (the CLI is not built here)
       sanitizer_env
       modules="$(sanitize_modules)"
-      ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -L "^(${modules//;/|}|models)\$" \
+      ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" -L "^(${modules//;/|})\$" \
         -E '^(imitation_cli|assist_test_ws_interop)$' "$@"
     else
       ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "$@"

@@ -19,7 +19,7 @@ namespace mobimo::cli {
 namespace {
 
 struct BenchPlanOptions {
-  std::string scene, planners = "all", out, report, records;
+  std::string scene, planners = "all", out, report, records, checker = "fcl";
   std::vector<std::string> from;
   int runs = 10;
   double time_s = 5.0;
@@ -87,6 +87,11 @@ int runBenchPlan(const BenchPlanOptions& o) {
   options.time_s = o.time_s;
   options.iterations = o.iterations;
   options.seed = o.seed;
+  try {
+    options.checker = plan::parseCollisionChecker(o.checker);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("--checker: ") + e.what());
+  }
   options.shard_index = mpi.rank();
   options.shard_count = mpi.size();
   if (o.progress || isatty(STDERR_FILENO)) {
@@ -160,7 +165,14 @@ void addBenchPlanCommand(CLI::App& app, Context& context) {
                   "_culled (e.g. ompl:RRTConnect_culled) check motions with our motion-culled "
                   "edge check instead of OMPL's DiscreteMotionValidator (plain space), with "
                   "_plain plan on the plain space with the task bounds in the validity check "
-                  "also on constrained scenes (default there: ProjectedStateSpace)");
+                  "also on constrained scenes (default there: ProjectedStateSpace); any name "
+                  "with @fcl or @spheres picks its collision checker (e.g. "
+                  "bi2rrtstar@spheres,ompl:RRTConnect_culled@fcl,ompl:RRTConnect_culled@spheres)");
+  cmd->add_option("--checker", options->checker,
+                  "collision checker of the names without @: fcl (the URDF shapes, edges "
+                  "sampled every 0.025; default) or spheres (the conservative sphere model "
+                  "beside the SRDF, edges certified between samples; docs/collision.md)")
+      ->capture_default_str();
   cmd->add_option("--runs", options->runs, "runs per planner (seed of run i = seed + i)");
   cmd->add_option("--time", options->time_s, "time budget per run [s]");
   cmd->add_option("--iterations", options->iterations,

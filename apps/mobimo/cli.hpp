@@ -74,6 +74,10 @@ void addPlanCommand(CLI::App& app, Context& context);
 #if defined(MOBIMO_HAS_PLAN) && defined(MOBIMO_HAS_BENCH_PLAN_COMMAND)
 void addBenchPlanCommand(CLI::App& app, Context& context);
 #endif
+#ifdef MOBIMO_HAS_PLAN
+void addCollisionCommands(CLI::App& app,
+                          Context& context);  // `collision spheres`, `bench collision`
+#endif
 #if defined(MOBIMO_HAS_MOTOR) && defined(MOBIMO_HAS_MOTOR_COMMAND)
 void addMotorCommand(CLI::App& app, Context& context);
 #endif

@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
 #if defined(MOBIMO_HAS_PLAN) && defined(MOBIMO_HAS_BENCH_PLAN_COMMAND)
   mobimo::cli::addBenchPlanCommand(app, context);  // adds `bench plan` to the bench group
 #endif
+#ifdef MOBIMO_HAS_PLAN
+  mobimo::cli::addCollisionCommands(app, context);  // `collision spheres`, `bench collision`
+#endif
 #if defined(MOBIMO_HAS_MOTOR) && defined(MOBIMO_HAS_MOTOR_COMMAND)
   mobimo::cli::addMotorCommand(app, context);
 #endif

@@ -156,12 +156,24 @@ nlohmann::json deviationProfile(RobotPlanningContext& context,
   return {{"coordinates", coords}, {"s", s}, {"values", values}};
 }
 
+/// A benchmark name's collision checker suffix: "<planner>@fcl" or "<planner>@spheres"; no
+/// suffix: nullopt (the benchmark's default checker). Returns the name without the suffix.
+std::pair<std::string, std::optional<CollisionCheckerKind>> splitChecker(const std::string& name) {
+  const auto at = name.rfind('@');
+  if (at == std::string::npos) return {name, std::nullopt};
+  try {
+    return {name.substr(0, at), parseCollisionChecker(name.substr(at + 1))};
+  } catch (const std::invalid_argument&) {
+    return {name, std::nullopt};  // not a checker: the name stays unknown
+  }
+}
+
 /// Our planner for a benchmark name: a variant, "_faithful" (seed's choices), "_noshortcut",
 /// "_shortstep" (improved without the long first-solution step and the bisection edge check,
 /// i.e. the improved mode before they existed, also without motion culling), "_noculling"
 /// (improved without the motion-culled edge check), "_fs<step>" (that first-solution step).
 std::optional<Bi2RrtStarParams> ourParams(const std::string& name) {
-  std::string base = name;
+  std::string base = splitChecker(name).first;
   bool faithful = false, no_shortcut = false, short_step = false, no_best_parent = false,
        no_culling = false;
   std::optional<double> first_step;
@@ -211,7 +223,7 @@ struct OmplPeerName {
 };
 std::optional<OmplPeerName> omplPeer(const std::string& name) {
   if (name.rfind("ompl:", 0) != 0) return std::nullopt;
-  std::string base = name;
+  std::string base = splitChecker(name).first;
   OmplPeerName peer{};
   const auto strip = [&](const std::string& suffix) {
     if (base.size() <= suffix.size() ||
@@ -412,7 +424,8 @@ std::vector<std::string> parsePlannerList(const std::string& list) {
       for (const std::string& k : known) all += (all.empty() ? "" : ", ") + k;
       throw std::invalid_argument("unknown planner '" + name + "' (" + all +
                                   ", a variant with _shortstep, _noculling or _fs<step>, an "
-                                  "OMPL peer with _plain or _culled, or all)");
+                                  "OMPL peer with _plain or _culled, either with @fcl or "
+                                  "@spheres, or all)");
     }
     out.push_back(name);
   }
@@ -445,6 +458,23 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
   checkOptions(options);
   RobotPlanningContext context = makeContext(scene, options.seed);
   const PlanningProblem problem = context.problem();
+  // planners on the sphere checker (a "@spheres" name, or every name without "@fcl" when it is
+  // the default) get a context of their own, on the same roots
+  std::unique_ptr<RobotPlanningContext> sphere_context;
+  PlanningProblem sphere_problem;
+  const auto checkerOf = [&](const std::string& name) {
+    return splitChecker(name).second.value_or(options.checker);
+  };
+  for (const std::string& name : options.planners)
+    if (checkerOf(name) == CollisionCheckerKind::Spheres && !sphere_context) {
+      RobotProblemOptions popt;
+      popt.seed = options.seed;
+      popt.checker = CollisionCheckerKind::Spheres;
+      sphere_context = std::make_unique<RobotPlanningContext>(scene, popt);
+      sphere_problem = sphere_context->problem();
+      sphere_problem.start = problem.start;
+      sphere_problem.goal = problem.goal;
+    }
   // faithful planners get the faithful retraction (and no angle wrap), on the same roots
   std::optional<RobotPlanningContext> faithful_context;
   PlanningProblem faithful_problem;
@@ -483,7 +513,13 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
           Bi2RrtStarParams params = *ours;
           params.seed = r.seed;
           Bi2RrtStar planner(params);
-          planner.setup(params.improved ? problem : faithful_problem);
+          if (checkerOf(name) == CollisionCheckerKind::Spheres) {
+            if (!params.improved)
+              throw std::invalid_argument("the faithful planners run with the FCL checker");
+            planner.setup(sphere_problem);
+          } else {
+            planner.setup(params.improved ? problem : faithful_problem);
+          }
           TerminationCondition stop = timeLimit(options.time_s);
           if (options.iterations > 0)
             stop = [left = options.iterations]() mutable { return left-- <= 0; };
@@ -512,7 +548,9 @@ nlohmann::json runPlanBenchmarkRecords(const scene::Scene& scene,
           oopt.simplify_s = 1.0;
           oopt.motion_culling = ompl_peer->culled;
           oopt.projected = !ompl_peer->plain;
-          const OmplPeerResult o = solveWithOmpl(context, ompl_peer->planner, oopt);
+          const OmplPeerResult o = solveWithOmpl(
+              checkerOf(name) == CollisionCheckerKind::Spheres ? *sphere_context : context,
+              ompl_peer->planner, oopt);
           if (!o.simplified_path.empty()) {
             const PathValidation v = validatePath(context.model(), context.world(), scene.ee_link,
                                                   context.constraint(), o.simplified_path, vopt);
@@ -585,6 +623,8 @@ nlohmann::json summarizePlanBenchmark(const scene::Scene& scene,
         by_run.emplace(r.run, std::move(r));
       }
     for (auto& [run, r] : by_run) rec.runs.push_back(std::move(r));
+    rec.common["collision checker"] =
+        collisionCheckerName(splitChecker(name).second.value_or(options.checker));
     if (const auto ours = ourParams(name)) {
       rec.common["library"] = "mobimo";
       rec.common["mode"] = ours->improved ? "improved" : "faithful";

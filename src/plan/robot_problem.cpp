@@ -13,6 +13,76 @@
 
 namespace mobimo::plan {
 
+const char* collisionCheckerName(CollisionCheckerKind kind) {
+  return kind == CollisionCheckerKind::Spheres ? "spheres" : "fcl";
+}
+
+CollisionCheckerKind parseCollisionChecker(const std::string& name) {
+  if (name == "fcl") return CollisionCheckerKind::Fcl;
+  if (name == "spheres") return CollisionCheckerKind::Spheres;
+  throw std::invalid_argument("unknown collision checker '" + name + "' (fcl or spheres)");
+}
+
+collision::SphereEnvironment sphereEnvironment(const scene::Scene& scene) {
+  if (scene.octomap)
+    throw ProblemError(scene.source +
+                       ": the sphere checker takes primitive obstacles only, not an OctoMap");
+  collision::SphereEnvironment env;
+  for (const scene::Obstacle& o : scene.obstacles) {
+    if (!std::holds_alternative<collision::Box>(o.shape) &&
+        !std::holds_alternative<collision::Sphere>(o.shape) &&
+        !std::holds_alternative<collision::Cylinder>(o.shape) &&
+        !std::holds_alternative<collision::Capsule>(o.shape))
+      throw ProblemError(scene.source + ": obstacle '" + o.name + "' is a " +
+                         collision::shapeKind(o.shape) +
+                         "; the sphere checker takes boxes, spheres, cylinders and capsules");
+    env.obstacles.push_back({o.name, {o.shape, o.pose}});
+  }
+  for (const scene::AttachedObject& a : scene.attached)
+    env.attached.push_back({a.name, a.link, {a.shape, a.pose}});
+  return env;
+}
+
+ConfigurationSpace sceneConfigurationSpace(const core::Model& model, const scene::Scene& scene,
+                                           bool improved) {
+  // joint limits, world bounds on world-aligned prismatic root joints
+  const int nq = model.nq;
+  ConfigurationSpace space;
+  space.lower = model.lower_limits;
+  space.upper = model.upper_limits;
+  space.prismatic.assign(static_cast<std::size_t>(nq), false);
+  space.wraps.assign(static_cast<std::size_t>(nq), false);
+  core::Data data(model);
+  core::forwardKinematics(model, data, model.neutralConfiguration());
+  for (std::size_t bi = 1; bi < model.bodies.size(); ++bi) {
+    const core::Body& body = model.bodies[bi];
+    const int v = body.variable;
+    if (v < 0) continue;
+    bool root_fixed = true;  // every ancestor joint prismatic: the axis is fixed in the world
+    for (int p = body.parent; p > 0; p = model.bodies[static_cast<std::size_t>(p)].parent)
+      if (model.bodies[static_cast<std::size_t>(p)].type != core::JointType::Prismatic)
+        root_fixed = false;
+    if (body.type == core::JointType::Prismatic) {
+      space.prismatic[static_cast<std::size_t>(v)] = true;
+      if (!root_fixed) continue;
+      const Eigen::Vector3d axis = data.body_poses[bi].rotation.col(2);
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(std::abs(axis[k]) - 1.0) > 1e-9) continue;
+        space.lower[v] = std::max(space.lower[v], scene.bounds_min[k]);
+        space.upper[v] = std::min(space.upper[v], scene.bounds_max[k]);
+      }
+    } else if (improved && space.upper[v] - space.lower[v] >= 2 * std::numbers::pi - 1e-6) {
+      space.wraps[static_cast<std::size_t>(v)] = true;
+    }
+  }
+  for (int k = 0; k < nq; ++k)
+    if (!std::isfinite(space.lower[k]) || !std::isfinite(space.upper[k])) {
+      space.lower[k] = -std::numbers::pi, space.upper[k] = std::numbers::pi;
+      space.wraps[static_cast<std::size_t>(k)] = improved;
+    }
+  return space;
+}
+
 RobotPlanningContext::RobotPlanningContext(const scene::Scene& scene, RobotProblemOptions options)
     : scene_(scene),
       options_(options),
@@ -20,41 +90,15 @@ RobotPlanningContext::RobotPlanningContext(const scene::Scene& scene, RobotProbl
       data_(model_),
       world_(scene::buildCollisionWorld(scene_, model_)) {
   options_.retraction.improved = options_.improved;
-  ee_frame_ = model_.frameIndex(scene_.ee_link);
-  const int nq = model_.nq;
-  // configuration space: joint limits, world bounds on world-aligned prismatic root joints
-  space_.lower = model_.lower_limits;
-  space_.upper = model_.upper_limits;
-  space_.prismatic.assign(static_cast<std::size_t>(nq), false);
-  space_.wraps.assign(static_cast<std::size_t>(nq), false);
-  core::forwardKinematics(model_, data_, model_.neutralConfiguration());
-  for (std::size_t bi = 1; bi < model_.bodies.size(); ++bi) {
-    const core::Body& body = model_.bodies[bi];
-    const int v = body.variable;
-    if (v < 0) continue;
-    bool root_fixed = true;  // every ancestor joint prismatic: the axis is fixed in the world
-    for (int p = body.parent; p > 0; p = model_.bodies[static_cast<std::size_t>(p)].parent)
-      if (model_.bodies[static_cast<std::size_t>(p)].type != core::JointType::Prismatic)
-        root_fixed = false;
-    if (body.type == core::JointType::Prismatic) {
-      space_.prismatic[static_cast<std::size_t>(v)] = true;
-      if (!root_fixed) continue;
-      const Eigen::Vector3d axis = data_.body_poses[bi].rotation.col(2);
-      for (int k = 0; k < 3; ++k) {
-        if (std::abs(std::abs(axis[k]) - 1.0) > 1e-9) continue;
-        space_.lower[v] = std::max(space_.lower[v], scene_.bounds_min[k]);
-        space_.upper[v] = std::min(space_.upper[v], scene_.bounds_max[k]);
-      }
-    } else if (options_.improved &&
-               space_.upper[v] - space_.lower[v] >= 2 * std::numbers::pi - 1e-6) {
-      space_.wraps[static_cast<std::size_t>(v)] = true;
-    }
+  if (options_.checker == CollisionCheckerKind::Spheres) {
+    const collision::SphereModel spheres = collision::loadOrGenerateSphereModel(scene_.robot_path);
+    sphere_checker_.emplace(model_, spheres, sphereEnvironment(scene_));
+    sphere_data_.emplace(*sphere_checker_);
+    if (!spheres.exact_pairs.empty())
+      exact_world_.emplace(collision::exactPairsWorld(model_, scene_.robot_path, spheres));
   }
-  for (int k = 0; k < nq; ++k)
-    if (!std::isfinite(space_.lower[k]) || !std::isfinite(space_.upper[k])) {
-      space_.lower[k] = -std::numbers::pi, space_.upper[k] = std::numbers::pi;
-      space_.wraps[static_cast<std::size_t>(k)] = options_.improved;
-    }
+  ee_frame_ = model_.frameIndex(scene_.ee_link);
+  space_ = sceneConfigurationSpace(model_, scene_, options_.improved);
   // roots and constraint
   start_ = solveRoot(scene_.start, "start", false);
   if (scene_.constraint) {
@@ -120,6 +164,11 @@ std::string RobotPlanningContext::invalidityReason(const Eigen::VectorXd& q) {
   for (const collision::CollisionPair& pair : world_.collidingPairs())
     causes.push_back("'" + pair.first + "' collides with " +
                      (pair.environment ? "obstacle '" : "'") + pair.second + "'");
+  if (causes.empty() && sphere_checker_ &&
+      !collision::isStateFree(*sphere_checker_, *sphere_data_, q))
+    causes.push_back("its collision spheres touch something though the shapes do not (" +
+                     number(-collision::stateClearance(*sphere_checker_, *sphere_data_, q)) +
+                     " m of overlap): a sphere model with a smaller max_overshoot may free it");
   std::string reason;
   for (const std::string& cause : causes) reason += (reason.empty() ? "" : "; ") + cause;
   return reason;
@@ -136,7 +185,71 @@ double RobotPlanningContext::violation(const Eigen::VectorXd& q) {
 }
 
 bool RobotPlanningContext::isValid(const Eigen::VectorXd& q) {
+  if (sphere_checker_) return validBeforeSpheres(q) && spheresFree(q);
   return validBeforeCollision(q) && !world_.inCollision();
+}
+
+bool RobotPlanningContext::validBeforeSpheres(const Eigen::VectorXd& q) {
+  if (!space_.inBounds(q)) return false;
+  if (!constraint_) return true;
+  core::forwardKinematics(model_, data_, q);
+  return constraintViolation(
+             *constraint_,
+             taskDisplacement(constraint_->frame, core::framePose(model_, data_, ee_frame_))) <=
+         options_.constraint_tolerance;
+}
+
+bool RobotPlanningContext::exactPairsFree(const Eigen::VectorXd& q) {
+  if (!exact_world_) return true;
+  core::forwardKinematics(model_, data_, q);
+  exact_world_->update(data_);
+  return !exact_world_->inCollision(collision::CheckScope::Self);
+}
+
+bool RobotPlanningContext::spheresFree(const Eigen::VectorXd& q) {
+  if (collision::isStateFree(*sphere_checker_, *sphere_data_, q)) return exactPairsFree(q);
+  if (!options_.exact_states) return false;
+  core::forwardKinematics(model_, data_, q);
+  world_.update(data_);
+  return !world_.inCollision();
+}
+
+bool RobotPlanningContext::sphereEdgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                                           int steps, std::int64_t& checks) {
+  edge_difference_ = space_.difference(a, b);
+  if (constraint_ && steps >= 2) {
+    // the task bounds hold at the planner's states (as with FCL), in its bisection order
+    edge_queue_.clear();
+    edge_queue_.emplace_back(0, steps);
+    for (std::size_t head = 0; head < edge_queue_.size(); ++head) {
+      const auto [lo, hi] = edge_queue_[head];
+      if (hi - lo < 2) continue;
+      const int m = lo + (hi - lo) / 2;
+      ++checks;
+      if (!validBeforeSpheres(stateAt(a, steps, m))) return false;
+      edge_queue_.emplace_back(lo, m);
+      edge_queue_.emplace_back(m, hi);
+    }
+  }
+  // a straight edge stays in the (convex) joint box; the spheres certify it between samples
+  const collision::SphereEdgeResult r =
+      collision::checkEdge(*sphere_checker_, *sphere_data_, a, edge_difference_);
+  checks += r.states;
+  if (!r.free) return false;
+  if (!exact_world_ || steps < 2) return true;
+  // the exact pairs (FCL) at the planner's states, bisection order
+  edge_queue_.clear();
+  edge_queue_.emplace_back(0, steps);
+  for (std::size_t head = 0; head < edge_queue_.size(); ++head) {
+    const auto [lo, hi] = edge_queue_[head];
+    if (hi - lo < 2) continue;
+    const int m = lo + (hi - lo) / 2;
+    ++checks;
+    if (!exactPairsFree(stateAt(a, steps, m))) return false;
+    edge_queue_.emplace_back(lo, m);
+    edge_queue_.emplace_back(m, hi);
+  }
+  return true;
 }
 
 bool RobotPlanningContext::validBeforeCollision(const Eigen::VectorXd& q) {
@@ -221,6 +334,7 @@ struct MotionRestrictionScope {
 
 bool RobotPlanningContext::edgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int steps,
                                      std::int64_t& checks) {
+  if (sphere_checker_) return sphereEdgeValid(a, b, steps, checks);
   if (steps < 2) return true;
   edge_difference_ = space_.difference(a, b);
   edge_delta_ = edge_difference_.cwiseAbs();

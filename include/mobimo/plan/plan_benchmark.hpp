@@ -14,6 +14,7 @@
 //
 // Sharded (MPI): every process calls runPlanBenchmarkRecords with its shard, one process merges
 // all records with summarizePlanBenchmark; the run set (and every seed) is the single-process one.
+#include <mobimo/plan/robot_problem.hpp>
 #include <mobimo/scene/scene.hpp>
 
 #include <nlohmann/json.hpp>
@@ -44,6 +45,8 @@ struct PlanBenchmarkOptions {
   long iterations = 0;
   int shard_index = 0;  ///< this process plans the runs i with i % shard_count == shard_index
   int shard_count = 1;
+  /// The collision checker of the planners whose name has no "@fcl" / "@spheres" suffix.
+  CollisionCheckerKind checker = CollisionCheckerKind::Fcl;
   BenchmarkProgress progress;
   /// Called with every finished run's record (e.g. to append it to a file at once).
   std::function<void(const nlohmann::json& record)> on_record;

@@ -16,7 +16,7 @@ namespace mobimo::cli {
 namespace {
 
 struct PlanOptions {
-  std::string scene, planner = "bi2rrtstar", out;
+  std::string scene, planner = "bi2rrtstar", out, checker = "fcl";
   double time_s = 5.0;
   std::uint64_t seed = 1;
   bool faithful = false, json = false, no_shortcut = false;
@@ -37,6 +37,13 @@ int runPlan(const PlanOptions& o) {
   plan::RobotProblemOptions popt;
   popt.improved = !o.faithful;
   popt.seed = o.seed;
+  try {
+    popt.checker = plan::parseCollisionChecker(o.checker);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("--checker: ") + e.what());
+  }
+  if (o.faithful && popt.checker != plan::CollisionCheckerKind::Fcl)
+    throw InputError("--checker " + o.checker + ": the faithful planner checks with FCL only");
   plan::RobotPlanningContext context(scene, popt);
   plan::Bi2RrtStarParams params = plan::Bi2RrtStarParams::variant(*variant, !o.faithful);
   params.seed = o.seed;
@@ -72,6 +79,7 @@ int runPlan(const PlanOptions& o) {
       {"scene", scene.name},
       {"planner", o.planner},
       {"mode", o.faithful ? "faithful" : "improved"},
+      {"checker", plan::collisionCheckerName(popt.checker)},
       {"status", plan::toString(status)},
       {"solved", status == plan::PlannerStatus::Solved},
       {"cost", path.empty() ? nlohmann::json(nullptr) : nlohmann::json(stats.best_cost)},
@@ -154,6 +162,9 @@ void addPlanCommand(CLI::App& app, Context& context) {
   cmd->add_option("--time", options->time_s, "planning time [s]");
   cmd->add_option("--seed", options->seed, "random seed");
   cmd->add_option("--out", options->out, "write the path (JSON) here");
+  cmd->add_option("--checker", options->checker,
+                  "collision checker: fcl (the URDF shapes, edges sampled; default) or spheres "
+                  "(models/*.spheres.yaml, edges certified between samples; docs/collision.md)");
   cmd->add_flag("--faithful", options->faithful, "the reference code's choices (no improvements)");
   cmd->add_flag("--no-shortcut", options->no_shortcut,
                 "improved bi2rrtstar without shortcutting its best path (the tree's own path)");

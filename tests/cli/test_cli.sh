@@ -86,6 +86,13 @@ assert d["solved"] and d["valid_at_planner_resolution"] and isinstance(d["valid"
 assert d["valid"] or d["invalid_reason"].startswith("collision")
 assert len(p["waypoints"])==d["waypoints"]
 assert len(p["joint_names"])==10 and all(len(w)==10 for w in p["waypoints"])' "$tmp/plan.json" "$tmp/path.json"
+"$mobimo" plan --scene scenes/plan/collision_free.yaml --planner bi2rrtstar --time 1 --seed 1 \
+  --checker spheres --json >"$tmp/plan_spheres.json"
+check "plan --checker spheres: certified edges hold under the 5x finer FCL validation" python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1])); assert d["checker"]=="spheres" and d["solved"] and d["valid"]' "$tmp/plan_spheres.json"
+"$mobimo" plan --scene scenes/plan/collision_free.yaml --checker cubes 2>"$tmp/err" >/dev/null; rc=$?
+check "plan --checker cubes exits 2 naming the option" test "$rc" -eq 2 -a -n "$(grep -- --checker "$tmp/err")"
 for args in "imitate /nonexistent.mvnx" "motor learn /nonexistent.mvnx" "reach stance /nonexistent.h5 --grasp 0,0,0,0,0,0" "mocap info /nonexistent.bvh" "plan --scene /nonexistent.yaml --planner rrt"; do
   # shellcheck disable=SC2086
   "$mobimo" $args >/dev/null 2>"$tmp/err"; rc=$?

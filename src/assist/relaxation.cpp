@@ -95,12 +95,26 @@ RelaxationHeuristic::RelaxationHeuristic(const GroundTask& task) : task_(task) {
 double RelaxationHeuristic::explore(StateWords state, bool additive, bool full,
                                     const double* action_costs) {
   const std::size_t na = cost_.size();
-  std::fill(cost_.begin(), cost_.end(), kInfinity);
-  std::fill(supporter_.begin(), supporter_.end(), -1);
-  for (std::size_t op = 0; op < op_action_.size(); ++op) {
-    unsatisfied_[op] = op_pre_begin_[op + 1] - op_pre_begin_[op];
-    op_acc_[op] = 0.0;
-  }
+  const std::size_t nops = op_action_.size();
+  // raw pointers into the buffers: the loops below store through double and int pointers,
+  // which otherwise makes the compiler reload every vector's data pointer after each store
+  double* const cost = cost_.data();
+  int* const supporter = supporter_.data();
+  int* const unsatisfied = unsatisfied_.data();
+  double* const op_acc = op_acc_.data();
+  int* const op_supporter = op_supporter_.data();
+  char* const atom_marked = atom_marked_.data();
+  const int* const pre_begin = op_pre_begin_.data();
+  const int* const pre_of_begin = pre_of_begin_.data();
+  const int* const pre_of = pre_of_.data();
+  const int* const add_begin = op_add_begin_.data();
+  const int* const add = op_add_.data();
+  const int* const op_action = op_action_.data();
+  const double* const op_cost = op_cost_.data();
+  std::fill(cost, cost + na, kInfinity);
+  std::fill(supporter, supporter + na, -1);
+  for (std::size_t op = 0; op < nops; ++op) unsatisfied[op] = pre_begin[op + 1] - pre_begin[op];
+  std::fill(op_acc, op_acc + nops, 0.0);
   heap_.clear();
   // integer costs (unit or integral task costs; not LM-cut's reduced costs): FIFO buckets
   // instead of the binary heap (Dial's algorithm)
@@ -150,51 +164,48 @@ double RelaxationHeuristic::explore(StateWords state, bool additive, bool full,
   };
   for (std::size_t p = 0; p < na; ++p) {
     if (testBit(state, static_cast<int>(p))) {
-      cost_[p] = 0.0;
+      cost[p] = 0.0;
       push(0.0, static_cast<int>(p));
     }
   }
-  auto fire = [&](int op) {
-    const double c =
-        op_acc_[static_cast<std::size_t>(op)] +
-        (action_costs != nullptr
-             ? action_costs[static_cast<std::size_t>(op_action_[static_cast<std::size_t>(op)])]
-             : op_cost_[static_cast<std::size_t>(op)]);
-    for (int k = op_add_begin_[static_cast<std::size_t>(op)];
-         k < op_add_begin_[static_cast<std::size_t>(op) + 1]; ++k) {
-      const auto q = static_cast<std::size_t>(op_add_[static_cast<std::size_t>(k)]);
-      if (c < cost_[q]) {
-        cost_[q] = c;
-        supporter_[q] = op;
+  auto fire = [&](std::size_t op) {
+    const double c = op_acc[op] + (action_costs != nullptr
+                                       ? action_costs[static_cast<std::size_t>(op_action[op])]
+                                       : op_cost[op]);
+    for (int k = add_begin[op]; k < add_begin[op + 1]; ++k) {
+      const auto q = static_cast<std::size_t>(add[k]);
+      if (c < cost[q]) {
+        cost[q] = c;
+        supporter[q] = static_cast<int>(op);
         push(c, static_cast<int>(q));
       }
     }
   };
-  for (const int op : no_pre_ops_) fire(op);
+  for (const int op : no_pre_ops_) fire(static_cast<std::size_t>(op));
   // goals still to be reached (stop early once all are popped)
   std::size_t goals_left = task_.goal_pos.size();
-  for (const int g : task_.goal_pos) atom_marked_[static_cast<std::size_t>(g)] = 1;
+  for (const int g : task_.goal_pos) atom_marked[static_cast<std::size_t>(g)] = 1;
   while ((bucket_count > 0 || !heap_.empty()) && (full || goals_left > 0)) {
     const auto [c, p] = pop();
     const auto pu = static_cast<std::size_t>(p);
-    if (c > cost_[pu]) continue;
-    if (atom_marked_[pu] != 0) {
-      atom_marked_[pu] = 0;
+    if (c > cost[pu]) continue;
+    if (atom_marked[pu] != 0) {
+      atom_marked[pu] = 0;
       --goals_left;
     }
-    for (int k = pre_of_begin_[pu]; k < pre_of_begin_[pu + 1]; ++k) {
-      const auto op = static_cast<std::size_t>(pre_of_[static_cast<std::size_t>(k)]);
-      op_acc_[op] = additive ? op_acc_[op] + c : std::max(op_acc_[op], c);
-      if (--unsatisfied_[op] == 0) {
-        op_supporter_[op] = p;  // popped last: the precondition with the largest cost
-        fire(static_cast<int>(op));
+    for (int k = pre_of_begin[pu]; k < pre_of_begin[pu + 1]; ++k) {
+      const auto op = static_cast<std::size_t>(pre_of[k]);
+      op_acc[op] = additive ? op_acc[op] + c : std::max(op_acc[op], c);
+      if (--unsatisfied[op] == 0) {
+        op_supporter[op] = p;  // popped last: the precondition with the largest cost
+        fire(op);
       }
     }
   }
-  for (const int g : task_.goal_pos) atom_marked_[static_cast<std::size_t>(g)] = 0;
+  for (const int g : task_.goal_pos) atom_marked[static_cast<std::size_t>(g)] = 0;
   double h = 0.0;
   for (const int g : task_.goal_pos) {
-    const double c = cost_[static_cast<std::size_t>(g)];
+    const double c = cost[static_cast<std::size_t>(g)];
     if (c == kInfinity) return kInfinity;
     h = additive ? h + c : std::max(h, c);
   }

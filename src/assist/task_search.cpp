@@ -635,6 +635,7 @@ class AnytimeSearch {
 
     std::int64_t expansions = 0;
     std::uint64_t pops = 0;
+    std::uint64_t evaluations = 0;
     while (true) {
       // the current state was just generated: evaluate it
       const std::uint64_t* s = pool.get(current);
@@ -726,7 +727,9 @@ class AnytimeSearch {
         next = id;
       }
       current = next;
-      if ((expansions & 255) == 0 && outOfTime()) return false;
+      // by evaluations, not expansions: dead ends are evaluated without being expanded, and a
+      // run of them would otherwise read the clock (a system call for CPU time) at each one
+      if ((++evaluations & 255U) == 0 && outOfTime()) return false;
     }
   }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <functional>
 #include <queue>
 #include <stdexcept>
@@ -547,7 +548,7 @@ class AnytimeSearch {
       }
       const auto k = static_cast<std::size_t>(e.key);
       if (k >= buckets_.size()) buckets_.resize(k + 1);
-      buckets_[k].items.push_back({e.parent, e.action});
+      buckets_[k].push_back({e.parent, e.action});
       min_ = std::min(min_, k);
     }
     // lowest key, first in; heap entries only hold keys >= kMaxBucket (or all, non-integral)
@@ -555,12 +556,9 @@ class AnytimeSearch {
       --size_;
       while (min_ < buckets_.size()) {
         Bucket& b = buckets_[min_];
-        if (b.head < b.items.size()) {
-          const Item item = b.items[b.head++];
-          if (b.head == b.items.size()) {
-            b.items.clear();
-            b.head = 0;
-          }
+        if (!b.empty()) {
+          const Item item = b.front();
+          b.pop_front();
           return {static_cast<double>(min_), 0, item.parent, item.action};
         }
         ++min_;
@@ -577,10 +575,9 @@ class AnytimeSearch {
       int parent;
       int action;
     };
-    struct Bucket {
-      std::vector<Item> items;
-      std::size_t head = 0;
-    };
+    // a deque: popped entries free their blocks as the search goes, and growing never moves
+    // the entries already queued (a vector's reallocation copied hundreds of MB on floortile)
+    using Bucket = std::deque<Item>;
     bool integral_;
     std::vector<Bucket> buckets_;
     std::size_t min_ = std::numeric_limits<std::size_t>::max();

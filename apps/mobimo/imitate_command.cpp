@@ -33,7 +33,8 @@ struct ImitateOptions {
   bool no_resume_blend = false, no_postprocess = false, faithful = false, frame_by_frame = false;
   bool no_keep_leg_height = false, no_retry = false, arm_branch_seeds = false;
   bool limit_arm_joint_speed = false, no_joint_speed_limit = false, replay = false, json = false;
-  bool swing_foot_relative = false;
+  bool swing_foot_relative = false, head_gaze = false;
+  double swing_foot_speed = im::StabilizationParams{}.swing_foot_speed;
 };
 
 volatile std::sig_atomic_t g_stop = 0;  // set by SIGINT / SIGTERM: the live loop ends
@@ -52,6 +53,8 @@ im::ImitationParams paramsOf(const ImitateOptions& o) {
   params.limit_arm_joint_speed = o.limit_arm_joint_speed;
   if (o.no_joint_speed_limit) params.limit_joint_speed = false;
   if (o.swing_foot_relative) params.swing_foot_in_trunk_frame = false;
+  params.swing_foot_speed = o.swing_foot_speed;
+  params.follow_head_gaze = o.head_gaze;
   return params;
 }
 
@@ -187,6 +190,13 @@ void addImitateCommand(CLI::App& app, Context& context) {
   c->add_flag("--swing-foot-relative", o->swing_foot_relative,
               "default stepping: place the swing foot relative to the stance foot (moved with "
               "the pelvis shift), as before the single-support accuracy of issue 18");
+  c->add_option("--swing-foot-speed", o->swing_foot_speed,
+                "default stepping: the lifted foot's speed in the trunk frame [m/s] (see "
+                "docs/imitation.md for how the default was chosen)")
+      ->capture_default_str();
+  c->add_flag("--head-gaze", o->head_gaze,
+              "head yaw and pitch follow the human head relative to the torso, within the head "
+              "joints' limits and velocity limits (adds head_err_deg); off: the head stays still");
   c->add_flag("--json", o->json, "print one JSON object");
   c->callback([o, &context] {
     if (o->file.empty() == o->listen.empty())

@@ -36,7 +36,10 @@ nlohmann::json summaryFields(const ImitationSummary& s) {
           {"support_changes", s.support_changes},
           {"single_support_frames", s.single_support_frames},
           {"joint_speed_violation_frames", s.joint_speed_violation_frames},
-          {"max_joint_speed_ratio", s.max_joint_speed_ratio}};
+          {"max_joint_speed_ratio", s.max_joint_speed_ratio},
+          {"head_err_deg", s.head_err_deg},
+          {"head_err_max_deg", s.head_err_max_deg},
+          {"head_frames", s.head_frames}};
 }
 
 nlohmann::json errorDefinitions() {
@@ -63,7 +66,10 @@ nlohmann::json errorDefinitions() {
           {"joint_speed_violation_frames",
            "frames in which a joint moves faster than its URDF velocity limit (|dq / dt| > "
            "limit, against the previous output)"},
-          {"max_joint_speed_ratio", "max over frames and joints of |dq / dt| / limit"}};
+          {"max_joint_speed_ratio", "max over frames and joints of |dq / dt| / limit"},
+          {"head_err_deg",
+           "--head-gaze: angle between the human head's gaze relative to the torso and the "
+           "robot head's (HeadYaw, HeadPitch), mean over head_frames (0 without --head-gaze)"}};
 }
 
 nlohmann::json variantJson(const VariantBenchmark& v, const char* variant) {

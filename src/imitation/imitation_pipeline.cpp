@@ -8,6 +8,7 @@
 #include <ctime>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace mobimo::imitation {
 namespace {
@@ -50,6 +51,15 @@ ImitationPipeline::ImitationPipeline(const core::Model& model,
       limb_ik_(limbs_, params_.limbIk()),
       stabilizer_(makeStabilizer(params_.stabilization(), couplingOf(params_, mapping_))),
       foot_placement_(params_.stabilization(), couplingOf(params_, mapping_)) {
+  if (params_.follow_head_gaze) {
+    const core::Model& robot = limbs_.model();
+    for (const std::string& joint : {params_.head_yaw_joint, params_.head_pitch_joint})
+      if (!robot.findVariable(joint))
+        throw ImitationError("imitation params: head gaze joint '" + joint +
+                             "' is not a joint of the robot");
+    head_yaw_ = robot.variableIndex(params_.head_yaw_joint);
+    head_pitch_ = robot.variableIndex(params_.head_pitch_joint);
+  }
   q_reference_ = limbs_.configReference();
   limbs_.q() = q_reference_;
   last_stable_.q = limbs_.q();
@@ -64,6 +74,7 @@ void ImitationPipeline::start(const MocapMetadata& metadata, const MocapFrame* f
     throw ImitationError(metadata.source +
                          ": no reference posture (no MVNX tpose or BVH rest frame)");
   posture_stage_.start(metadata, *reference);
+  if (params_.follow_head_gaze) human_gaze_.calibrate(metadata, *reference);
   mapping_.calibrate(limbs_, posture_stage_.extractor(), posture_stage_.upperBodyOnly());
   q_reference_ = limbs_.q();
   stance_offset_ = comOffset(limbs_.centerOfMass(), limbs_.soleCentre(0), limbs_.soleCentre(1));
@@ -149,6 +160,8 @@ const FrameResult& ImitationPipeline::process(const MocapFrame& frame, double dt
   const bool continues_output = !first_ik_frame_;
   int iterations = limb_ik_.solve(limbs_, targets_, q_previous_, dt, first_ik_frame_);
   first_ik_frame_ = false;
+  // 4b. head gaze (before the stabilization: the head's mass moves the CoM)
+  if (params_.follow_head_gaze) steerHead(frame, dt, continues_output);
   result.mapping_ms = millisecondsSince(start);
 
   // 5. stabilization (section 2.4) and 6. verification and hold
@@ -280,6 +293,21 @@ void ImitationPipeline::limitLegJointSpeed(double dt, const StabilizationState& 
                                            state_.robot_support, params_.verification());
 }
 
+void ImitationPipeline::steerHead(const MocapFrame& frame, double dt, bool continues_output) {
+  head_target_ = human_gaze_(frame);
+  const core::Model& robot = limbs_.model();
+  Eigen::VectorXd& q = limbs_.q();
+  const std::array<std::pair<int, double>, 2> joints{
+      {{head_yaw_, head_target_.yaw}, {head_pitch_, head_target_.pitch}}};
+  for (const auto& [v, wanted] : joints) {
+    double value = std::clamp(wanted, robot.lower_limits[v], robot.upper_limits[v]);
+    const double step = robot.velocity_limits[v] * dt;
+    if (continues_output && step > 0.0)
+      value = std::clamp(value, q_previous_[v] - step, q_previous_[v] + step);
+    q[v] = value;
+  }
+}
+
 void ImitationPipeline::recordOutput(bool continues_output, double dt, FrameResult& result) {
   state_.last_sole_centre = {limbs_.soleCentre(0), limbs_.soleCentre(1)};
   const Eigen::Vector3d d = state_.last_sole_centre[1] - state_.last_sole_centre[0];
@@ -290,6 +318,10 @@ void ImitationPipeline::recordOutput(bool continues_output, double dt, FrameResu
     result.reachable_error[l] = (previous_tips_[l] - mapped_.reachable[l]).norm();
   }
   const Eigen::VectorXd& q = limbs_.q();
+  if (params_.follow_head_gaze) {
+    result.head_followed = true;
+    result.head_error = gazeAngleBetween(head_target_, {q[head_yaw_], q[head_pitch_]});
+  }
   const Eigen::VectorXd& velocity_limits = limbs_.model().velocity_limits;
   if (continues_output && dt > 0.0)
     for (Eigen::Index v = 0; v < q.size(); ++v)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 
 namespace mobimo::imitation {
@@ -19,6 +20,7 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   double hand_reachable = 0.0, foot_reachable = 0.0, hand_unreachable = 0.0, foot_unreachable = 0.0;
   double foot_crossing = 0.0;
   double swing = 0.0, swing_reachable = 0.0, swing_unreachable = 0.0;
+  double head = 0.0;
   s.min_stability_margin_cm = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameResult& f = frames[i];
@@ -40,6 +42,11 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
       swing_reachable += f.reachable_error[lifted];
       swing_unreachable += f.unreachable[lifted];
       ++s.swing_foot_frames;
+    }
+    if (f.head_followed) {
+      head += f.head_error;
+      s.head_err_max_deg = std::max(s.head_err_max_deg, f.head_error * 180.0 / std::numbers::pi);
+      ++s.head_frames;
     }
     iters += f.ik_iterations;
     s.ik_iters_max = std::max(s.ik_iters_max, f.ik_iterations);
@@ -64,6 +71,8 @@ ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_h
   s.hand_unreachable_cm = 100.0 * hand_unreachable / n;
   s.foot_unreachable_cm = 100.0 * foot_unreachable / n;
   s.foot_crossing_cm = 100.0 * foot_crossing / n;
+  if (s.head_frames > 0)
+    s.head_err_deg = head * 180.0 / std::numbers::pi / static_cast<double>(s.head_frames);
   if (s.swing_foot_frames > 0) {
     const double m = static_cast<double>(s.swing_foot_frames);
     s.swing_foot_err_cm = 100.0 * swing / m;

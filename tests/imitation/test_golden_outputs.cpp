@@ -123,6 +123,17 @@ std::vector<std::pair<std::string, im::ImitationParams>> variants() {
   im::ImitationParams seeds;
   seeds.arm_branch_seeds = true;
   out.emplace_back("arm-branch-seeds", seeds);
+  // the swing foot's speed chosen on a tuning recording instead of the side kick (issue 18):
+  // "+swing-foot-speed-0.3" are the "default" and "arm-branch-seeds" lines before, renamed
+  for (auto [name, p] : {std::pair{std::string("default"), im::ImitationParams{}},
+                         std::pair{std::string("arm-branch-seeds"), seeds}}) {
+    p.swing_foot_speed = 0.3;
+    out.emplace_back(name + "+swing-foot-speed-0.3", p);
+  }
+  // head gaze (issue 18, `--head-gaze`; off by default)
+  im::ImitationParams gaze;
+  gaze.follow_head_gaze = true;
+  out.emplace_back("head-gaze", gaze);
   return out;
 }
 

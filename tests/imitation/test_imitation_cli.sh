@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The CLI of issue 18: mocap info on every skeleton convention, a refusal, imitate with the
-# NAOqi export and the replay, the swing foot's errors on the side kick, mobimo replay on a written trajectory, and bad input (exit 2,
+# NAOqi export and the replay, the swing foot's errors on the side kick, the head gaze, mobimo replay on a written trajectory, and bad input (exit 2,
 # one stderr line naming the file).
 set -uo pipefail
 mobimo="$1"; root="$2"
@@ -89,6 +89,19 @@ assert d["swing_foot_err_cm"] < 2.2 and old["swing_foot_err_cm"] > d["swing_foot
 assert "swing_foot_err_cm" in d["error_definitions"]
 ' "$tmp/kick.json" "$tmp/kick_relative.json"
 check "imitate side_kick.bvh exit 0" test "$rc" -eq 0
+
+gaze=tests/imitation/data/gaze/head_turns.bvh
+"$mobimo" imitate "$gaze" --head-gaze --json >"$tmp/gaze.json" 2>"$tmp/err"; rc=$?
+check "imitate --head-gaze exit 0" test "$rc" -eq 0
+check "imitate --head-gaze: head_err_deg over every frame, within the speed limits" python3 -c '
+import json,sys
+d=json.load(open(sys.argv[1]))
+assert d["head_frames"] == d["frames"] == 300 and 0 < d["head_err_deg"] < d["head_err_max_deg"]
+assert d["joint_speed_violation_frames"] == 0 and "head_err_deg" in d["error_definitions"]
+' "$tmp/gaze.json"
+"$mobimo" imitate "$kick" --swing-foot-speed -1 --json >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "imitate --swing-foot-speed -1 exits 2 with one line" bash -c \
+  '[ "$1" -eq 2 ] && [ "$(wc -l <"$2")" -eq 1 ] && grep -q swing_foot_speed "$2"' _ "$rc" "$tmp/err"
 
 bvh="${MOBIMO_SHARED_DIR:-../shared}/data/mocap/test_mocap.bvh"
 if [ -f "$bvh" ]; then

@@ -43,6 +43,10 @@ struct FrameResult {
   /// max over joints of |q - previous output| / (URDF velocity limit * dt): above 1 a servo
   /// cannot follow the step within the frame; 0 on the first frame after start()
   double joint_speed_ratio = 0.0;
+  /// follow_head_gaze: the angle [rad] between the human's gaze relative to the torso and the
+  /// emitted head's (joint limits, velocity limits and held frames make it > 0)
+  bool head_followed = false;
+  double head_error = 0.0;
 };
 
 }  // namespace mobimo::imitation

@@ -13,6 +13,8 @@
 //   6. verification and hold verification.hpp          independent static-stability check; a
 //                                                       failing frame is stabilized again from
 //                                                       the last stable legs, else held
+//   4b. head gaze            head_gaze.hpp              (follow_head_gaze) head yaw and pitch
+//                                                       from the human head, within the limits
 //   7. joint speed limit     limb_ik.hpp                the legs' step scaled to the URDF
 //                            (limit_joint_speed)        velocity limits, re-checked (the arms'
 //                                                       limit is part of stage 4)
@@ -24,6 +26,7 @@
 // process(frame) per frame. One pipeline per thread; process() allocates nothing.
 #include <mobimo/imitation/foot_placement.hpp>
 #include <mobimo/imitation/frame_result.hpp>
+#include <mobimo/imitation/head_gaze.hpp>
 #include <mobimo/imitation/imitation_summary.hpp>
 #include <mobimo/imitation/limb_ik.hpp>
 #include <mobimo/imitation/mapping_stage.hpp>
@@ -47,13 +50,15 @@ struct ImitationParams : PostureParams,
                          TargetParams,
                          LimbIkParams,
                          StabilizationParams,
-                         VerificationParams {
+                         VerificationParams,
+                         HeadGazeParams {
   const PostureParams& posture() const { return *this; }
   const MappingParams& mapping() const { return *this; }
   const TargetParams& targets() const { return *this; }
   const LimbIkParams& limbIk() const { return *this; }
   const StabilizationParams& stabilization() const { return *this; }
   const VerificationParams& verification() const { return *this; }
+  const HeadGazeParams& headGaze() const { return *this; }
 
   /// The improved variant before dynamic_stepping: the seed's frame-by-frame offset control
   /// (Fig. 2.4 velocity limit, Eq. 2.12 lean) with every other improvement. Lower end-effector
@@ -154,6 +159,9 @@ class ImitationPipeline {
                           FrameResult& result);
   /// Stage 7 (limit_joint_speed): the legs' step scaled to the URDF velocity limits, re-checked.
   void limitLegJointSpeed(double dt, const StabilizationState& before, FrameResult& result);
+  /// Stage 4b (follow_head_gaze): the head joints towards the human gaze, clamped to their
+  /// limits, at most at their velocity limits from the previous output.
+  void steerHead(const MocapFrame& frame, double dt, bool continues_output);
   /// The emitted frame's tips, errors and joint speed; the planted feet of the next frame.
   void recordOutput(bool continues_output, double dt, FrameResult& result);
   /// start() / resumeFrom(): the stabilization restarts in double support at the pose in q.
@@ -166,6 +174,9 @@ class ImitationPipeline {
   LimbIk limb_ik_;
   std::unique_ptr<Stabilizer> stabilizer_;
   FootPlacement foot_placement_;
+  HumanGaze human_gaze_;
+  int head_yaw_ = -1, head_pitch_ = -1;  ///< model variables of the head joints (head gaze)
+  GazeAngles head_target_;               ///< the human gaze of this frame (head gaze)
 
   Eigen::VectorXd q_reference_;  ///< robot reference (T-pose) after calibration
   Eigen::VectorXd q_previous_;   ///< the previous output (joint speed limit and ratio)

@@ -42,6 +42,9 @@ struct ImitationSummary {
   std::size_t single_support_frames = 0;         ///< robot frames in single support
   std::size_t joint_speed_violation_frames = 0;  ///< frames with joint_speed_ratio > 1 (+1e-6)
   double max_joint_speed_ratio = 0.0;            ///< max FrameResult::joint_speed_ratio
+  /// follow_head_gaze: mean and max FrameResult::head_error [deg] over head_frames (0 without)
+  double head_err_deg = 0.0, head_err_max_deg = 0.0;
+  std::size_t head_frames = 0;
 };
 ImitationSummary summarize(const std::vector<FrameResult>& frames, double rate_hz);
 

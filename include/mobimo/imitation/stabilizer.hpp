@@ -123,12 +123,13 @@ struct StabilizationParams {
   /// balance) went into the swing foot's error against its mapped target (6.7 cm while held
   /// still). The trunk-frame target is what the seed measures, and the swing leg is free.
   bool swing_foot_in_trunk_frame = true;
-  /// [m/s] the swing foot's speed in the trunk frame with swing_foot_in_trunk_frame. Lower than
-  /// the post-processing's foot_speed_limit (0.5): the stance leg moves the trunk under the
-  /// CoM statically, so a fast swing leg's momentum is not balanced; at 0.5 the side kick's
-  /// MuJoCo replay falls (frame 209, the raised leg swinging back), at 0.3 it stays up (chosen
-  /// on that recording; docs/imitation.md).
-  double swing_foot_speed = 0.3;
+  /// [m/s] the swing foot's speed in the trunk frame with swing_foot_in_trunk_frame: the fastest
+  /// of {0.5, 0.4, 0.3, 0.2} with which the tuning recording (tests/imitation/data/
+  /// swing_speed_tuning/front_kick.bvh, not reported) stays up in the MuJoCo replay with stiff
+  /// and soft servos, capped at the post-processing's foot_speed_limit (0.5). Before, 0.3 was
+  /// chosen on side_kick.bvh, a reported recording; at 0.5 that recording's replay falls (frame
+  /// 209): docs/imitation.md, "Single-support accuracy".
+  double swing_foot_speed = 0.5;
   int stabilization_passes = 3;     ///< retarget + foot IK rounds (the CoM moves with the legs)
   OffsetControlParams offset;       ///< Fig. 2.4's velocity limit
   double swing_clearance = 0.0;     ///< [m] lowest swing sole centre height above the ground

@@ -14,6 +14,19 @@ arms out, raising a leg to the side or back):
   the side twice (hip roll 25 degrees in 0.4 s, held 0.3 s, back in 0.4 s), then to the back
   (hip extension 25 degrees, knee 10), put down, back to the centre.
 
+Two recordings that are not reported with the single-support figures, each in its own folder
+(so that `mobimo bench imitation --data single_support` does not pick them up):
+
+- ../swing_speed_tuning/front_kick.bvh (300 frames, 10 s): the tuning recording of the swing
+  foot's speed (StabilizationParams::swing_foot_speed, docs/imitation.md): the same weight
+  shift; the right foot lifted (knee 40 degrees) and kept up for 5.5 s while the leg kicks to
+  the front (hip flexion 40, knee 10 degrees), to the side (hip roll 25) and to the back (hip
+  extension 25, knee 20), each in 0.3 s, held 0.33 s, back in 0.3 s; put down.
+- ../gaze/head_turns.bvh (300 frames, 10 s): standing on both feet, arms lowered 60 degrees;
+  the head turns 60 degrees left, 60 degrees right, looks 40 degrees down (beyond the NAO's
+  29.5) and 30 degrees up; the chest turns 25 degrees left with the head fixed on it; the head
+  snaps 80 degrees left in two frames (faster than the NAO's HeadYaw can) and back.
+
 The feet stay flat (the ankle undoes the hip's roll and pitch) and the stance foot stays where
 it is: the pelvis moves, the stance leg rolls under it.
 
@@ -87,9 +100,36 @@ def side_kick(k):
     return position, rot
 
 
+def front_kick(k):
+    shift = SHIFT * (ramp(k, 30, 29) - ramp(k, 250, 29))
+    position, rot = stance(shift, 45.0 * ramp(k, 0, 29))
+    lifted = ramp(k, 60, 14) - ramp(k, 230, 14)
+    front = ramp(k, 90, 9) - ramp(k, 110, 9)
+    side = ramp(k, 140, 9) - ramp(k, 160, 9)
+    back = ramp(k, 190, 9) - ramp(k, 210, 9)
+    lift_right(rot, -25.0 * side, -15.0 * lifted - 25.0 * front + 40.0 * back,
+               40.0 * lifted - 30.0 * front - 20.0 * back)
+    return position, rot
+
+
+def head_turns(k):
+    position, rot = stance(0.0, 60.0 * ramp(k, 0, 29))
+    yaw = 60.0 * (ramp(k, 30, 29) - 2.0 * ramp(k, 75, 44) + ramp(k, 120, 29))
+    yaw += 80.0 * (ramp(k, 265, 2) - ramp(k, 280, 14))
+    pitch = 40.0 * ramp(k, 150, 24) - 70.0 * ramp(k, 185, 29) + 30.0 * ramp(k, 215, 14)
+    rot["head"] = (0.0, pitch, yaw)
+    rot["spine2"] = (0.0, 0.0, 25.0 * (ramp(k, 230, 19) - ramp(k, 250, 9)))
+    return position, rot
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     names = mc.CONVENTIONS["cmu"]
+    for folder, name, motion in (("swing_speed_tuning", "front_kick", front_kick),
+                                 ("gaze", "head_turns", head_turns)):
+        os.makedirs(os.path.join(here, "..", folder), exist_ok=True)
+        mc.write(os.path.join(here, "..", folder, name + ".bvh"), names, motion=motion,
+                 frames=300)
     mc.write(os.path.join(here, "one_leg_balance.bvh"), names, motion=one_leg_balance,
              frames=240)
     mc.write(os.path.join(here, "side_kick.bvh"), names, motion=side_kick, frames=300)

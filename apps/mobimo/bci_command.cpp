@@ -83,7 +83,12 @@ void addTrain(CLI::App& bci, Context& context) {
   cmd->add_option("--epochs", a->epochs, "training epochs (cosine annealing over all of them)")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--batch", a->batch, "batch size")->check(CLI::Range(1, 1024));
-  cmd->add_option("--lr", a->lr, "AdamW learning rate");
+  cmd->add_option("--lr", a->lr, "AdamW learning rate (cosine-annealed to 0)");
+  cmd->add_option("--weight-decay", a->weight_decay, "AdamW weight decay");
+  cmd->add_option("--crop", a->crop,
+                  "0: whole 3.5-s trial windows, every dense output a crop (braindecode); N: "
+                  "randomly shifted N-sample windows (the seed's)")
+      ->check(CLI::Range(0, 100000));
   cmd->add_option("--threads", a->threads, "libtorch threads")->check(CLI::Range(1, 64));
   cmd->add_option("--max-seconds", a->max_seconds,
                   "stop after the epoch that crosses this training time");

@@ -1,4 +1,4 @@
-// mobimo bci decode | bench | study: the online decoder on a replayed recording, its step
+// mobimo bci decode | stream | bench | study: the online decoder on a replayed recording, its step
 // latency, and the simulated user study on the goal menu (seed Section 6.2, Table 6.1). Added to
 // the `bci` group by addBciCommand (bci_command.cpp). Thin over mobimo::bci.
 #ifdef MOBIMO_HAS_BCI
@@ -6,6 +6,7 @@
 #include "cli_options.hpp"
 
 #include <mobimo/bci/experiments.hpp>
+#include <mobimo/bci/sample_stream.hpp>
 #include <mobimo/bci/study.hpp>
 
 #include <memory>
@@ -24,17 +25,35 @@ void addDecoderOptions(CLI::App& cmd, bci::DecoderOptions& d, bool smoothing) {
       ->check(CLI::Range(0.0, 60.0));
 }
 
+void printDecoding(const bci::ReplayResult& r) {
+  std::cout << r.commands.size() << " commands, " << r.correct_commands
+            << " correct; trial accuracy "
+            << (r.trials ? static_cast<double>(r.trials_correct) / r.trials : 0.0) * 100
+            << " %; step latency p50 " << bci::nearestRankPercentile(r.latency_ms, 0.5)
+            << " ms, p99 " << bci::nearestRankPercentile(r.latency_ms, 0.99) << " ms\n";
+}
+
 void addDecode(CLI::App& bci, Context& context) {
-  auto* cmd = bci.add_subcommand("decode",
-                                 "Online decoding of a replayed recording: a prediction every 200 "
-                                 "ms, commands above a threshold");
+  auto* cmd = bci.add_subcommand(
+      "decode",
+      "Online decoding of a replayed recording (--replay) or of samples over a local socket "
+      "(--socket PORT, framing in docs/bci.md; send with `bci stream`): a prediction every 200 "
+      "ms, commands above a threshold");
   auto model = std::make_shared<std::string>(), replay = std::make_shared<std::string>();
   auto o = std::make_shared<bci::ReplayOptions>();
+  auto socket = std::make_shared<bci::SocketDecodeOptions>();
+  auto port = std::make_shared<int>(-1);
   o->decoder.threshold = 0.55;
   o->decoder.refractory_s = 1.0;
   o->decoder.smoothing = 0.6;
   cmd->add_option("MODEL", *model, "ConvNet model file (bci train)")->required();
-  cmd->add_option("--replay", *replay, "EEG file replayed block by block")->required();
+  auto* from_file = cmd->add_option("--replay", *replay, "EEG file replayed block by block");
+  auto* from_socket =
+      cmd->add_option("--socket", *port, "listen on 127.0.0.1:PORT for one sender (0: any port)")
+          ->check(CLI::Range(0, 65535));
+  from_file->excludes(from_socket);
+  cmd->add_option("--cues", socket->cues, "--socket: recording whose cue annotations score it");
+  cmd->add_option("--accept-timeout", socket->accept_timeout_s, "--socket: seconds to wait");
   cmd->add_flag("--realtime", o->realtime,
                 "pace the replay at real-time speed (default: as fast as possible)");
   addDecoderOptions(*cmd, o->decoder, true);
@@ -42,16 +61,43 @@ void addDecode(CLI::App& bci, Context& context) {
                   "fault injection: drop 0.5 s of samples at this stream time");
   addJsonRun(
       cmd, context,
-      [model, replay, o] {
-        return bci::replayDecoding(bci::loadDecoderModel(*model), *model, *replay, *o);
+      [model, replay, o, socket, port] {
+        const bci::DecoderModel m = bci::loadDecoderModel(*model);
+        if (*port < 0) {
+          if (replay->empty()) throw InputError("bci decode: give --replay FILE or --socket PORT");
+          return bci::replayDecoding(m, *model, *replay, *o);
+        }
+        bci::SocketDecodeOptions s = *socket;
+        s.decoder = o->decoder;
+        s.port = *port;
+        s.on_listening = [](int p) {
+          std::cerr << "mobimo bci decode: listening on 127.0.0.1:" << p << std::endl;
+        };
+        return bci::decodeSocketStream(m, *model, s);
       },
-      [](const bci::ReplayResult& r) {
-        std::cout << r.commands.size() << " commands, " << r.correct_commands
-                  << " correct; trial accuracy "
-                  << (r.trials ? static_cast<double>(r.trials_correct) / r.trials : 0.0) * 100
-                  << " %; step latency p50 " << bci::nearestRankPercentile(r.latency_ms, 0.5)
-                  << " ms, p99 " << bci::nearestRankPercentile(r.latency_ms, 0.99) << " ms\n";
-      });
+      printDecoding);
+}
+
+void addStream(CLI::App& bci, Context& context) {
+  auto* cmd = bci.add_subcommand(
+      "stream",
+      "Send a recording's samples to `bci decode --socket PORT` (framing in docs/bci.md)");
+  auto file = std::make_shared<std::string>();
+  auto port = std::make_shared<int>(0);
+  auto o = std::make_shared<bci::StreamSendOptions>();
+  cmd->add_option("FILE", *file, "EEG file")->required();
+  cmd->add_option("--port", *port, "the decoder's port on 127.0.0.1")
+      ->required()
+      ->check(CLI::Range(1, 65535));
+  cmd->add_option("--block", o->block, "samples per frame")->check(CLI::Range(1, 65536));
+  cmd->add_flag("--realtime", o->realtime, "pace the frames at the recording's rate");
+  cmd->add_option("--gap-at", o->gap_at, "fault injection: skip 0.5 s of frames from this time");
+  cmd->add_option("--connect-timeout", o->connect_timeout_s, "seconds to retry connecting");
+  cmd->callback([file, port, o, &context] {
+    const int frames = bci::sendRecording(bci::readRecordingFile(*file), *port, *o);
+    std::cerr << "mobimo bci stream: " << frames << " frames sent\n";
+    context.exit_code = 0;
+  });
 }
 
 void addBench(CLI::App& bci, Context& context) {
@@ -121,6 +167,7 @@ void addStudy(CLI::App& bci, Context& context) {
 
 void addBciOnlineCommands(CLI::App& bci, Context& context) {
   addDecode(bci, context);
+  addStream(bci, context);
   addBench(bci, context);
   addStudy(bci, context);
 }

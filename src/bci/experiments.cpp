@@ -1,6 +1,7 @@
 // The bci commands' work as library functions (include/mobimo/bci/experiments.hpp).
 #include <mobimo/bci/experiments.hpp>
 #include <mobimo/bci/fbcsp.hpp>
+#include <mobimo/bci/sample_stream.hpp>
 #include <mobimo/bci/synth.hpp>
 #include <mobimo/bci/trials.hpp>
 
@@ -188,6 +189,8 @@ DecoderTrainingResult trainDecoder(const DecoderTrainingOptions& a) {
   to.epochs = a.epochs;
   to.batch = a.batch;
   to.lr = a.lr;
+  to.weight_decay = a.weight_decay;
+  to.input_samples = a.crop;
   to.threads = a.threads;
   to.seed = a.seed;
   to.max_seconds = a.max_seconds;
@@ -213,6 +216,9 @@ DecoderTrainingResult trainDecoder(const DecoderTrainingOptions& a) {
   net.save(a.out, meta);
   out.confusion = confusionMatrix(test.y, predicted, kTaskCount);
   out.train_s = report.train_s;
+  out.train_cpu_s = report.train_cpu_s;
+  double load[1] = {0};
+  out.load_average = getloadavg(load, 1) == 1 ? load[0] : -1.0;
   out.epochs = report.epochs;
   out.final_loss = report.epoch_loss.empty() ? 0.0 : report.epoch_loss.back();
   out.trials_train = train.size();
@@ -220,6 +226,9 @@ DecoderTrainingResult trainDecoder(const DecoderTrainingOptions& a) {
   out.parameters = net.parameters();
   out.receptive_field = net.receptiveField();
   out.threads = a.threads;
+  out.lr = a.lr;
+  out.weight_decay = a.weight_decay;
+  out.crop = a.crop;
   return out;
 }
 
@@ -240,6 +249,11 @@ nlohmann::json toJson(const DecoderTrainingResult& r) {
     out["parameters"] = r.parameters;
     out["receptive_field"] = r.receptive_field;
     out["threads"] = r.threads;
+    out["train_cpu_s"] = r.train_cpu_s;
+    out["load_average"] = r.load_average;
+    out["lr"] = r.lr;
+    out["weight_decay"] = r.weight_decay;
+    out["crop"] = r.crop;
   }
   return out;
 }
@@ -260,6 +274,47 @@ DecoderModel loadDecoderModel(const std::string& path) {
   out.preprocess.standardize_factor = p.value("standardize_factor", 1e-3);
   return out;
 }
+
+namespace {
+
+// A command is correct when it names the task cued at that time (lagging the cue's end by
+// 0.5 s); outside every cue it is a false command (the user rests). A trial is correct when its
+// first command names its task.
+void scoreAgainstCues(const std::vector<Annotation>& cues,
+                      const std::vector<DecodedCommand>& commands, ReplayResult& out) {
+  for (const auto& c : commands) {
+    int cued = static_cast<int>(MentalTask::Rest);
+    for (const Annotation& an : cues) {
+      const auto task = parseTask(an.text);
+      if (task && withinCue(an, c.time_s)) cued = static_cast<int>(*task);
+    }
+    out.correct_commands += c.task == cued;
+    out.commands.push_back({c.time_s, c.task, cued, c.confidence});
+  }
+  for (const Annotation& an : cues) {
+    const auto task = parseTask(an.text);
+    if (!task) continue;
+    ++out.trials;
+    int first = static_cast<int>(MentalTask::Rest);
+    for (const auto& c : commands) {
+      if (withinCue(an, c.time_s)) {
+        first = c.task;
+        break;
+      }
+    }
+    out.trials_correct += first == static_cast<int>(*task);
+  }
+}
+
+void collectSteps(const OnlineDecoder& decoder, ReplayResult& out) {
+  for (const auto& s : decoder.steps()) {
+    out.latency_ms.push_back(s.latency_ms);
+    out.cpu_ms.push_back(s.cpu_ms);
+  }
+  out.gaps = decoder.gaps();
+}
+
+}  // namespace
 
 ReplayResult replayDecoding(const DecoderModel& m, const std::string& model_path,
                             const std::string& replay_path, const ReplayOptions& options) {
@@ -284,35 +339,38 @@ ReplayResult replayDecoding(const DecoderModel& m, const std::string& model_path
     if (options.realtime) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(t));
     for (const auto& c : decoder->feed(rec.data.middleCols(at, block), t)) commands.push_back(c);
   }
-  // a command is correct when it names the task cued at that time (lagging the cue's end by
-  // 0.5 s); outside every cue it is a false command (the user rests)
-  for (const auto& c : commands) {
-    int cued = static_cast<int>(MentalTask::Rest);
-    for (const Annotation& an : rec.annotations) {
-      const auto task = parseTask(an.text);
-      if (task && withinCue(an, c.time_s)) cued = static_cast<int>(*task);
-    }
-    out.correct_commands += c.task == cued;
-    out.commands.push_back({c.time_s, c.task, cued, c.confidence});
+  scoreAgainstCues(rec.annotations, commands, out);
+  collectSteps(*decoder, out);
+  return out;
+}
+
+ReplayResult decodeSocketStream(const DecoderModel& m, const std::string& model_path,
+                                const SocketDecodeOptions& options) {
+  std::vector<Annotation> cues;
+  if (!options.cues.empty()) cues = readInfo(options.cues).annotations;
+  SampleStreamListener listener(options.port);
+  if (options.on_listening) options.on_listening(listener.port());
+  SampleStreamConnection connection = listener.accept(options.accept_timeout_s);
+  const StreamHeader& header = connection.header();
+  const std::string source = "127.0.0.1:" + std::to_string(listener.port());
+  std::optional<OnlineDecoder> decoder;
+  try {
+    decoder.emplace(m.net, m.meta, header.channels, header.rate_hz, m.preprocess, options.decoder);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(source + ": " + e.what() + " (the model needs " +
+                                std::to_string(m.meta.channels.size()) + " channels)");
   }
-  for (const Annotation& an : rec.annotations) {
-    const auto task = parseTask(an.text);
-    if (!task) continue;
-    ++out.trials;
-    int first = static_cast<int>(MentalTask::Rest);
-    for (const auto& c : commands) {
-      if (withinCue(an, c.time_s)) {
-        first = c.task;
-        break;
-      }
-    }
-    out.trials_correct += first == static_cast<int>(*task);
+  ReplayResult out;
+  out.model = model_path;
+  out.replay = source;
+  out.options.decoder = options.decoder;
+  std::vector<DecodedCommand> commands;
+  while (const auto frame = connection.next()) {
+    const double t = static_cast<double>(frame->first_sample) / header.rate_hz;
+    for (const auto& c : decoder->feed(frame->samples, t)) commands.push_back(c);
   }
-  for (const auto& s : decoder->steps()) {
-    out.latency_ms.push_back(s.latency_ms);
-    out.cpu_ms.push_back(s.cpu_ms);
-  }
-  out.gaps = decoder->gaps();
+  scoreAgainstCues(cues, commands, out);
+  collectSteps(*decoder, out);
   return out;
 }
 

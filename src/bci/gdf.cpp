@@ -58,10 +58,15 @@ RecordingInfo gdfInfo(const GdfFile& f) {
     out.samples = samples;
     const char* unit = biosig_channel_get_physdim(ch);
     out.unit = unit != nullptr ? unit : "";
+    // Debian's BioSig 2.x biosig_channel_get_scaling writes PhysMin into its PhysMax argument
+    // and leaves PhysMin unset (found by tests/bci/test_gdf.cpp); the digital range and the
+    // calibration (phys = dig * cal + off) it reports are right, so the physical range is
+    // computed from them
     double pmax = 0, pmin = 0, dmax = 0, dmin = 0;
     biosig_channel_get_scaling(ch, &pmax, &pmin, &dmax, &dmin);
-    out.physical_min = pmin;
-    out.physical_max = pmax;
+    const double cal = biosig_channel_get_cal(ch), off = biosig_channel_get_off(ch);
+    out.physical_min = dmin * cal + off;
+    out.physical_max = dmax * cal + off;
     info.channels.push_back(out);
   }
   const double event_fs = biosig_get_eventtable_samplerate(f.hdr);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <numbers>
 #include <numeric>
 #include <random>
@@ -83,8 +84,27 @@ struct BranchImpl : nn::Module {
     }
   }
 
+  // x: (B, electrodes, T, 1). conv_time and conv_spat have no nonlinearity between them, so
+  // they are applied as one convolution from the electrodes with the product of their weights
+  // (the same function and the same gradients for both factors): braindecode's order would
+  // materialise a (B, filters, T, electrodes) tensor, 20-40 times the input, in every pass.
   torch::Tensor forward(torch::Tensor x) {
-    x = bnorm->forward(conv_spat->forward(conv_time->forward(x)));
+    x = bnorm->forward(firstConvolution(x));
+    return rest(x);
+  }
+  // braindecode's order on (B, 1, T, C): the reference the merged form is tested against
+  torch::Tensor forwardFactorized(const torch::Tensor& x) {
+    const torch::Tensor y = conv_spat->forward(conv_time->forward(x));  // (B, G, T', 1)
+    return rest(bnorm->forward(y));
+  }
+  torch::Tensor firstConvolution(const torch::Tensor& x) {
+    const torch::Tensor wt = conv_time->weight.squeeze(3).squeeze(1);  // (F, k)
+    const torch::Tensor ws = conv_spat->weight.squeeze(2);             // (G, F, C)
+    const torch::Tensor merged = torch::einsum("gfc,fk->gck", {ws, wt}).unsqueeze(3);
+    const torch::Tensor merged_bias = torch::einsum("gfc,f->g", {ws, conv_time->bias});
+    return torch::conv2d(x, merged, merged_bias);
+  }
+  torch::Tensor rest(torch::Tensor x) {
     if (deep) {
       x = torch::max_pool2d(torch::elu(x), {3, 1}, {1, 1});
       for (std::size_t b = 0; b < convs.size(); ++b) {
@@ -140,11 +160,19 @@ struct NetImpl : nn::Module {
     }
   }
 
-  // (B, 1, T, C) -> (B, classes, T') log-probabilities
-  torch::Tensor forward(const torch::Tensor& x) {
+  // (B, 1, T, C) -> (B, classes, T') log-probabilities, braindecode's order of operations
+  torch::Tensor forwardFactorized(const torch::Tensor& x) {
+    return combine(deep ? deep->forwardFactorized(x) : torch::Tensor(),
+                   shallow ? shallow->forwardFactorized(x) : torch::Tensor());
+  }
+  // (B, C, T, 1) -> (B, classes, T'): the same function, the first two convolutions merged
+  torch::Tensor forwardElectrodes(const torch::Tensor& x) {
+    return combine(deep ? deep->forward(x) : torch::Tensor(),
+                   shallow ? shallow->forward(x) : torch::Tensor());
+  }
+  torch::Tensor combine(torch::Tensor d, torch::Tensor s) {
     torch::Tensor out;
     if (options.kind == NetKind::Hybrid) {
-      torch::Tensor d = deep->forward(x), s = shallow->forward(x);
       if (options.branch_elu) {
         d = torch::elu(d);
         s = torch::elu(s);
@@ -155,7 +183,7 @@ struct NetImpl : nn::Module {
       if (diff > 0) s = torch::constant_pad_nd(s, {0, 0, diff, 0});
       out = head->forward(torch::cat({d, s}, 1));
     } else {
-      out = options.kind == NetKind::Deep4 ? deep->forward(x) : shallow->forward(x);
+      out = options.kind == NetKind::Deep4 ? d : s;
     }
     return torch::log_softmax(out, 1).squeeze(3);
   }
@@ -346,20 +374,24 @@ TrainReport ConvNet::train(const Trials& trials, const TrainOptions& o) {
   const long channels = trials.x.front().rows();
   if (channels != options().channels)
     throw std::invalid_argument("train: channel count differs from the net's");
-  if (o.input_samples < receptiveField() || o.input_samples > length) {
+  const long needed = o.input_samples > 0 ? o.input_samples : length;
+  if (needed < receptiveField() || needed > length) {
     throw std::invalid_argument("train: crop length must lie between the receptive field (" +
                                 std::to_string(receptiveField()) + ") and the trial length (" +
                                 std::to_string(length) + ")");
   }
-  torch::set_num_threads(o.threads);
+  torch::set_num_threads(std::max(1, o.threads));
   torch::manual_seed(o.seed);
   const auto n = static_cast<int64_t>(trials.size());
-  torch::Tensor data = torch::empty({n, 1, length, channels});
+  // (trials, electrodes, time, 1): the layout the first (merged) convolution reads
+  torch::Tensor data = torch::empty({n, channels, length, 1});
   for (int64_t i = 0; i < n; ++i) {
-    if (trials.x[static_cast<std::size_t>(i)].cols() != length)
-      throw std::invalid_argument("train: trials differ in length");
-    std::copy_n(trials.x[static_cast<std::size_t>(i)].data(), length * channels,
-                data[i].data_ptr<float>());
+    const Eigen::MatrixXf& x = trials.x[static_cast<std::size_t>(i)];
+    if (x.cols() != length) throw std::invalid_argument("train: trials differ in length");
+    // Eigen is column-major (channels x samples): a row-major (samples, channels) block
+    const torch::Tensor t =
+        torch::from_blob(const_cast<float*>(x.data()), {length, channels}, torch::kFloat32);
+    data[i].copy_(t.t().unsqueeze(2));
   }
   const torch::Tensor labels =
       torch::tensor(std::vector<int64_t>(trials.y.begin(), trials.y.end()));
@@ -371,9 +403,11 @@ TrainReport ConvNet::train(const Trials& trials, const TrainOptions& o) {
   std::mt19937_64 rng(o.seed);
   std::vector<int64_t> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
-  std::uniform_int_distribution<long> shift(0, length - o.input_samples);
+  const long window = o.input_samples > 0 ? o.input_samples : length;
+  std::uniform_int_distribution<long> shift(0, length - window);
   TrainReport report;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   int64_t step = 0;
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     net->train();
@@ -381,15 +415,12 @@ TrainReport ConvNet::train(const Trials& trials, const TrainOptions& o) {
     double loss_sum = 0;
     for (int64_t b = 0; b < per_epoch; ++b) {
       const int64_t from = b * o.batch, to = std::min<int64_t>(n, from + o.batch);
-      std::vector<torch::Tensor> crops;
-      std::vector<int64_t> idx;
-      for (int64_t k = from; k < to; ++k) {
-        const int64_t i = order[static_cast<std::size_t>(k)];
-        crops.push_back(data[i].narrow(1, shift(rng), o.input_samples));
-        idx.push_back(i);
+      const torch::Tensor idx = torch::from_blob(order.data() + from, {to - from}, torch::kInt64);
+      torch::Tensor x = data.index_select(0, idx);
+      if (window < length) {  // the seed's shifted windows: one random offset per batch
+        x = x.narrow(2, shift(rng), window);
       }
-      const torch::Tensor x = torch::stack(crops);
-      const torch::Tensor y = labels.index_select(0, torch::tensor(idx));
+      const torch::Tensor y = labels.index_select(0, idx);
       // cosine annealing from lr to 0 over every step
       const double lr =
           o.lr * 0.5 *
@@ -397,8 +428,9 @@ TrainReport ConvNet::train(const Trials& trials, const TrainOptions& o) {
       for (auto& g : opt.param_groups())
         static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
       opt.zero_grad();
-      // cropped loss: the mean of the crop's dense log-probabilities, then NLL
-      const torch::Tensor loss = torch::nll_loss(net->forward(x).mean(2), y);
+      // cropped loss (braindecode's CroppedLoss): every dense output is the prediction of one
+      // crop; the mean of the window's log-probabilities, then NLL
+      const torch::Tensor loss = torch::nll_loss(net->forwardElectrodes(x).mean(2), y);
       loss.backward();
       opt.step();
       loss_sum += loss.item<double>() * static_cast<double>(to - from);
@@ -407,9 +439,10 @@ TrainReport ConvNet::train(const Trials& trials, const TrainOptions& o) {
     report.epoch_loss.push_back(loss_sum / static_cast<double>(n));
     report.epochs = epoch + 1;
     report.train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    report.train_cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     if (o.verbose) {
-      std::fprintf(stderr, "epoch %d/%d: loss %.4f, %.1f s\n", epoch + 1, o.epochs,
-                   report.epoch_loss.back(), report.train_s);
+      std::fprintf(stderr, "epoch %d/%d: loss %.4f, %.1f s wall, %.1f s CPU\n", epoch + 1, o.epochs,
+                   report.epoch_loss.back(), report.train_s, report.train_cpu_s);
     }
     if (o.max_seconds > 0 && report.train_s > o.max_seconds) break;
   }
@@ -424,17 +457,21 @@ Eigen::MatrixXf ConvNet::denseLogProbs(const Eigen::MatrixXf& window) const {
     throw std::invalid_argument("net: window shorter than the receptive field");
   torch::NoGradGuard no_grad;
   impl_->net->eval();
-  const torch::Tensor out = impl_->net->forward(windowTensor(window));  // (1, classes, T')
+  const torch::Tensor out =
+      impl_->net->forwardFactorized(windowTensor(window));  // (1, classes, T')
   return toEigen(out[0]);
 }
 
 std::vector<int> ConvNet::predict(const Trials& trials) const {
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
   std::vector<int> out;
   for (const Eigen::MatrixXf& x : trials.x) {
-    const Eigen::MatrixXf lp = denseLogProbs(x);
-    Eigen::Index best = 0;
-    lp.rowwise().mean().maxCoeff(&best);
-    out.push_back(static_cast<int>(best));
+    if (x.rows() != options().channels) throw std::invalid_argument("net: channel count differs");
+    // (1, C, T, 1) from the column-major channels x T matrix
+    const torch::Tensor t = windowTensor(x).permute({0, 3, 2, 1}).contiguous();
+    const torch::Tensor mean = impl_->net->forwardElectrodes(t).mean(2)[0];
+    out.push_back(static_cast<int>(mean.argmax().item<int64_t>()));
   }
   return out;
 }

@@ -103,6 +103,26 @@ TEST(Nets, EigenAndStreamingForwardEqualLibtorch) {
   }
 }
 
+TEST(Nets, TrainingsMergedFirstConvolutionIsBraindecodesFactorisedOne) {
+  // training and predict() run conv_time and conv_spat as one convolution with the product of
+  // their weights; denseLogProbs() runs them as braindecode does, one after the other
+  for (const NetOptions& o : {tiny(NetKind::Hybrid), tiny(NetKind::Shallow)}) {
+    ConvNet net(o, 4);
+    TrainOptions to;
+    to.epochs = 1;
+    to.batch = 4;
+    to.threads = 1;
+    net.train(sineTrials(8, 3, 600, 3), to);
+    const Trials probe = sineTrials(10, 3, 600, 21);
+    const std::vector<int> merged = net.predict(probe);
+    for (std::size_t i = 0; i < probe.size(); ++i) {
+      Eigen::Index best = 0;
+      net.denseLogProbs(probe.x[i]).rowwise().mean().maxCoeff(&best);
+      EXPECT_EQ(merged[i], static_cast<int>(best)) << netKindName(o.kind) << " trial " << i;
+    }
+  }
+}
+
 TEST(Nets, CroppedTrainingLearnsASeparableProblemAndSurvivesSaveLoad) {
   ConvNet net(tiny(NetKind::Hybrid), 5);
   TrainOptions to;

@@ -70,7 +70,8 @@ struct DecoderTrainingOptions {
   std::string net = "hybrid";  ///< hybrid | deep4 | shallow | fbcsp
   std::string out;             ///< model file (ConvNet: libtorch archive; fbcsp: JSON)
   int epochs = 30, batch = 32, threads = 2;
-  double lr = 1e-3, max_seconds = 0.0, width = 1.0;
+  int crop = 0;  ///< 0: whole trial windows (dense cropped training); > 0: shifted windows
+  double lr = 1e-3, weight_decay = 0.0, max_seconds = 0.0, width = 1.0;
   bool branch_elu = false;
   bool fbcsp_peer = true;  ///< also train and test FBCSP (always for net == "fbcsp")
   std::uint64_t seed = 1;
@@ -81,6 +82,8 @@ struct DecoderTrainingResult {
   double accuracy = 0.0;  ///< held-out trial accuracy of `net`
   std::vector<std::vector<int>> confusion;
   double train_s = 0.0;
+  double train_cpu_s = 0.0;    ///< process CPU time of the training (all threads)
+  double load_average = -1.0;  ///< 1-minute load of the machine after training
   std::size_t trials_test = 0;
   std::optional<double> fbcsp_accuracy;  ///< the peer, when it ran
   std::vector<std::vector<int>> fbcsp_confusion;
@@ -91,6 +94,8 @@ struct DecoderTrainingResult {
   std::size_t trials_train = 0;
   std::int64_t parameters = 0;
   int receptive_field = 0, threads = 0;
+  double lr = 0.0, weight_decay = 0.0;
+  int crop = 0;
 };
 /// Trains, evaluates on the held-out trials and saves the model. Throws SignalError (files),
 /// std::invalid_argument (channels differ between files, too few trials).
@@ -133,6 +138,19 @@ struct ReplayResult {
 /// Throws SignalError (file) or std::invalid_argument naming the file (channels missing).
 ReplayResult replayDecoding(const DecoderModel& model, const std::string& model_path,
                             const std::string& replay_path, const ReplayOptions& options);
+/// The same decoding on samples that arrive over a local socket (sample_stream.hpp): listens on
+/// 127.0.0.1:port, accepts one sender, decodes its frames until it closes the stream. `cues`: a
+/// recording whose annotations score the commands (as replayDecoding does); empty: unscored.
+struct SocketDecodeOptions {
+  DecoderOptions decoder;
+  int port = 0;  ///< 0: the system picks one (reported to on_listening)
+  double accept_timeout_s = 60.0;
+  std::string cues;
+  std::function<void(int port)> on_listening;
+};
+/// Throws StreamError (socket, framing) or std::invalid_argument (channels missing).
+ReplayResult decodeSocketStream(const DecoderModel& model, const std::string& model_path,
+                                const SocketDecodeOptions& options);
 /// {model, replay, steps, commands, correct_commands, command_accuracy, trials, trial_accuracy,
 /// latency_ms_p50/p99, latency_cpu_ms_p50/p99, gaps, threshold, refractory_s, command_list}.
 nlohmann::json toJson(const ReplayResult& result);

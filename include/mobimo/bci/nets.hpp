@@ -42,9 +42,12 @@ struct NetOptions {
 struct TrainOptions {
   int epochs = 30;
   int batch = 32;
-  int input_samples = 625;  ///< crop length (receptive field 522 + 103 predictions)
+  /// 0: the whole trial window, every dense output one crop (braindecode's cropped training);
+  /// > 0: a randomly shifted window of this length inside the trial (the seed's shifted
+  /// windows; 625 = receptive field 522 + 103 predictions).
+  int input_samples = 0;
   double lr = 1e-3;
-  double weight_decay = 5e-4;
+  double weight_decay = 0.0;
   int threads = 2;
   std::uint64_t seed = 1;
   double max_seconds = 0.0;  ///< stop after the epoch that crosses it (0: no limit)
@@ -53,7 +56,8 @@ struct TrainOptions {
 
 struct TrainReport {
   int epochs = 0;
-  double train_s = 0.0;
+  double train_s = 0.0;      ///< wall
+  double train_cpu_s = 0.0;  ///< process CPU time (all threads)
   std::vector<double> epoch_loss;
 };
 

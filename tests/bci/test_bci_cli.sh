@@ -40,4 +40,33 @@ set +e
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "missing file: exit $code"
+# samples over a socket: `bci stream` into `bci decode --socket 0` gives the replay's commands
+"$mobimo" bci train "$tmp/s.edf" --net hybrid --width 0.1 --epochs 1 --no-fbcsp --holdout 0.4 \
+  --threads 1 --out "$tmp/n.pt" --json > /dev/null 2>&1 || fail "tiny train"
+"$mobimo" bci decode "$tmp/n.pt" --replay "$tmp/s.edf" --threshold 0.2 --json > "$tmp/file.json"
+"$mobimo" bci decode "$tmp/n.pt" --socket 0 --threshold 0.2 --accept-timeout 30 --json \
+  > "$tmp/sock.json" 2> "$tmp/sock.err" &
+decoder=$!
+port=""
+for _ in $(seq 1 300); do
+  port="$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$tmp/sock.err")"
+  [ -n "$port" ] && break
+  sleep 0.1
+done
+[ -n "$port" ] || fail "socket decoder never listened"
+"$mobimo" bci stream "$tmp/s.edf" --port "$port" 2> /dev/null || fail "bci stream"
+wait "$decoder" || fail "socket decoder exit"
+python3 - "$tmp/file.json" "$tmp/sock.json" <<'PY' || fail "socket commands differ from the replay's"
+import json, sys
+f, s = (json.load(open(p)) for p in sys.argv[1:3])
+key = lambda d: [(c["time_s"], c["command"]) for c in d["command_list"]]
+assert f["commands"] > 0, "no command to compare"
+assert f["steps"] == s["steps"] and key(f) == key(s), (f["steps"], s["steps"])
+PY
+# a port nobody listens on: exit 2, one line
+set +e
+"$mobimo" bci stream "$tmp/s.edf" --port 1 --connect-timeout 0.2 > /dev/null 2> "$tmp/err"
+code=$?
+set -e
+[ "$code" -eq 2 ] && [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "stream to a closed port: exit $code"
 echo "bci CLI contract: ok"

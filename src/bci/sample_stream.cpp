@@ -124,7 +124,7 @@ SampleStreamConnection::~SampleStreamConnection() {
 }
 
 SampleStreamConnection::SampleStreamConnection(SampleStreamConnection&& other) noexcept
-    : fd_(other.fd_), header_(std::move(other.header_)), buffer_(std::move(other.buffer_)) {
+    : fd_(other.fd_), header_(std::move(other.header_)), bytes_(std::move(other.bytes_)) {
   other.fd_ = -1;
 }
 
@@ -138,13 +138,13 @@ std::optional<SampleFrame> SampleStreamConnection::next() {
     throw StreamError("sample stream: frame of " + std::to_string(n) + " samples outside 1.." +
                       std::to_string(kMaxFrameSamples));
   const auto c = static_cast<long>(header_.channels.size());
-  std::vector<unsigned char> bytes(static_cast<std::size_t>(c) * n * 4);
-  if (!readExactly(fd_, bytes.data(), bytes.size(), "frame samples"))
+  bytes_.resize(static_cast<std::size_t>(c) * n * 4);
+  if (!readExactly(fd_, bytes_.data(), bytes_.size(), "frame samples"))
     throw StreamError("sample stream: connection closed inside a frame");
   frame.samples.resize(c, n);
   for (std::uint32_t k = 0; k < n; ++k)
     for (long ch = 0; ch < c; ++ch)
-      frame.samples(ch, k) = fromLittle<float>(bytes.data() + 4 * (k * c + ch));
+      frame.samples(ch, k) = fromLittle<float>(bytes_.data() + 4 * (k * c + ch));
   return frame;
 }
 

@@ -59,7 +59,7 @@ class SampleStreamConnection {
  private:
   int fd_ = -1;
   StreamHeader header_;
-  std::vector<float> buffer_;
+  std::vector<unsigned char> bytes_;  // the frame being read, reused between frames
 };
 
 /// A listening socket on 127.0.0.1 (port 0: the system picks one, see port()).

@@ -309,26 +309,28 @@ void checkStates(const SphereChecker& checker, SphereCheckData& data,
   for (int lane = 0; lane < 4; ++lane) free[static_cast<std::size_t>(lane)] = out[lane] > 0;
 }
 
-bool isStateFree(const SphereChecker& checker, SphereCheckData& data,
-                 const Eigen::Ref<const Eigen::VectorXd>& q) {
+namespace {
+// One configuration in all four lanes; `mode` as the kernel takes it (0: free, 2: clearance).
+double checkOneState(const SphereChecker& checker, SphereCheckData& data,
+                     const Eigen::Ref<const Eigen::VectorXd>& q, int mode) {
   if (q.size() != checker.nq())
     throw std::invalid_argument("sphere checker: a configuration needs " +
                                 std::to_string(checker.nq()) + " values");
   for (int lane = 0; lane < 4; ++lane) fillLane(data, checker.nq(), lane, q.data());
   double out[4];
-  kernelFunction(checker.kernel())(checker, data, 0, out);
-  return out[0] > 0;
+  kernelFunction(checker.kernel())(checker, data, mode, out);
+  return out[0];
+}
+}  // namespace
+
+bool isStateFree(const SphereChecker& checker, SphereCheckData& data,
+                 const Eigen::Ref<const Eigen::VectorXd>& q) {
+  return checkOneState(checker, data, q, 0) > 0;
 }
 
 double stateClearance(const SphereChecker& checker, SphereCheckData& data,
                       const Eigen::Ref<const Eigen::VectorXd>& q) {
-  if (q.size() != checker.nq())
-    throw std::invalid_argument("sphere checker: a configuration needs " +
-                                std::to_string(checker.nq()) + " values");
-  for (int lane = 0; lane < 4; ++lane) fillLane(data, checker.nq(), lane, q.data());
-  double out[4];
-  kernelFunction(checker.kernel())(checker, data, 2, out);
-  return out[0];
+  return checkOneState(checker, data, q, 2);
 }
 
 SphereEdgeResult checkEdge(const SphereChecker& checker, SphereCheckData& data,

@@ -217,8 +217,8 @@ bool RobotPlanningContext::spheresFree(const Eigen::VectorXd& q) {
 bool RobotPlanningContext::sphereEdgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                                            int steps, std::int64_t& checks) {
   edge_difference_ = space_.difference(a, b);
-  if (constraint_ && steps >= 2) {
-    // the task bounds hold at the planner's states (as with FCL), in its bisection order
+  // the planner's interior states in its bisection order (breadth first), `valid` at each
+  const auto bisection = [&](auto&& valid) {
     edge_queue_.clear();
     edge_queue_.emplace_back(0, steps);
     for (std::size_t head = 0; head < edge_queue_.size(); ++head) {
@@ -226,30 +226,24 @@ bool RobotPlanningContext::sphereEdgeValid(const Eigen::VectorXd& a, const Eigen
       if (hi - lo < 2) continue;
       const int m = lo + (hi - lo) / 2;
       ++checks;
-      if (!validBeforeSpheres(stateAt(a, steps, m))) return false;
+      if (!valid(stateAt(a, steps, m))) return false;
       edge_queue_.emplace_back(lo, m);
       edge_queue_.emplace_back(m, hi);
     }
-  }
+    return true;
+  };
+  // the task bounds hold at the planner's states (as with FCL)
+  if (constraint_ && steps >= 2 &&
+      !bisection([&](const Eigen::VectorXd& q) { return validBeforeSpheres(q); }))
+    return false;
   // a straight edge stays in the (convex) joint box; the spheres certify it between samples
   const collision::SphereEdgeResult r =
       collision::checkEdge(*sphere_checker_, *sphere_data_, a, edge_difference_);
   checks += r.states;
   if (!r.free) return false;
   if (!exact_world_ || steps < 2) return true;
-  // the exact pairs (FCL) at the planner's states, bisection order
-  edge_queue_.clear();
-  edge_queue_.emplace_back(0, steps);
-  for (std::size_t head = 0; head < edge_queue_.size(); ++head) {
-    const auto [lo, hi] = edge_queue_[head];
-    if (hi - lo < 2) continue;
-    const int m = lo + (hi - lo) / 2;
-    ++checks;
-    if (!exactPairsFree(stateAt(a, steps, m))) return false;
-    edge_queue_.emplace_back(lo, m);
-    edge_queue_.emplace_back(m, hi);
-  }
-  return true;
+  // the exact pairs (FCL) at the planner's states
+  return bisection([&](const Eigen::VectorXd& q) { return exactPairsFree(q); });
 }
 
 bool RobotPlanningContext::validBeforeCollision(const Eigen::VectorXd& q) {

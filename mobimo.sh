@@ -35,7 +35,7 @@ usage: ./mobimo.sh COMMAND [ARGS]
   bench        run the benchmarks (JSON on stdout)
   fuzz [SECONDS] [TARGET...]  build the libFuzzer targets (clang, build-fuzz/) and run each
                (default all) for SECONDS (default 60); exits non-zero when one crashed (inputs
-               in build-fuzz/crashes/)
+               in build-fuzz/crashes/); MOBIMO_FUZZ_SEED=N fixes the mutation sequence
   format       apply clang-format to every C++ file
 TXT
 }
@@ -181,8 +181,12 @@ fuzz_run() {
   local asan="$ASAN_OPTIONS"
   [ "$target" = reach_map ] && asan="$asan:allocator_may_return_null=1"
   local rc=0
+  # MOBIMO_FUZZ_SEED fixes libFuzzer's mutation sequence (CI sets it, so that a run explores
+  # the same inputs each time and a new failure is the code's, not the dice's)
+  local seed_flag=()
+  [ -n "${MOBIMO_FUZZ_SEED:-}" ] && seed_flag=(-seed="$MOBIMO_FUZZ_SEED")
   ASAN_OPTIONS="$asan" nice -n 10 "$fuzz_dir/fuzz/fuzz_$target" -max_total_time="$seconds" \
-    -timeout=25 -rss_limit_mb=2048 -print_final_stats=1 \
+    "${seed_flag[@]}" -timeout=25 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$fuzz_dir/crashes/$target/" "$fuzz_dir/corpus/$target" \
     "$fuzz_dir/seeds/$target" >"$fuzz_dir/fuzz_$target.log" 2>&1 || rc=$?
   [ $rc -ne 0 ] && tail -40 "$fuzz_dir/fuzz_$target.log" >&2

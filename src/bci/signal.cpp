@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -39,7 +40,32 @@ FileKind detect(const std::string& path) {
   char head[8] = {};
   in.read(head, 8);
   if (in.gcount() < 8) throw SignalError(path + ": too short for an EEG file header");
-  if (std::memcmp(head, "GDF", 3) == 0) return FileKind::Gdf;
+  if (std::memcmp(head, "GDF", 3) == 0) {
+    // BioSig guesses among dozens of formats and is not safe against hostile files (a fuzzed
+    // "GDF" + another format's magic crashed inside it): hand it only what is GDF by its header
+    const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+    if (head[3] != ' ' || (head[4] != '1' && head[4] != '2') || head[5] != '.' || !digit(head[6]) ||
+        !digit(head[7]))
+      throw SignalError(
+          path + ": starts with \"GDF\" but has no GDF version (\"GDF 1.xx\" or \"GDF 2.xx\")");
+    unsigned char field[8] = {};
+    in.seekg(184);
+    in.read(reinterpret_cast<char*>(field), 8);
+    if (in.gcount() < 8)
+      throw SignalError(path + ": truncated GDF header (shorter than 256 bytes)");
+    std::uint64_t header_bytes = 0;  // GDF 1: int64 bytes; GDF 2: uint16 count of 256-byte blocks
+    if (head[4] == '1')
+      for (int i = 7; i >= 0; --i) header_bytes = (header_bytes << 8) | field[i];
+    else
+      header_bytes = 256u * (static_cast<std::uint64_t>(field[0]) |
+                             (static_cast<std::uint64_t>(field[1]) << 8));
+    in.seekg(0, std::ios::end);
+    const auto file_bytes = static_cast<std::uint64_t>(in.tellg());
+    if (header_bytes < 256 || header_bytes > file_bytes)
+      throw SignalError(path + ": GDF header length " + std::to_string(header_bytes) +
+                        " bytes does not fit the file (" + std::to_string(file_bytes) + " bytes)");
+    return FileKind::Gdf;
+  }
   if (head[0] == '0' || static_cast<unsigned char>(head[0]) == 0xFF) return FileKind::Edf;
   throw SignalError(path + ": not an EDF, BDF or GDF file (unknown header)");
 }

@@ -10,6 +10,7 @@
 #include <initializer_list>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 namespace mobimo::scene {
 namespace {
@@ -47,15 +48,21 @@ struct Parser : YamlFields<SceneError> {
   }
 
   std::string resolve(const YAML::Node& node, const std::string& file) const {
+    // a name the file system refuses (too long, ...) is a file not found, not an escape of
+    // std::filesystem's error (found by fuzz_scene)
+    const auto exists = [](const fs::path& candidate) {
+      std::error_code ec;
+      return fs::exists(candidate, ec);
+    };
     const fs::path p(file);
     if (p.is_absolute()) {
-      if (!fs::exists(p)) fail(node, "file not found: " + file);
+      if (!exists(p)) fail(node, "file not found: " + file);
       return file;
     }
     const fs::path local = fs::path(base_dir) / p;
-    if (fs::exists(local)) return local.string();
+    if (exists(local)) return local.string();
     const fs::path repo = (repository_root.empty() ? fs::path(".") : fs::path(repository_root)) / p;
-    if (fs::exists(repo)) return repo.string();
+    if (exists(repo)) return repo.string();
     fail(node, "file not found: " + file + " (looked in " + base_dir + " and " +
                    (repository_root.empty() ? std::string(".") : repository_root) + ")");
   }

@@ -89,6 +89,10 @@ TEST(Scene, UnknownKeysAndBadValuesNameTheLine) {
   EXPECT_NE(errorOf("name: x\nrobot: models/none.urdf\n").find("test.yaml:2: file not found"),
             std::string::npos);
   EXPECT_NE(errorOf("name: [1\n").find("test.yaml:"), std::string::npos);
+  // fuzz_scene: a name the file system refuses escaped as std::filesystem_error
+  EXPECT_NE(errorOf("name: x\nrobot: models/" + std::string(5000, 'u') + ".urdf\n")
+                .find("test.yaml:2: file not found"),
+            std::string::npos);
   std::string both =
       "name: t\nrobot: models/omnirob.urdf\ntask:\n  ee_link: tcp\n"
       "  start: {config: [0], ee_pose: {xyz: [0, 0, 0]}}\n  goal: {config: [0]}\n";

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <mobimo/reach/reachability_map.hpp>
+
 namespace mobimo::reach::testing {
 
 /// Temporary folder removed at destruction.
@@ -60,6 +62,23 @@ inline std::string planarUrdf(const std::vector<double>& lengths, bool geometry 
 inline std::string writeFile(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
   return path;
+}
+
+/// The faithful map (every configuration kept) of a planar two-link arm whose first joint stands
+/// at `origin` in the base, the joints stepped by `step`; the URDF is written to `urdf_path`.
+inline ReachabilityMap planarTwoLinkMap(const std::string& urdf_path, double l1, double l2,
+                                        const double (&origin)[3], double step, double voxel) {
+  const std::string at =
+      std::to_string(origin[0]) + " " + std::to_string(origin[1]) + " " + std::to_string(origin[2]);
+  const std::string urdf = writeFile(urdf_path, planarUrdf({l1, l2}, false, at));
+  BuildParams p;
+  p.root = "base";
+  p.tip = "tip";
+  p.mode = ReachMode::Arm;
+  p.steps = {{"default", step}};
+  p.voxel_size = voxel;
+  p.orientation_bin = 0.0;
+  return buildReachabilityMap(urdf, p);
 }
 
 }  // namespace mobimo::reach::testing

@@ -60,18 +60,8 @@ struct Files {
   TempDir dir;
   std::string rm, irm;
   Files() {
-    const std::string origin = std::to_string(kOrigin[0]) + " " + std::to_string(kOrigin[1]) + " " +
-                               std::to_string(kOrigin[2]);
-    const std::string urdf =
-        testing::writeFile(dir.file("planar.urdf"), testing::planarUrdf({kL1, kL2}, false, origin));
-    BuildParams p;
-    p.root = "base";
-    p.tip = "tip";
-    p.mode = ReachMode::Arm;
-    p.steps = {{"default", kStep}};
-    p.voxel_size = kVoxel;
-    p.orientation_bin = 0.0;  // faithful: every configuration kept
-    ReachabilityMap map = buildReachabilityMap(urdf, p);
+    ReachabilityMap map =
+        testing::planarTwoLinkMap(dir.file("planar.urdf"), kL1, kL2, kOrigin, kStep, kVoxel);
     rm = dir.file("rm.h5");
     irm = dir.file("irm.h5");
     saveReachabilityMap(map, rm);
